@@ -1,0 +1,88 @@
+//! The one error type of the mesh layer.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong when reading, building or processing a mesh.
+///
+/// Every variant names the element (vertex, face, line) at fault; errors raised
+/// while reading a file are wrapped in [`MeshError::InFile`] so the message also
+/// names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    /// An operating-system error while opening, reading or writing a file.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A syntax error at a known line (1-based) of a text file.
+    #[error("{path}:{line}: {message}")]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    /// A syntax or structure error in a file without line structure (binary PLY, OBJ via tobj).
+    #[error("{path}: {message}")]
+    Format { path: PathBuf, message: String },
+    /// The file extension is not one we read or write.
+    #[error("{path}: unsupported mesh format (use a file ending in .off, .obj or .ply)")]
+    UnsupportedFormat { path: PathBuf },
+    /// A validation error of the mesh data read from `path`.
+    #[error("{path}: {source}")]
+    InFile {
+        path: PathBuf,
+        #[source]
+        source: Box<MeshError>,
+    },
+    /// A vertex coordinate is NaN or infinite.
+    #[error("vertex {vertex}: coordinate {axis} is {value}; every coordinate must be a finite number (repair or remove the vertex)")]
+    NonFiniteCoordinate {
+        vertex: usize,
+        axis: usize,
+        value: f64,
+    },
+    /// A face refers to a vertex that does not exist.
+    #[error("face {face}: vertex index {index} is out of range (the mesh has {n_vertices} vertices; indices are 0-based)")]
+    FaceIndexOutOfRange {
+        face: usize,
+        index: i64,
+        n_vertices: usize,
+    },
+    /// A face uses the same vertex twice, so it is not a triangle.
+    #[error("face {face}: uses vertex {vertex} twice ({a}, {b}, {c}); remove such faces before matching")]
+    RepeatedFaceVertex {
+        face: usize,
+        vertex: usize,
+        a: usize,
+        b: usize,
+        c: usize,
+    },
+    /// The mesh has no vertices.
+    #[error("the mesh has no vertices")]
+    NoVertices,
+    /// The mesh has no faces (a point cloud).
+    #[error("the mesh has no faces; shape matching needs a triangle mesh, not a point cloud")]
+    NoFaces,
+    /// An argument outside what the mesh allows (a vertex id, a size).
+    #[error("{0}")]
+    InvalidArgument(String),
+}
+
+impl MeshError {
+    /// Attach the file this error came from (idempotent for errors that already name it).
+    pub fn in_file(self, path: impl Into<PathBuf>) -> MeshError {
+        match self {
+            e @ (MeshError::Io { .. }
+            | MeshError::Parse { .. }
+            | MeshError::Format { .. }
+            | MeshError::UnsupportedFormat { .. }
+            | MeshError::InFile { .. }) => e,
+            other => MeshError::InFile {
+                path: path.into(),
+                source: Box::new(other),
+            },
+        }
+    }
+}

@@ -1,0 +1,29 @@
+//! # fm-mesh
+//!
+//! The mesh layer of the shape-matching toolkit. It owns:
+//! - [`TriMesh`], a validated triangle mesh (f64 coordinates, 0-based faces);
+//! - [`io`]: reading OFF / OBJ / PLY and writing them (atomically), with typed
+//!   errors that name the file and the line or element;
+//! - [`report`]: what is unusual about a valid mesh (components, boundaries,
+//!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
+//!   clean-up (unreferenced vertices, largest component, centering, unit area);
+//! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
+//! - [`laplacian`]: cotangent and intrinsic-Delaunay Laplacians;
+//! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
+//! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
+//!   to faer, which computes inside.
+
+mod error;
+pub mod geodesic;
+pub mod geometry;
+pub mod io;
+pub mod laplacian;
+pub mod linalg;
+mod mesh;
+pub mod preprocess;
+pub mod report;
+pub mod topology;
+
+pub use error::MeshError;
+pub use laplacian::{laplacian, Laplacian, LaplacianKind};
+pub use mesh::TriMesh;

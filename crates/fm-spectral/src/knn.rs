@@ -1,0 +1,1 @@
+//! (skeleton: to be filled under issues 2 and 3)

@@ -1,0 +1,18 @@
+//! # fm-spectral
+//!
+//! The spectral layer. It owns:
+//! - [`eigen`]: the K smallest eigenpairs of `W phi = lambda A phi`
+//!   (shift-invert block Lanczos on a sparse Cholesky factorization);
+//! - [`basis`]: the A-orthonormal basis and projection / reconstruction of functions;
+//! - [`maps`]: pointwise map <-> functional map conversions (vertex-to-vertex
+//!   and vertex-to-point);
+//! - [`knn`]: exact nearest neighbours for a run-time dimension, and 3-D;
+//! - [`projection`]: projecting points onto a mesh's triangles;
+//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized.
+
+pub mod basis;
+pub mod descriptors;
+pub mod eigen;
+pub mod knn;
+pub mod maps;
+pub mod projection;
