@@ -16,6 +16,7 @@
 mod error;
 pub mod geodesic;
 pub mod geometry;
+pub mod intrinsic_mesh;
 pub mod io;
 pub mod laplacian;
 pub mod linalg;

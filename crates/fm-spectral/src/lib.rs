@@ -13,6 +13,8 @@
 pub mod basis;
 pub mod descriptors;
 pub mod eigen;
+mod error;
 pub mod knn;
 pub mod maps;
 pub mod projection;
+pub use error::SpectralError;

@@ -1,0 +1,4 @@
+//! One module per subcommand: its arguments and its `run`.
+
+pub mod info;
+pub mod spectrum;
