@@ -1,1 +1,0 @@
-//! (skeleton: to be filled under issues 2 and 3)
