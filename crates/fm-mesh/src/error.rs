@@ -65,6 +65,10 @@ pub enum MeshError {
     /// The mesh has no faces (a point cloud).
     #[error("the mesh has no faces; shape matching needs a triangle mesh, not a point cloud")]
     NoFaces,
+    /// The surface has zero (or non-finite) total area, so it cannot be
+    /// scaled to unit area.
+    #[error("the mesh is degenerate: its total surface area is {area} (every face has zero area, or the coordinates overflow); it cannot be scaled to unit area. Check the file's coordinates and faces")]
+    DegenerateArea { area: f64 },
     /// An argument outside what the mesh allows (a vertex id, a size).
     #[error("{0}")]
     InvalidArgument(String),
