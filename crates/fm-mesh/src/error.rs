@@ -23,9 +23,29 @@ pub enum MeshError {
         line: usize,
         message: String,
     },
-    /// A syntax or structure error in a file without line structure (binary PLY, OBJ via tobj).
+    /// A syntax or structure error not tied to a line (binary PLY, file-level structure).
     #[error("{path}: {message}")]
     Format { path: PathBuf, message: String },
+    /// A validation error of the element (vertex, face) written at a known
+    /// line (1-based) of a text file.
+    #[error("{path}:{line}: {source}")]
+    AtLine {
+        path: PathBuf,
+        line: usize,
+        #[source]
+        source: Box<MeshError>,
+    },
+    /// The file ends before all the vertices / faces its header declares.
+    #[error("{}: truncated file: {message}", located(.path, .line))]
+    Truncated {
+        path: PathBuf,
+        /// The last line read (text files); `None` for binary files.
+        line: Option<usize>,
+        message: String,
+    },
+    /// Per-vertex colours given for writing do not match the vertices.
+    #[error("{n_colors} colours given for a mesh of {n_vertices} vertices; give exactly one colour per vertex")]
+    ColorCountMismatch { n_colors: usize, n_vertices: usize },
     /// The file extension is not one we read or write.
     #[error("{path}: unsupported mesh format (use a file ending in .off, .obj or .ply)")]
     UnsupportedFormat { path: PathBuf },
@@ -82,11 +102,21 @@ impl MeshError {
             | MeshError::Parse { .. }
             | MeshError::Format { .. }
             | MeshError::UnsupportedFormat { .. }
+            | MeshError::AtLine { .. }
+            | MeshError::Truncated { .. }
             | MeshError::InFile { .. }) => e,
             other => MeshError::InFile {
                 path: path.into(),
                 source: Box::new(other),
             },
         }
+    }
+}
+
+/// `path:line` for text files, `path` alone when no line is known.
+fn located(path: &std::path::Path, line: &Option<usize>) -> String {
+    match line {
+        Some(line) => format!("{}:{line}", path.display()),
+        None => path.display().to_string(),
     }
 }

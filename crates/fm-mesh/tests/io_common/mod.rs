@@ -1,0 +1,92 @@
+//! Shared helpers of the io_* tests: a generated mesh with awkward numbers,
+//! bitwise mesh comparison, paths to the shared data.
+#![allow(dead_code)]
+
+use fm_mesh::TriMesh;
+use std::path::PathBuf;
+
+/// A real mesh of the shared data set (never copied into the repository).
+pub fn shared_data(relative: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).join(relative)
+}
+
+/// Deterministic pseudo-random numbers in [0, 1) (64-bit LCG, high bits).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0
+    }
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A torus of `n x m` quads split into triangles, its coordinates jittered so
+/// they need all 17 significant digits, plus a few values whose decimal form
+/// is awkward (subnormal, huge, negative zero).
+pub fn torus(n: usize, m: usize) -> TriMesh {
+    let mut rng = Lcg(7);
+    let mut vertices = Vec::with_capacity(n * m);
+    for i in 0..n {
+        for j in 0..m {
+            let (u, v) = (
+                i as f64 / n as f64 * std::f64::consts::TAU,
+                j as f64 / m as f64 * std::f64::consts::TAU,
+            );
+            let r = 1.0 + 0.3 * v.cos() + 1e-3 * rng.next_f64();
+            vertices.push([
+                r * u.cos(),
+                r * u.sin(),
+                0.3 * v.sin() + 1e-3 * rng.next_f64(),
+            ]);
+        }
+    }
+    vertices[0][2] = -0.0;
+    vertices[1][0] = 4.9e-320; // subnormal
+    vertices[2][1] = 1.2345678901234567e25;
+    vertices[3][2] = -1e-7;
+    let id = |i: usize, j: usize| (i % n) * m + (j % m);
+    let mut faces = Vec::new();
+    for i in 0..n {
+        for j in 0..m {
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriMesh::new(vertices, faces).unwrap()
+}
+
+/// One colour per vertex, covering 0 and 255.
+pub fn colors(n_vertices: usize) -> Vec<[u8; 3]> {
+    (0..n_vertices)
+        .map(|i| {
+            [
+                (i * 37 % 256) as u8,
+                (255 - i % 256) as u8,
+                (i * i % 256) as u8,
+            ]
+        })
+        .collect()
+}
+
+/// Same faces and bit-identical coordinates (so -0.0 and 0.0 differ).
+pub fn assert_same_mesh(a: &TriMesh, b: &TriMesh) {
+    assert_eq!(a.n_vertices(), b.n_vertices(), "vertex count");
+    assert_eq!(a.faces(), b.faces(), "faces");
+    for (v, (p, q)) in a.vertices().iter().zip(b.vertices()).enumerate() {
+        for axis in 0..3 {
+            assert_eq!(
+                p[axis].to_bits(),
+                q[axis].to_bits(),
+                "vertex {v} axis {axis}: {} vs {}",
+                p[axis],
+                q[axis]
+            );
+        }
+    }
+}
