@@ -1,12 +1,41 @@
 //! # fm-match
 //!
 //! The matching solvers. It owns:
-//! - [`config`]: the typed solver configuration and the named presets
-//!   (`zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`, `arap`, `nicp`, `shells`);
-//! - [`init`]: initial maps (landmarks, WKS descriptors, a given map);
+//! - [`shape`]: [`Shape`], a mesh with its recorded preprocessing, Laplacian
+//!   and spectral basis, computed once and shared by every method;
+//! - [`config`]: the typed solver configuration, the named presets
+//!   (`zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`, `arap`, `nicp`,
+//!   `shells`) and TOML overrides;
+//! - [`init`]: initial maps (landmarks, WKS descriptors, a given map, the
+//!   blurred ground truth for evaluation);
 //! - [`solver`]: one configurable solver for ZoomOut, Discrete Optimization
 //!   and the smooth method.
+//!
+//! Directions: S1 is the source, S2 the target; `p2p_12` has n1 entries (a
+//! vertex of S2 for each vertex of S1, the CLI's `src_to_tgt`), `p2p_21` n2
+//! entries; `C_12` (k2 x k1) comes from `p2p_21`. Inside this crate vertex ids
+//! are those of the *processed* meshes; [`Shape`] converts from and to the
+//! user's original ids.
+//!
+//! ```no_run
+//! use fm_match::{init, solve, Shape, ShapeOptions, SolverConfig};
+//! let read = |p: &str| fm_mesh::io::read_mesh(std::path::Path::new(p)).unwrap();
+//! let opts = ShapeOptions::default();
+//! let s1 = Shape::new(read("a.off"), &opts).unwrap();
+//! let s2 = Shape::new(read("b.off"), &opts).unwrap();
+//! let start = init::from_landmarks(&s1, &s2, &[(0, 0), (10, 12), (20, 25)], &Default::default()).unwrap();
+//! let result = solve(&s1, &s2, &start, &SolverConfig::preset("dirichlet").unwrap(), &mut |_| {}).unwrap();
+//! let src_to_tgt = s1.map_to_original(&result.p2p_12, &s2).unwrap();
+//! ```
 
 pub mod config;
+mod error;
 pub mod init;
+pub mod shape;
 pub mod solver;
+
+pub use config::{preset_names, SolverConfig};
+pub use error::MatchError;
+pub use init::{InitialMaps, LandmarkInitOptions};
+pub use shape::{Shape, ShapeOptions};
+pub use solver::{solve, IterationRecord, MatchResult};

@@ -1,1 +1,393 @@
-//! (skeleton: to be filled under issue 3)
+//! One solver for ZoomOut, Discrete Optimization and the smooth method
+//! (ALGORITHM.md sections 2-5), driven by a [`SolverConfig`].
+//!
+//! For each k of the schedule (`k_init + step * t`, t = 0..=nit, or spaced to
+//! `k_max`), `n_inner` times:
+//! 1. `C_12` from `p2p_21` (and `p2p_12` for the bijective update), `C_21`
+//!    symmetrically; optionally orthogonalized;
+//! 2. with a smoothness energy: `Y_21` (n2 x 3, positions on S1 for S2's
+//!    vertices) and `Y_12` from the current maps;
+//! 3. `p2p_12` and `p2p_21` by exact nearest neighbours on the stacked
+//!    spectral blocks (weighted, normalized, times `global_reweight`) and
+//!    the primal block `[X_1 ; Y_21]` times `gamma_t`.
+//!
+//! The two directions of each step are independent, so they run in parallel
+//! (`config.knn.parallel_directions`); the result does not depend on it.
+
+use crate::config::{FmapConfig, FmapUpdateKind, SolverConfig};
+use crate::shape::{check_map, Shape};
+use crate::{InitialMaps, MatchError};
+use fm_energies::fmap_update::{fmap_bijective, fmap_single, try_orthogonalize};
+use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
+use fm_energies::spectral::{
+    block_energy, primal_block, spectral_blocks_21, stack_blocks, EmbeddingBlock,
+};
+use fm_spectral::knn::nearest_neighbors_with;
+use fm_spectral::maps::PrecisePointMap;
+use fm_spectral::projection::{precise_map_from_embeddings, PreciseOptions};
+use ndarray::{Array2, ArrayView2};
+use std::time::Instant;
+
+/// What happened in one inner iteration.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IterationRecord {
+    /// The spectral size k of this iteration.
+    pub k: usize,
+    /// Index of k in the schedule (0..=nit).
+    pub outer: usize,
+    /// Inner iteration at this k (0..n_inner).
+    pub inner: usize,
+    /// The factor `gamma_t` of the primal block (`None` without smoothness).
+    pub gamma: Option<f64>,
+    /// Energies after this iteration's pointwise update, by name: each
+    /// embedding block of each direction (`"coupling_21"`, ... with its
+    /// weight applied, evaluated at the new map) and each smoothness energy
+    /// (`"dirichlet_21"`, ... at the new `Y`, before the map update).
+    pub energies: Vec<(String, f64)>,
+    /// Wall seconds of this iteration.
+    pub seconds: f64,
+}
+
+/// The output of [`solve`]. Processed vertex ids throughout.
+#[derive(Debug, Clone)]
+pub struct MatchResult {
+    /// n1 entries: for each vertex of S1 its vertex on S2.
+    pub p2p_12: Vec<usize>,
+    /// n2 entries: for each vertex of S2 its vertex on S1.
+    pub p2p_21: Vec<usize>,
+    /// `C_12` (k x k, the last k) of the last iteration: the functional map
+    /// from which the final `p2p_21` was computed (from the previous maps).
+    pub c_12: Array2<f64>,
+    /// `C_21` (k x k), likewise for `p2p_12`.
+    pub c_21: Array2<f64>,
+    /// The last `Y_12` (n1 x 3, positions on S2 for S1's vertices), smooth
+    /// method only.
+    pub y_12: Option<Array2<f64>>,
+    /// The last `Y_21` (n2 x 3), smooth method only.
+    pub y_21: Option<Array2<f64>>,
+    /// With `precise_final`: S2's vertices sent to points on S1's triangles,
+    /// by projection in the final embedding.
+    pub precise_21: Option<PrecisePointMap>,
+    /// With `precise_final`: S1's vertices sent to points on S2's triangles.
+    pub precise_12: Option<PrecisePointMap>,
+    /// One record per inner iteration.
+    pub iterations: Vec<IterationRecord>,
+    /// Wall seconds of the whole solve.
+    pub seconds: f64,
+}
+
+/// Run `f` and `g`, in parallel when `parallel`.
+fn both<A: Send, B: Send>(
+    parallel: bool,
+    f: impl FnOnce() -> A + Send,
+    g: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    if parallel {
+        rayon::join(f, g)
+    } else {
+        (f(), g())
+    }
+}
+
+/// `C_12` (k2 x k1) from the maps, as `fmap` says.
+///
+/// `p2p_21`: n2 entries; `p2p_12`: n1 entries; `phi_1` n1 x k, `phi_2` n2 x k.
+fn update_fmap(
+    fmap: &FmapConfig,
+    p2p_21: &[usize],
+    p2p_12: &[usize],
+    phi_1: ArrayView2<'_, f64>,
+    phi_2: ArrayView2<'_, f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+) -> Result<Array2<f64>, MatchError> {
+    let c = match fmap.update {
+        FmapUpdateKind::Single => fmap_single(p2p_21, phi_1, phi_2, mass_2)?,
+        FmapUpdateKind::Bijective => fmap_bijective(
+            p2p_21,
+            p2p_12,
+            phi_1,
+            phi_2,
+            mass_1,
+            mass_2,
+            fmap.bijective_w(),
+        )?,
+    };
+    Ok(if fmap.orthogonalize {
+        try_orthogonalize(c.view())?
+    } else {
+        c
+    })
+}
+
+/// One direction's view of the two shapes: "a" is the domain of the map
+/// being updated (`p2p_ab`, n_a entries into b).
+struct Side<'a> {
+    phi_a: ArrayView2<'a, f64>,
+    phi_b: ArrayView2<'a, f64>,
+    evals_a: &'a [f64],
+    evals_b: &'a [f64],
+    points_b: ArrayView2<'a, f64>,
+    mass_a: &'a [f64],
+}
+
+/// The embedding blocks of the update of `p2p_ab` (n_a entries), from
+/// `c_ba` (k x k, from `p2p_ab`), `c_ab` and the primal `y_ab` (n_a x 3).
+fn blocks_for(
+    config: &SolverConfig,
+    side: &Side<'_>,
+    c_ba: ArrayView2<'_, f64>,
+    c_ab: ArrayView2<'_, f64>,
+    y_ab: Option<ArrayView2<'_, f64>>,
+    gamma: Option<f64>,
+) -> Result<Vec<EmbeddingBlock>, MatchError> {
+    // spectral_blocks_21 updates p2p_21 (domain S2): here S2 := a, S1 := b.
+    let mut blocks = spectral_blocks_21(
+        &config.spectral,
+        side.phi_b,
+        side.phi_a,
+        side.evals_b,
+        side.evals_a,
+        c_ba,
+        c_ab,
+        None,
+    )?;
+    if let (Some(sm), Some(y), Some(gamma)) = (&config.smooth, y_ab, gamma) {
+        blocks.push(primal_block(
+            side.points_b,
+            y,
+            side.mass_a,
+            sm.couple_weight,
+            sm.normalize_terms,
+            gamma,
+        )?);
+    }
+    Ok(blocks)
+}
+
+/// `p2p_ab` (n_a entries) from the blocks: exact nearest neighbours of the
+/// stacked embeddings. Also returns the stacked embeddings (b's, a's).
+fn nearest_from_blocks(
+    config: &SolverConfig,
+    blocks: &[EmbeddingBlock],
+) -> Result<(Vec<usize>, Array2<f64>, Array2<f64>), MatchError> {
+    let (emb_b, emb_a) = stack_blocks(blocks)?;
+    let p2p = nearest_neighbors_with(emb_b.view(), emb_a.view(), &config.knn.options())?;
+    Ok((p2p, emb_b, emb_a))
+}
+
+/// Refine `init` between `shape_1` (S1, source) and `shape_2` (S2, target)
+/// with `config`; `progress` is called after every inner iteration.
+///
+/// `init.p2p_12` must have n1 entries below n2 and `init.p2p_21` n2 entries
+/// below n1 (processed ids). Every k of the schedule must be at most both
+/// basis sizes. Errors (never panics): invalid configuration, map lengths or
+/// ids, k above a basis size, numerical failures of a solve.
+pub fn solve(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    init: &InitialMaps,
+    config: &SolverConfig,
+    progress: &mut dyn FnMut(&IterationRecord),
+) -> Result<MatchResult, MatchError> {
+    let start = Instant::now();
+    config.validate()?;
+    let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
+    check_map("initial p2p_12 (source to target)", &init.p2p_12, n1, n2)?;
+    check_map("initial p2p_21 (target to source)", &init.p2p_21, n2, n1)?;
+    let ks = config.k_schedule();
+    let k_top = ks.iter().copied().max().unwrap_or(0);
+    for (shape, which) in [(shape_1, " of the source"), (shape_2, " of the target")] {
+        if k_top > shape.basis_size() {
+            return Err(MatchError::BasisTooSmall {
+                k: k_top,
+                basis_k: shape.basis_size(),
+                which: which.into(),
+            });
+        }
+        if let Some(sm) = &config.smooth {
+            if sm.kind == fm_energies::smooth::SmoothKind::Shells && sm.shells_k > shape.basis_size()
+            {
+                return Err(MatchError::BasisTooSmall {
+                    k: sm.shells_k,
+                    basis_k: shape.basis_size(),
+                    which: format!("{which} (smooth.shells_k)"),
+                });
+            }
+        }
+    }
+    let gammas = config.gamma_schedule();
+    let parallel = config.knn.parallel_directions;
+
+    // energy_21 has domain S2 and gives Y_21; energy_12 has domain S1.
+    let mut energies: Option<(Box<dyn SmoothnessEnergy>, Box<dyn SmoothnessEnergy>)> =
+        match &config.smooth {
+            None => None,
+            Some(sm) => {
+                let (e21, e12) = both(
+                    parallel,
+                    || make_energy(sm, shape_2.mesh(), &shape_2.laplacian, Some(&shape_2.basis)),
+                    || make_energy(sm, shape_1.mesh(), &shape_1.laplacian, Some(&shape_1.basis)),
+                );
+                Some((e21?, e12?))
+            }
+        };
+
+    let (x_1, x_2) = (shape_1.points(), shape_2.points());
+    let (mass_1, mass_2) = (shape_1.mass(), shape_2.mass());
+    let mut p2p_12 = init.p2p_12.clone();
+    let mut p2p_21 = init.p2p_21.clone();
+    let mut c_12 = Array2::<f64>::zeros((0, 0));
+    let mut c_21 = Array2::<f64>::zeros((0, 0));
+    let mut y_12: Option<Array2<f64>> = None;
+    let mut y_21: Option<Array2<f64>> = None;
+    let mut last_embeddings = None;
+    let mut iterations = Vec::with_capacity(ks.len() * config.n_inner);
+
+    for (outer, &k) in ks.iter().enumerate() {
+        let phi_1 = shape_1.basis.truncated(k)?;
+        let phi_2 = shape_2.basis.truncated(k)?;
+        let evals_1 = shape_1.basis.eigenvalues_truncated(k)?;
+        let evals_2 = shape_2.basis.eigenvalues_truncated(k)?;
+        let gamma = gammas.get(outer).copied();
+        for inner in 0..config.n_inner {
+            let t = Instant::now();
+            let mut record_energies = Vec::new();
+
+            let (new_c_12, new_c_21) = both(
+                parallel,
+                || update_fmap(&config.fmap, &p2p_21, &p2p_12, phi_1, phi_2, mass_1, mass_2),
+                || update_fmap(&config.fmap, &p2p_12, &p2p_21, phi_2, phi_1, mass_2, mass_1),
+            );
+            c_12 = new_c_12?;
+            c_21 = new_c_21?;
+
+            if let Some((energy_21, energy_12)) = energies.as_mut() {
+                let input_21 = SmoothInput {
+                    p2p_21: &p2p_21,
+                    p2p_12: &p2p_12,
+                    points_1: x_1,
+                    mass_1,
+                    y_prev: y_21.as_ref().map(|y| y.view()),
+                };
+                let input_12 = SmoothInput {
+                    p2p_21: &p2p_12,
+                    p2p_12: &p2p_21,
+                    points_1: x_2,
+                    mass_1: mass_2,
+                    y_prev: y_12.as_ref().map(|y| y.view()),
+                };
+                let (new_y_21, new_y_12) = both(
+                    parallel,
+                    || energy_21.solve(&input_21),
+                    || energy_12.solve(&input_12),
+                );
+                let (new_y_21, new_y_12) = (new_y_21?, new_y_12?);
+                record_energies.push((
+                    format!("{}_21", energy_21.name()),
+                    energy_21.energy(&input_21, new_y_21.view()),
+                ));
+                record_energies.push((
+                    format!("{}_12", energy_12.name()),
+                    energy_12.energy(&input_12, new_y_12.view()),
+                ));
+                y_21 = Some(new_y_21);
+                y_12 = Some(new_y_12);
+            }
+
+            // p2p_12: domain S1 (a = 1, b = 2); p2p_21: domain S2.
+            let side_12 = Side {
+                phi_a: phi_1,
+                phi_b: phi_2,
+                evals_a: evals_1,
+                evals_b: evals_2,
+                points_b: x_2,
+                mass_a: mass_1,
+            };
+            let side_21 = Side {
+                phi_a: phi_2,
+                phi_b: phi_1,
+                evals_a: evals_2,
+                evals_b: evals_1,
+                points_b: x_1,
+                mass_a: mass_2,
+            };
+            let (blocks_12, blocks_21) = (
+                blocks_for(config, &side_12, c_21.view(), c_12.view(), y_12.as_ref().map(|y| y.view()), gamma)?,
+                blocks_for(config, &side_21, c_12.view(), c_21.view(), y_21.as_ref().map(|y| y.view()), gamma)?,
+            );
+            let (res_12, res_21) = both(
+                parallel,
+                || nearest_from_blocks(config, &blocks_12),
+                || nearest_from_blocks(config, &blocks_21),
+            );
+            let (new_12, emb_2_for_12, emb_1_for_12) = res_12?;
+            let (new_21, emb_1_for_21, emb_2_for_21) = res_21?;
+            p2p_12 = new_12;
+            p2p_21 = new_21;
+            for (blocks, p2p, suffix) in [(&blocks_12, &p2p_12, "12"), (&blocks_21, &p2p_21, "21")] {
+                for b in blocks.iter() {
+                    record_energies.push((format!("{}_{suffix}", b.name), block_energy(b, p2p)));
+                }
+            }
+            if config.precise_final {
+                last_embeddings = Some((emb_2_for_12, emb_1_for_12, emb_1_for_21, emb_2_for_21));
+            }
+            let record = IterationRecord {
+                k,
+                outer,
+                inner,
+                gamma,
+                energies: record_energies,
+                seconds: t.elapsed().as_secs_f64(),
+            };
+            progress(&record);
+            iterations.push(record);
+        }
+    }
+
+    let (precise_12, precise_21) = match last_embeddings {
+        Some((emb_2_for_12, emb_1_for_12, emb_1_for_21, emb_2_for_21)) => {
+            let options = PreciseOptions {
+                knn: config.knn.options(),
+                ..PreciseOptions::default()
+            };
+            let (p12, p21) = both(
+                parallel,
+                || {
+                    precise_map_from_embeddings(
+                        emb_2_for_12.view(),
+                        shape_2.mesh().faces(),
+                        emb_1_for_12.view(),
+                        Some(&p2p_12),
+                        &options,
+                    )
+                },
+                || {
+                    precise_map_from_embeddings(
+                        emb_1_for_21.view(),
+                        shape_1.mesh().faces(),
+                        emb_2_for_21.view(),
+                        Some(&p2p_21),
+                        &options,
+                    )
+                },
+            );
+            (Some(p12?), Some(p21?))
+        }
+        None => (None, None),
+    };
+
+    Ok(MatchResult {
+        p2p_12,
+        p2p_21,
+        c_12,
+        c_21,
+        y_12,
+        y_21,
+        precise_21,
+        precise_12,
+        iterations,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
