@@ -1,1 +1,129 @@
-//! (skeleton: to be filled under issue 3)
+//! Functional-map updates from pointwise maps (ALGORITHM.md section 3).
+//!
+//! Direction: `C_12` (k2 x k1) transfers coefficients from S1 to S2 and comes
+//! from `p2p_21` (n2 entries, vertex of S1 for each vertex of S2).
+
+use crate::check;
+use crate::EnergyError;
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
+use fm_mesh::linalg::{faer_view, to_ndarray};
+use ndarray::{Array2, ArrayView2};
+
+fn check_basis(what: &str, phi: &ArrayView2<f64>, mass: &[f64]) -> Result<(), EnergyError> {
+    check::len(
+        &format!("{what}: mass (one entry per basis row)"),
+        mass,
+        phi.nrows(),
+    )?;
+    check::mass(what, mass)?;
+    if phi.ncols() == 0 {
+        return Err(EnergyError::InvalidParameter(format!(
+            "{what}: the basis has no column (k must be >= 1)"
+        )));
+    }
+    Ok(())
+}
+
+/// `C_12 = Phi_2^T A_2 Pi_21 Phi_1` (k2 x k1).
+///
+/// - `p2p_21`: n2 entries, vertex of S1 for each vertex of S2;
+/// - `phi_1`: n1 x k1, `phi_2`: n2 x k2 (A-orthonormal bases, truncated);
+/// - `mass_2`: A_2, n2 entries.
+pub fn fmap_single(
+    p2p_21: &[usize],
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_2: &[f64],
+) -> Result<Array2<f64>, EnergyError> {
+    check_basis("fmap_single: phi_2 / mass_2", &phi_2, mass_2)?;
+    check::map("fmap_single: p2p_21", p2p_21, phi_2.nrows(), phi_1.nrows())?;
+    // A_2 Pi_21 Phi_1 (n2 x k1): the pulled-back basis, area-weighted.
+    let pulled = check::scale_rows(check::gather_rows(phi_1, p2p_21), mass_2);
+    Ok(check::matmul_tn(phi_2, pulled.view()))
+}
+
+/// The weighted bijective update (ALGORITHM.md section 3), returns `C_12` (k2 x k1):
+///
+/// `C_12 = (I + w Phi_2^pb^T A_1 Phi_2^pb)^-1 (Phi_2^T A_2 Phi_1^pb + w Phi_2^pb^T A_1 Phi_1)`
+///
+/// with `Phi_1^pb = Pi_21 Phi_1` (n2 x k1) and `Phi_2^pb = Pi_12 Phi_2`
+/// (n1 x k2). It minimizes
+/// `||Phi_2 C - Pi_21 Phi_1||^2_{A_2} + w ||Pi_12 Phi_2 C - Phi_1||^2_{A_1}`
+/// (using `Phi_2^T A_2 Phi_2 = I`), a k2 x k2 SPD solve (dense Cholesky).
+///
+/// - `p2p_21`: n2 entries (vertex of S1 for each vertex of S2);
+/// - `p2p_12`: n1 entries (vertex of S2 for each vertex of S1);
+/// - `phi_1`: n1 x k1, `phi_2`: n2 x k2; `mass_1`: n1, `mass_2`: n2;
+/// - `w = bij_weight / couple_weight` >= 0 (0 gives [`fmap_single`]).
+#[allow(clippy::too_many_arguments)]
+pub fn fmap_bijective(
+    p2p_21: &[usize],
+    p2p_12: &[usize],
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> Result<Array2<f64>, EnergyError> {
+    check_basis("fmap_bijective: phi_1 / mass_1", &phi_1, mass_1)?;
+    check_basis("fmap_bijective: phi_2 / mass_2", &phi_2, mass_2)?;
+    check::map(
+        "fmap_bijective: p2p_21",
+        p2p_21,
+        phi_2.nrows(),
+        phi_1.nrows(),
+    )?;
+    check::map(
+        "fmap_bijective: p2p_12",
+        p2p_12,
+        phi_1.nrows(),
+        phi_2.nrows(),
+    )?;
+    check::weight("fmap_bijective: w (bij_weight / couple_weight)", w)?;
+    let k2 = phi_2.ncols();
+    // Right-hand side, k2 x k1.
+    let pulled_1 = check::scale_rows(check::gather_rows(phi_1, p2p_21), mass_2);
+    let mut rhs = check::matmul_tn(phi_2, pulled_1.view());
+    // Phi_2^pb (n1 x k2) and A_1 Phi_2^pb.
+    let pulled_2 = check::gather_rows(phi_2, p2p_12);
+    let weighted_2 = check::scale_rows(pulled_2.clone(), mass_1);
+    rhs.scaled_add(w, &check::matmul_tn(weighted_2.view(), phi_1));
+    let mut lhs = check::matmul_tn(weighted_2.view(), pulled_2.view());
+    lhs *= w;
+    for i in 0..k2 {
+        lhs[[i, i]] += 1.0;
+    }
+    let lhs_view = lhs.view();
+    let lhs_f = faer_view(&lhs_view);
+    let rhs_view = rhs.view();
+    let rhs_f = faer_view(&rhs_view);
+    // I + PSD is SPD; fall back on LU only if rounding broke Cholesky.
+    let solution: Mat<f64> = match lhs_f.llt(Side::Lower) {
+        Ok(llt) => llt.solve(rhs_f),
+        Err(_) => lhs_f.partial_piv_lu().solve(rhs_f),
+    };
+    let c_12 = to_ndarray(solution.as_ref());
+    check::finite("fmap_bijective: C_12", &c_12.view())?;
+    Ok(c_12)
+}
+
+/// `U V^T` of the thin SVD `C = U S V^T`: the orthogonal (for rectangular C,
+/// orthonormal-columns or -rows) matrix closest to `c` in Frobenius norm.
+/// Same shape as `c`. Returns a matrix of NaN when the SVD fails (non-finite
+/// input); [`try_orthogonalize`] says why.
+pub fn orthogonalize(c: ArrayView2<f64>) -> Array2<f64> {
+    try_orthogonalize(c).unwrap_or_else(|_| Array2::from_elem(c.dim(), f64::NAN))
+}
+
+/// [`orthogonalize`] with an error for non-finite input or a failed SVD.
+pub fn try_orthogonalize(c: ArrayView2<f64>) -> Result<Array2<f64>, EnergyError> {
+    check::finite("orthogonalize: C", &c)?;
+    if c.is_empty() {
+        return Ok(c.to_owned());
+    }
+    let svd = faer_view(&c)
+        .thin_svd()
+        .map_err(|e| EnergyError::Numerical(format!("orthogonalize: the SVD failed ({e:?})")))?;
+    Ok(to_ndarray((svd.U() * svd.V().transpose()).as_ref()))
+}

@@ -1,12 +1,43 @@
 //! # fm-energies
 //!
-//! The energies minimized by functional-map refinement. It owns:
+//! The energies minimized by functional-map refinement (ALGORITHM.md sections
+//! 2, 3 and 5). It owns:
 //! - [`spectral`]: the spectral energies as nearest-neighbour embedding blocks
-//!   (coupling, orthogonal coupling, bijectivity, Laplacian commutativity, descriptors);
-//! - [`fmap_update`]: the functional-map updates (single and weighted bijective);
-//! - [`smooth`]: the smoothness energies behind one trait (Dirichlet, reversible
-//!   harmonic maps, ARAP, non-rigid ICP, Smooth Shells).
+//!   (coupling, orthogonal coupling, bijectivity, Laplacian commutativity,
+//!   descriptors) and the primal blocks of the smooth method;
+//! - [`fmap_update`]: the functional-map updates (single and weighted
+//!   bijective) and orthogonalization;
+//! - [`smooth`]: the smoothness energies behind one trait
+//!   ([`smooth::SmoothnessEnergy`]): Dirichlet, reversible harmonic maps,
+//!   ARAP, non-rigid ICP, Smooth Shells.
+//!
+//! ## Conventions
+//!
+//! S1 is the source, S2 the target. `p2p_21` has n2 entries: for each vertex
+//! of S2 its vertex on S1; its matrix `Pi_21` is n2 x n1 and pulls functions
+//! back, `f_2 = Pi_21 f_1`. `C_12` (k2 x k1) comes *from* `p2p_21`:
+//! `C_12 = Phi_2^T A_2 Pi_21 Phi_1`. The primal variable `Y_21` (n2 x 3) holds
+//! the positions on S1 that S2's vertices should map to (a smoothed
+//! `Pi_21 X_1`). Every function here works for one direction; for the other,
+//! swap the roles of the two shapes.
+//!
+//! Dense matrices cross the API as ndarray arrays (row-major), sparse ones as
+//! sprs CSC matrices; computation inside uses faer. No function allocates an
+//! n x n dense matrix: the n-sized systems are sparse Cholesky
+//! factorizations, computed once where the matrix does not change.
+//!
+//! ## Where this differs from the authors' code
+//!
+//! The reference is the authors' smoothFM (v1) on top of pyFM. Each deviation
+//! is documented at the item concerned; in short: the nICP stiffness uses the
+//! cotan weights `w_ij` (the reference's incidence matrix squares them), and
+//! the RHM bijectivity term reads `||Pi_12 Y_21 - X_1||` (ALGORITHM.md's text
+//! writes `X_2` but its right-hand side, and the reference, use `X_1`).
 
+mod check;
+mod error;
 pub mod fmap_update;
 pub mod smooth;
 pub mod spectral;
+
+pub use error::EnergyError;

@@ -1,0 +1,141 @@
+//! As-rigid-as-possible (Sorkine & Alexa 2007) with coupling ("Ours w/
+//! ARAP", ALGORITHM.md section 5.3):
+//!
+//! `E(Y) = min_R E_arap(R, Y) + mu ||Y - Pi_21 X_1||^2`, with the rest pose S2
+//! and `E_arap` as in the reference (cotan weights; see the module `rigid`
+//! for its exact normalization). The coupling is unweighted (identity mass),
+//! as in ALGORITHM.md and the reference (`W1 + couple_weight * sparse.eye`).
+//!
+//! One solve = `local_global_iterations` (reference: 1) of: rotations `R`
+//! from the guess (local step), then the global step
+//! `(W_2 + mu I) Y = b(R) + mu Pi_21 X_1`, whose matrix is factored once, at
+//! construction. The first guess is `Pi_21 X_1` (the reference's
+//! `target_verts`), or `y_prev` with `warm_start`. Each iteration cannot
+//! increase `E` (local and global steps are exact minimizations), so
+//! `energy(solve()) <= energy(guess)`.
+
+use super::dirichlet::weighted_sq_distance;
+use super::linear::{csc_triplets, SparseSpd};
+use super::rigid::ArapCore;
+pub use super::rigid::Rotation;
+use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use crate::check;
+use crate::EnergyError;
+use fm_mesh::{Laplacian, TriMesh};
+use ndarray::{Array2, ArrayView2};
+
+/// ARAP with coupling on S2, `W_2 + mu I` factored once.
+pub struct ArapEnergy {
+    core: ArapCore,
+    n: usize,
+    mu: f64,
+    iterations: usize,
+    warm_start: bool,
+    system: SparseSpd,
+}
+
+impl ArapEnergy {
+    /// `mesh_2`: S2 (rest pose, n2 vertices); `laplacian_2`: its `W_2`
+    /// (cotan weights, n2 x n2 CSC); `mu > 0`; `iterations >= 1` local/global
+    /// steps per solve; `warm_start`: start from `y_prev` when given.
+    pub fn new(
+        mesh_2: &TriMesh,
+        laplacian_2: &Laplacian,
+        mu: f64,
+        iterations: usize,
+        warm_start: bool,
+    ) -> Result<Self, EnergyError> {
+        let n = check_laplacian(
+            "ArapEnergy: laplacian_2",
+            laplacian_2,
+            Some(mesh_2.n_vertices()),
+        )?;
+        check::positive("ArapEnergy: mu", mu)?;
+        if iterations == 0 {
+            return Err(EnergyError::InvalidParameter(
+                "ArapEnergy: local_global_iterations must be >= 1".into(),
+            ));
+        }
+        let triplets = csc_triplets(&laplacian_2.stiffness).chain((0..n).map(|j| (j, j, mu)));
+        let system = SparseSpd::new("ARAP global step W_2 + mu I", n, triplets)?;
+        Ok(ArapEnergy {
+            core: ArapCore::new(mesh_2.vertex_view(), &laplacian_2.stiffness),
+            n,
+            mu,
+            iterations,
+            warm_start,
+            system,
+        })
+    }
+
+    /// `mu = couple_weight / smooth_weight`.
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+
+    /// The local step: the rotations (one per vertex of S2) minimizing
+    /// `E_arap(., y)`, `y` n2 x 3. Errors on a wrong shape.
+    pub fn rotations(&self, y: ArrayView2<f64>) -> Result<Vec<Rotation>, EnergyError> {
+        check::shape(
+            "ArapEnergy::rotations: y (n2 x 3)",
+            &y,
+            Some(self.n),
+            Some(3),
+        )?;
+        Ok(self.core.rotations(y))
+    }
+
+    /// `E_arap(R, y) + mu ||y - Pi_21 X_1||^2` for given rotations (n2 of
+    /// them): the quadratic the global step minimizes exactly.
+    pub fn energy_with_rotations(
+        &self,
+        input: &SmoothInput,
+        rotations: &[Rotation],
+        y_21: ArrayView2<f64>,
+    ) -> Result<f64, EnergyError> {
+        input.check_coupling("ArapEnergy::energy_with_rotations", self.n)?;
+        check::shape("ArapEnergy: y_21 (n2 x 3)", &y_21, Some(self.n), Some(3))?;
+        if rotations.len() != self.n {
+            return Err(EnergyError::ShapeMismatch(format!(
+                "ArapEnergy::energy_with_rotations: {} rotations for n2 = {} vertices",
+                rotations.len(),
+                self.n
+            )));
+        }
+        let target = input.coupled_target();
+        Ok(self.core.energy(rotations, y_21)
+            + self.mu * weighted_sq_distance(y_21, target.view(), &vec![1.0; self.n]))
+    }
+
+    fn try_energy(&self, input: &SmoothInput, y_21: ArrayView2<f64>) -> Result<f64, EnergyError> {
+        let rotations = self.rotations(y_21)?;
+        self.energy_with_rotations(input, &rotations, y_21)
+    }
+}
+
+impl SmoothnessEnergy for ArapEnergy {
+    fn name(&self) -> &'static str {
+        "arap"
+    }
+
+    fn solve(&mut self, input: &SmoothInput) -> Result<Array2<f64>, EnergyError> {
+        input.check_coupling("ArapEnergy::solve", self.n)?;
+        let target = input.coupled_target();
+        let mut guess = match input.checked_y_prev("ArapEnergy::solve", self.n)? {
+            Some(y) if self.warm_start => y.to_owned(),
+            _ => target.clone(),
+        };
+        for _ in 0..self.iterations {
+            let rotations = self.core.rotations(guess.view());
+            let mut rhs = self.core.rhs(&rotations);
+            rhs.scaled_add(self.mu, &target);
+            guess = self.system.solve(rhs.view())?;
+        }
+        Ok(guess)
+    }
+
+    /// `min_R E_arap(R, Y) + mu ||Y - Pi_21 X_1||^2` (NaN on bad input).
+    fn energy(&self, input: &SmoothInput, y_21: ArrayView2<f64>) -> f64 {
+        self.try_energy(input, y_21).unwrap_or(f64::NAN)
+    }
+}

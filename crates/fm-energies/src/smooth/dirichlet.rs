@@ -1,0 +1,106 @@
+//! The Dirichlet energy with coupling ("Ours w/ D", ALGORITHM.md section 5.1):
+//!
+//! `E(Y) = tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2}`,
+//! minimized by `(W_2 + mu A_2) Y = mu A_2 Pi_21 X_1`,
+//! `mu = couple_weight / smooth_weight`.
+//!
+//! The matrix depends on S2 only: it is factored (sparse Cholesky) once, at
+//! construction; each solve is a triangular solve with 3 right-hand sides.
+
+use super::linear::{csc_triplets, SparseSpd};
+use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use crate::check;
+use crate::EnergyError;
+use fm_mesh::Laplacian;
+use ndarray::{Array2, ArrayView2};
+use sprs::CsMat;
+
+/// `tr(Y^T W Y)` for `y` n x 3 (W n x n CSC).
+pub(crate) fn dirichlet_value(stiffness: &CsMat<f64>, y: ArrayView2<f64>) -> f64 {
+    let mut total = 0.0;
+    for (col, column) in stiffness.outer_iterator().enumerate() {
+        for (row, &w) in column.iter() {
+            total += w * y.row(row).dot(&y.row(col));
+        }
+    }
+    total
+}
+
+/// `sum_j weights[j] ||a[j] - b[j]||^2`.
+pub(crate) fn weighted_sq_distance(a: ArrayView2<f64>, b: ArrayView2<f64>, weights: &[f64]) -> f64 {
+    a.rows()
+        .into_iter()
+        .zip(b.rows())
+        .zip(weights)
+        .map(|((ra, rb), &w)| {
+            let d = &ra - &rb;
+            w * d.dot(&d)
+        })
+        .sum()
+}
+
+/// The Dirichlet energy on S2, with `W_2 + mu A_2` factored once.
+pub struct DirichletEnergy {
+    stiffness: CsMat<f64>,
+    mass: Vec<f64>,
+    mu: f64,
+    system: SparseSpd,
+}
+
+impl DirichletEnergy {
+    /// `laplacian_2`: S2's `W_2` (n2 x n2, CSC) and `A_2` (n2); `mu > 0`.
+    /// Factors `W_2 + mu A_2`.
+    pub fn new(laplacian_2: &Laplacian, mu: f64) -> Result<Self, EnergyError> {
+        check_laplacian("DirichletEnergy: laplacian_2", laplacian_2, None)?;
+        check::positive("DirichletEnergy: mu", mu)?;
+        let n = laplacian_2.mass.len();
+        let mass = laplacian_2.mass.clone();
+        let triplets = csc_triplets(&laplacian_2.stiffness)
+            .chain(mass.iter().enumerate().map(|(j, &a)| (j, j, mu * a)));
+        let system = SparseSpd::new("Dirichlet system W_2 + mu A_2", n, triplets)?;
+        Ok(DirichletEnergy {
+            stiffness: laplacian_2.stiffness.clone(),
+            mass,
+            mu,
+            system,
+        })
+    }
+
+    /// `mu = couple_weight / smooth_weight`.
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+
+    fn try_energy(&self, input: &SmoothInput, y_21: ArrayView2<f64>) -> Result<f64, EnergyError> {
+        let n2 = self.mass.len();
+        input.check_coupling("DirichletEnergy::energy", n2)?;
+        check::shape(
+            "DirichletEnergy::energy: y_21 (n2 x 3)",
+            &y_21,
+            Some(n2),
+            Some(3),
+        )?;
+        let target = input.coupled_target();
+        Ok(dirichlet_value(&self.stiffness, y_21)
+            + self.mu * weighted_sq_distance(y_21, target.view(), &self.mass))
+    }
+}
+
+impl SmoothnessEnergy for DirichletEnergy {
+    fn name(&self) -> &'static str {
+        "dirichlet"
+    }
+
+    /// `Y_21 = (W_2 + mu A_2)^-1 mu A_2 Pi_21 X_1` (n2 x 3).
+    fn solve(&mut self, input: &SmoothInput) -> Result<Array2<f64>, EnergyError> {
+        input.check_coupling("DirichletEnergy::solve", self.mass.len())?;
+        let mut rhs = check::scale_rows(input.coupled_target(), &self.mass);
+        rhs *= self.mu;
+        self.system.solve(rhs.view())
+    }
+
+    /// `tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2}` (NaN on bad input).
+    fn energy(&self, input: &SmoothInput, y_21: ArrayView2<f64>) -> f64 {
+        self.try_energy(input, y_21).unwrap_or(f64::NAN)
+    }
+}
