@@ -1,9 +1,12 @@
 use crate::error::CliError;
+use crate::output::{emit, print_json};
+use fm_mesh::report::MeshReport;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `fm info`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Example:\n  fm info ../shared/data/faust_r/tr_reg_000.off --json")]
+#[command(after_help = "Example:\n  fm info fixtures/pair/creature_a.off --json")]
 pub struct InfoArgs {
     /// The mesh (.off, .obj or .ply).
     pub mesh: PathBuf,
@@ -12,6 +15,61 @@ pub struct InfoArgs {
     pub json: bool,
 }
 
-pub fn run(_args: &InfoArgs) -> Result<(), CliError> {
-    Err(CliError::Input("fm info: not implemented yet".into()))
+/// Print the mesh report. Every valid mesh, however unusual, exits 0; its
+/// oddities are listed as warnings.
+pub fn run(args: &InfoArgs) -> Result<(), CliError> {
+    let mesh = fm_mesh::io::read_mesh(&args.mesh)?;
+    let r = MeshReport::of(&mesh);
+    if args.json {
+        print_json(&serde_json::json!({
+            "path": args.mesh.display().to_string(),
+            "vertices": r.n_vertices,
+            "faces": r.n_faces,
+            "edges": r.n_edges,
+            "components": r.n_components,
+            "boundary_loops": r.n_boundary_loops,
+            "boundary_edges": r.n_boundary_edges,
+            "non_manifold_edges": r.n_non_manifold_edges,
+            "non_manifold_vertices": r.n_non_manifold_vertices,
+            "degenerate_faces": r.n_degenerate_faces,
+            "duplicate_faces": r.n_duplicate_faces,
+            "unreferenced_vertices": r.n_unreferenced_vertices,
+            "area": r.area,
+            "mean_edge_length": r.mean_edge_length,
+            "bbox_min": r.bbox_min,
+            "bbox_max": r.bbox_max,
+            "euler_characteristic": r.euler_characteristic,
+            "manifold": r.is_manifold,
+            "closed": r.is_closed,
+            "warnings": r.warnings(),
+        }))
+    } else {
+        let mut text = String::new();
+        let _ = writeln!(text, "{}", args.mesh.display());
+        let _ = writeln!(text, "  vertices               {}", r.n_vertices);
+        let _ = writeln!(text, "  faces                  {}", r.n_faces);
+        let _ = writeln!(text, "  edges                  {}", r.n_edges);
+        let _ = writeln!(text, "  components             {}", r.n_components);
+        let _ = writeln!(text, "  boundary loops         {}", r.n_boundary_loops);
+        let _ = writeln!(text, "  non-manifold edges     {}", r.n_non_manifold_edges);
+        let _ = writeln!(
+            text,
+            "  non-manifold vertices  {}",
+            r.n_non_manifold_vertices
+        );
+        let _ = writeln!(text, "  degenerate faces       {}", r.n_degenerate_faces);
+        let _ = writeln!(text, "  duplicate faces        {}", r.n_duplicate_faces);
+        let _ = writeln!(
+            text,
+            "  unreferenced vertices  {}",
+            r.n_unreferenced_vertices
+        );
+        let _ = writeln!(text, "  area                   {:.6}", r.area);
+        let _ = writeln!(text, "  mean edge length       {:.6}", r.mean_edge_length);
+        let _ = writeln!(text, "  euler characteristic   {}", r.euler_characteristic);
+        for w in r.warnings() {
+            let _ = writeln!(text, "  warning: {w}");
+        }
+        emit(&text)
+    }
 }
