@@ -10,7 +10,7 @@ use crate::geometry::{
 };
 use crate::topology::{
     boundary_curves, connected_components, duplicate_faces, edge_lengths, edges,
-    euler_characteristic, non_manifold_vertices, unreferenced_vertices,
+    non_manifold_vertices, unreferenced_vertices,
 };
 use crate::TriMesh;
 
@@ -64,6 +64,11 @@ impl MeshReport {
         let n_non_manifold_edges = all_edges.iter().filter(|e| e.faces.len() > 2).count();
         let total_length: f64 = edge_lengths(mesh, &all_edges).iter().sum();
         let n_non_manifold_vertices = non_manifold_vertices(mesh).len();
+        let n_unreferenced_vertices = unreferenced_vertices(mesh).len();
+        // Same as topology::euler_characteristic, without rebuilding the edges.
+        let euler_characteristic = (mesh.n_vertices() - n_unreferenced_vertices) as i64
+            - all_edges.len() as i64
+            + mesh.n_faces() as i64;
         let BoundingBox { min, max } = bounding_box(mesh);
         MeshReport {
             n_vertices: mesh.n_vertices(),
@@ -76,12 +81,12 @@ impl MeshReport {
             n_non_manifold_vertices,
             n_degenerate_faces: zero_area_faces(mesh, DEFAULT_ZERO_AREA_REL_TOL).len(),
             n_duplicate_faces: duplicate_faces(mesh).len(),
-            n_unreferenced_vertices: unreferenced_vertices(mesh).len(),
+            n_unreferenced_vertices,
             area: total_area(mesh),
             mean_edge_length: total_length / all_edges.len() as f64,
             bbox_min: min,
             bbox_max: max,
-            euler_characteristic: euler_characteristic(mesh),
+            euler_characteristic,
             is_manifold: n_non_manifold_edges == 0 && n_non_manifold_vertices == 0,
             is_closed: n_boundary_edges == 0,
         }

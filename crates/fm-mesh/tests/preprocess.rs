@@ -131,8 +131,8 @@ fn default_preprocessing_gives_unit_area_and_zero_centroid() {
     assert!(matches!(p.steps[0], Step::Centered { translation } if translation == p.translation));
     assert!(matches!(p.steps[1], Step::Scaled { factor } if factor == p.scale));
     let c = area_weighted_centroid(&mesh);
-    for d in 0..3 {
-        assert!((p.translation[d] + c[d]).abs() < 1e-12);
+    for (t, c) in p.translation.iter().zip(c) {
+        assert!((t + c).abs() < 1e-12);
     }
     assert!((p.scale - 1.0 / total_area(&mesh).sqrt()).abs() < 1e-15);
     // Processed and original coordinates are related by the recorded transform.

@@ -74,31 +74,6 @@ fn octahedron() -> TriMesh {
     .unwrap()
 }
 
-/// Minimal ASCII OFF reader for this test (triangles only, no comments
-/// inside the data), so the test does not depend on the io module.
-fn read_off(path: &str) -> TriMesh {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut tokens = text
-        .lines()
-        .map(|l| l.split('#').next().unwrap())
-        .flat_map(str::split_whitespace);
-    assert_eq!(tokens.next(), Some("OFF"));
-    let mut num = || tokens.next().expect("truncated OFF").to_string();
-    let nv: usize = num().parse().unwrap();
-    let nf: usize = num().parse().unwrap();
-    let _ne = num();
-    let v = (0..nv)
-        .map(|_| std::array::from_fn(|_| num().parse().unwrap()))
-        .collect();
-    let f = (0..nf)
-        .map(|_| {
-            assert_eq!(num(), "3", "only triangles expected");
-            std::array::from_fn(|_| num().parse().unwrap())
-        })
-        .collect();
-    TriMesh::new(v, f).unwrap()
-}
-
 #[test]
 fn clean_closed_surfaces_have_no_warnings_and_the_right_genus() {
     let r = MeshReport::of(&octahedron());
@@ -245,8 +220,8 @@ fn centroid_is_the_vertex_area_weighted_mean_and_moves_with_the_mesh() {
         assert!((cm[d] - (c[d] + t[d])).abs() < 1e-9);
     }
     let b = bounding_box(&moved);
-    for d in 0..3 {
-        assert!(b.min[d] <= cm[d] && cm[d] <= b.max[d]);
+    for (d, x) in cm.iter().enumerate() {
+        assert!(b.min[d] <= *x && *x <= b.max[d]);
     }
 }
 
@@ -256,7 +231,7 @@ fn faust_scan_report_is_self_consistent() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../../shared/data/faust_r/tr_reg_000.off"
     );
-    let mesh = read_off(path);
+    let mesh = fm_mesh::io::read_mesh(std::path::Path::new(path)).unwrap();
     let r = MeshReport::of(&mesh);
     assert_eq!(r.n_vertices, 4999);
     assert_eq!(r.n_components, 1);
