@@ -358,7 +358,9 @@ fn sorted_abs(eigenvalues: &[f64], what: &str) -> Result<Vec<f64>, SpectralError
     }
     let mut abs_ev: Vec<f64> = eigenvalues.iter().map(|v| v.abs()).collect();
     abs_ev.sort_by(f64::total_cmp);
-    if !(abs_ev[1] > 0.0) || !abs_ev[abs_ev.len() - 1].is_finite() {
+    if abs_ev[1].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+        || !abs_ev[abs_ev.len() - 1].is_finite()
+    {
         return Err(SpectralError::InvalidSize(format!(
             "{what}: automatic scales need a nonzero second eigenvalue (got {:?}); \
              is the shape split into several components?",

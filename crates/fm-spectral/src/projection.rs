@@ -157,9 +157,9 @@ impl FaceIndex {
             .iter()
             .map(|&[a, b, c]| {
                 let (pa, pb, pc) = (coords.row(a), coords.row(b), coords.row(c));
-                squared_distance(&pa, &pb)
-                    .max(squared_distance(&pb, &pc))
-                    .max(squared_distance(&pc, &pa))
+                squared_distance(pa, pb)
+                    .max(squared_distance(pb, pc))
+                    .max(squared_distance(pc, pa))
                     .sqrt()
             })
             .collect();
