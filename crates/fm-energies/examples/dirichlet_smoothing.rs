@@ -1,0 +1,181 @@
+//! Smooth a noisy pointwise map with the Dirichlet energy.
+//!
+//! S1 and S2 are the same surface (a generated bumpy sphere of 2562 vertices,
+//! or the mesh given as the first argument), S2's vertices in another order;
+//! the true map is that permutation. A noisy `p2p_21` sends 10% of S2's
+//! vertices to random vertices of S1. `Y_21` from the Dirichlet solve
+//! `(W_2 + mu A_2) Y = mu A_2 Pi_21 X_1` is much closer to the true positions
+//! than `Pi_21 X_1`, and as smooth as the shape itself.
+//!
+//! Run: `cargo run -p fm-energies --example dirichlet_smoothing [mesh.off]`
+
+use fm_energies::smooth::{make_energy, SmoothInput, SmoothKind, SmoothParams};
+use fm_mesh::preprocess::{preprocess, PreprocessOptions};
+use fm_mesh::{laplacian, LaplacianKind, TriMesh};
+use ndarray::Array2;
+
+fn bumpy_sphere(levels: usize) -> TriMesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut v: Vec<[f64; 3]> = vec![
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ];
+    let mut f: Vec<[usize; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut faces = Vec::new();
+        for &[a, b, c] in &f {
+            let mut m = |i: usize, j: usize| {
+                *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
+                    v.push(std::array::from_fn(|k| 0.5 * (v[i][k] + v[j][k])));
+                    v.len() - 1
+                })
+            };
+            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
+            faces.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        f = faces;
+    }
+    for p in &mut v {
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        let u = [p[0] / r, p[1] / r, p[2] / r];
+        let bump = 1.0 + 0.2 * (3.0 * u[0]).sin() * (2.0 * u[1]).cos();
+        *p = [bump * u[0], 1.3 * bump * u[1], 0.8 * bump * u[2]];
+    }
+    TriMesh::new(v, f).expect("valid generated mesh")
+}
+
+/// A tiny deterministic generator (splitmix64).
+fn next(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn mean_distance(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
+    let total: f64 = a
+        .rows()
+        .into_iter()
+        .zip(b.rows())
+        .map(|(x, y)| (&x - &y).dot(&(&x - &y)).sqrt())
+        .sum();
+    total / a.nrows() as f64
+}
+
+fn dirichlet(w: &sprs::CsMat<f64>, y: &Array2<f64>) -> f64 {
+    w.iter()
+        .map(|(v, (r, c))| v * y.row(r).dot(&y.row(c)))
+        .sum()
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let raw = match std::env::args().nth(1) {
+        Some(path) => fm_mesh::io::read_mesh(std::path::Path::new(&path))?,
+        None => bumpy_sphere(4),
+    };
+    // Centered, unit area: the scale every weight of the presets assumes.
+    let s1 = preprocess(&raw, &PreprocessOptions::default())?.mesh;
+    let n = s1.n_vertices();
+    let mut seed = 7u64;
+    // S2 = S1 reordered: vertex perm[i] of S2 is vertex i of S1.
+    let mut perm: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        perm.swap(i, (next(&mut seed) % (i as u64 + 1)) as usize);
+    }
+    let mut v2 = vec![[0.0; 3]; n];
+    for (old, &new) in perm.iter().enumerate() {
+        v2[new] = s1.vertices()[old];
+    }
+    let f2 = s1.faces().iter().map(|t| t.map(|i| perm[i])).collect();
+    let s2 = TriMesh::new(v2, f2)?;
+    let mut truth_21 = vec![0; n];
+    for (old, &new) in perm.iter().enumerate() {
+        truth_21[new] = old;
+    }
+    let noisy_21: Vec<usize> = truth_21
+        .iter()
+        .map(|&i| {
+            if next(&mut seed) % 10 == 0 {
+                (next(&mut seed) % n as u64) as usize
+            } else {
+                i
+            }
+        })
+        .collect();
+
+    let lap_2 = laplacian(&s2, LaplacianKind::Cotan)?;
+    let lap_1 = laplacian(&s1, LaplacianKind::Cotan)?;
+    let x_1 = s1.vertex_view().to_owned();
+    let truth = Array2::from_shape_fn((n, 3), |(j, c)| x_1[[truth_21[j], c]]);
+    let pulled = Array2::from_shape_fn((n, 3), |(j, c)| x_1[[noisy_21[j], c]]);
+    let identity_energy = dirichlet(&lap_2.stiffness, &s2.vertex_view().to_owned());
+
+    println!("{n} vertices, 10% of p2p_21 random");
+    println!(
+        "{:>8} {:>14} {:>18}",
+        "mu", "mean error", "Dirichlet / shape"
+    );
+    println!(
+        "{:>8} {:>14.5} {:>18.3}",
+        "Pi X_1",
+        mean_distance(&pulled, &truth),
+        dirichlet(&lap_2.stiffness, &pulled) / identity_energy
+    );
+    for couple_weight in [1e1, 1e2, 1e3, 1e4] {
+        let params = SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight,
+            ..SmoothParams::reference(SmoothKind::Dirichlet)
+        };
+        // Factors W_2 + mu A_2 once.
+        let mut energy = make_energy(&params, &s2, &lap_2, None)?;
+        let input = SmoothInput {
+            p2p_21: &noisy_21,
+            p2p_12: &[],
+            points_1: x_1.view(),
+            mass_1: &lap_1.mass,
+            y_prev: None,
+        };
+        let y_21 = energy.solve(&input)?;
+        println!(
+            "{:>8.0e} {:>14.5} {:>18.3}",
+            couple_weight,
+            mean_distance(&y_21, &truth),
+            dirichlet(&lap_2.stiffness, &y_21) / identity_energy
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,237 @@
+//! Functional-map updates: single, weighted bijective, orthogonalization.
+
+mod common;
+
+use common::{max_abs_diff, random_basis, Rng};
+use fm_energies::fmap_update::{fmap_bijective, fmap_single, orthogonalize, try_orthogonalize};
+use fm_energies::EnergyError;
+use ndarray::{Array2, ArrayView2};
+
+fn mass(rng: &mut Rng, n: usize) -> Vec<f64> {
+    (0..n).map(|_| 0.02 * (1.5 + rng.uniform())).collect()
+}
+
+/// `sum_j a_j ||a[j] - b[j]||^2`.
+fn a_norm_sq(a: &Array2<f64>, b: &Array2<f64>, mass: &[f64]) -> f64 {
+    (0..a.nrows())
+        .map(|j| {
+            mass[j]
+                * (0..a.ncols())
+                    .map(|c| (a[[j, c]] - b[[j, c]]).powi(2))
+                    .sum::<f64>()
+        })
+        .sum()
+}
+
+/// The objective of the weighted bijective update.
+#[allow(clippy::too_many_arguments)]
+fn bijective_objective(
+    c: &Array2<f64>,
+    p2p_21: &[usize],
+    p2p_12: &[usize],
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> f64 {
+    let pulled_1 = common::gather(&phi_1.to_owned(), p2p_21);
+    let pulled_2 = common::gather(&phi_2.to_owned(), p2p_12);
+    a_norm_sq(&phi_2.dot(c), &pulled_1, mass_2)
+        + w * a_norm_sq(&pulled_2.dot(c), &phi_1.to_owned(), mass_1)
+}
+
+#[test]
+fn fmap_single_matches_the_dense_formula_and_fm_spectral() {
+    let mut rng = Rng::new(10);
+    let (n1, n2, k1, k2) = (40, 33, 7, 5);
+    let mass_2 = mass(&mut rng, n2);
+    let phi_1 = rng.matrix(n1, k1);
+    let phi_2 = rng.matrix(n2, k2);
+    let p2p_21 = rng.map(n2, n1);
+    let c = fmap_single(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
+    assert_eq!(c.dim(), (k2, k1));
+    let mut pi = Array2::<f64>::zeros((n2, n1));
+    for (j, &i) in p2p_21.iter().enumerate() {
+        pi[[j, i]] = 1.0;
+    }
+    let a_2 = Array2::from_diag(&ndarray::Array1::from(mass_2.clone()));
+    let dense = phi_2.t().dot(&a_2).dot(&pi).dot(&phi_1);
+    assert!(max_abs_diff(&c, &dense) < 1e-12);
+    let other =
+        fm_spectral::maps::fmap_from_p2p(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
+    assert!(max_abs_diff(&c, &other) < 1e-12);
+    // Bad maps are errors.
+    assert!(matches!(
+        fmap_single(&p2p_21[1..], phi_1.view(), phi_2.view(), &mass_2),
+        Err(EnergyError::ShapeMismatch(_))
+    ));
+    let mut bad = p2p_21.clone();
+    bad[3] = n1;
+    assert!(matches!(
+        fmap_single(&bad, phi_1.view(), phi_2.view(), &mass_2),
+        Err(EnergyError::IndexOutOfRange { position: 3, .. })
+    ));
+}
+
+#[test]
+fn bijective_with_zero_weight_is_the_single_update() {
+    let mut rng = Rng::new(11);
+    let (n1, n2, k) = (50, 45, 8);
+    let (mass_1, mass_2) = (mass(&mut rng, n1), mass(&mut rng, n2));
+    let phi_1 = random_basis(&mut rng, &mass_1, k);
+    let phi_2 = random_basis(&mut rng, &mass_2, k);
+    let (p2p_21, p2p_12) = (rng.map(n2, n1), rng.map(n1, n2));
+    let single = fmap_single(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
+    let bij = fmap_bijective(
+        &p2p_21,
+        &p2p_12,
+        phi_1.view(),
+        phi_2.view(),
+        &mass_1,
+        &mass_2,
+        0.0,
+    )
+    .unwrap();
+    assert!(max_abs_diff(&single, &bij) < 1e-12);
+    // A positive weight changes it (the maps are not inverse of each other).
+    let bij = fmap_bijective(
+        &p2p_21,
+        &p2p_12,
+        phi_1.view(),
+        phi_2.view(),
+        &mass_1,
+        &mass_2,
+        1.0,
+    )
+    .unwrap();
+    assert!(max_abs_diff(&single, &bij) > 1e-3);
+    assert!(fmap_bijective(
+        &p2p_21,
+        &p2p_12,
+        phi_1.view(),
+        phi_2.view(),
+        &mass_1,
+        &mass_2,
+        -1.0
+    )
+    .is_err());
+}
+
+/// S1 is S2 with its vertices reordered (areas follow), the maps are the
+/// permutation and its inverse: the bijective update returns the exact C,
+/// which with full bases is orthogonal.
+#[test]
+fn bijective_update_recovers_a_permutation_exactly() {
+    let mut rng = Rng::new(12);
+    let n = 36;
+    let mass_2 = mass(&mut rng, n);
+    let perm = rng.permutation(n);
+    let p2p_21 = perm.clone();
+    let mut p2p_12 = vec![0; n];
+    let mut mass_1 = vec![0.0; n];
+    for (j, &i) in perm.iter().enumerate() {
+        p2p_12[i] = j;
+        mass_1[i] = mass_2[j];
+    }
+    let phi_1 = random_basis(&mut rng, &mass_1, n);
+    let phi_2 = random_basis(&mut rng, &mass_2, n);
+    let exact = fmap_single(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
+    let ortho_error = max_abs_diff(&exact.t().dot(&exact), &Array2::eye(n));
+    assert!(ortho_error < 1e-9, "C^T C - I: {ortho_error}");
+    for w in [0.3, 1.0, 25.0] {
+        let c = fmap_bijective(
+            &p2p_21,
+            &p2p_12,
+            phi_1.view(),
+            phi_2.view(),
+            &mass_1,
+            &mass_2,
+            w,
+        )
+        .unwrap();
+        assert!(max_abs_diff(&c, &exact) < 1e-9, "w = {w}");
+        // The map transfers the basis exactly: Phi_2 C = Pi_21 Phi_1.
+        let pulled = common::gather(&phi_1, &p2p_21);
+        assert!(max_abs_diff(&phi_2.dot(&c), &pulled) < 1e-8);
+    }
+}
+
+/// With unrelated maps and truncated bases, the result minimizes the
+/// weighted bijective objective: random perturbations never decrease it.
+#[test]
+fn bijective_update_minimizes_its_objective() {
+    let mut rng = Rng::new(13);
+    let (n1, n2, k) = (60, 52, 9);
+    let (mass_1, mass_2) = (mass(&mut rng, n1), mass(&mut rng, n2));
+    let phi_1 = random_basis(&mut rng, &mass_1, k);
+    let phi_2 = random_basis(&mut rng, &mass_2, k);
+    let (p2p_21, p2p_12) = (rng.map(n2, n1), rng.map(n1, n2));
+    let w = 0.8;
+    let c = fmap_bijective(
+        &p2p_21,
+        &p2p_12,
+        phi_1.view(),
+        phi_2.view(),
+        &mass_1,
+        &mass_2,
+        w,
+    )
+    .unwrap();
+    let f = |c: &Array2<f64>| {
+        bijective_objective(
+            c,
+            &p2p_21,
+            &p2p_12,
+            phi_1.view(),
+            phi_2.view(),
+            &mass_1,
+            &mass_2,
+            w,
+        )
+    };
+    let best = f(&c);
+    for eps in [1e-1, 1e-3] {
+        for _ in 0..10 {
+            let delta = rng.matrix(k, k) * eps;
+            let (plus, minus) = (f(&(&c + &delta)), f(&(&c - &delta)));
+            assert!(
+                plus >= best && minus >= best,
+                "eps {eps}: {plus} / {minus} < {best}"
+            );
+            // Zero gradient: the first-order change cancels.
+            assert!((plus - minus).abs() <= 1e-8 * (plus + minus - 2.0 * best).abs() + 1e-14);
+        }
+    }
+}
+
+#[test]
+fn orthogonalize_gives_the_nearest_orthogonal_matrix() {
+    let mut rng = Rng::new(14);
+    let k = 6;
+    let c = rng.matrix(k, k);
+    let q = orthogonalize(c.view());
+    assert!(max_abs_diff(&q.t().dot(&q), &Array2::eye(k)) < 1e-12);
+    let dist = |m: &Array2<f64>| common::sq_dist(m, &c);
+    let d_q = dist(&q);
+    for _ in 0..200 {
+        // Random orthogonal candidates: Q factors of random matrices, and
+        // small perturbations of the answer, re-orthogonalized.
+        let far = orthogonalize(rng.matrix(k, k).view());
+        let near = orthogonalize((&q + &(rng.matrix(k, k) * 1e-3)).view());
+        assert!(dist(&far) >= d_q && dist(&near) >= d_q);
+    }
+    // Rectangular: orthonormal rows (k2 < k1).
+    let wide = rng.matrix(3, 5);
+    let q = orthogonalize(wide.view());
+    assert_eq!(q.dim(), (3, 5));
+    assert!(max_abs_diff(&q.dot(&q.t()), &Array2::eye(3)) < 1e-12);
+    // An orthogonal input is a fixed point.
+    let r = orthogonalize(rng.matrix(4, 4).view());
+    assert!(max_abs_diff(&orthogonalize(r.view()), &r) < 1e-12);
+    // Non-finite input: NaN output, error from the checked version.
+    let mut bad = c.clone();
+    bad[[0, 0]] = f64::NAN;
+    assert!(orthogonalize(bad.view()).iter().all(|v| v.is_nan()));
+    assert!(try_orthogonalize(bad.view()).is_err());
+}
