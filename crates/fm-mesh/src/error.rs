@@ -89,6 +89,19 @@ pub enum MeshError {
     /// scaled to unit area.
     #[error("the mesh is degenerate: its total surface area is {area} (every face has zero area, or the coordinates overflow); it cannot be scaled to unit area. Check the file's coordinates and faces")]
     DegenerateArea { area: f64 },
+    /// A vertex id given as an argument (a geodesic source or target) is not a vertex of the mesh.
+    #[error("{role} vertex {vertex} is out of range (the mesh has {n_vertices} vertices; ids are 0-based)")]
+    VertexOutOfRange {
+        role: &'static str,
+        vertex: usize,
+        n_vertices: usize,
+    },
+    /// A sparse Cholesky factorization failed (the matrix is not numerically positive definite).
+    #[error("sparse Cholesky factorization of {matrix} failed: {reason}")]
+    Factorization {
+        matrix: &'static str,
+        reason: String,
+    },
     /// An argument outside what the mesh allows (a vertex id, a size).
     #[error("{0}")]
     InvalidArgument(String),
