@@ -83,15 +83,16 @@ fn real_cat_mesh_reads_with_its_7207_vertices() {
     assert_eq!(mesh.n_vertices(), 7207);
     assert_eq!(mesh.n_faces(), 14410);
     assert!(colors.is_none());
-    // Values as printed in the file, parsed to the nearest f64.
-    assert_eq!(
-        mesh.vertices()[0],
-        [
-            1.3579000000000001e-02,
-            2.1537700000000001e-01,
-            -1.7089099999999999e-01
-        ]
-    );
+    // The first vertex line of the file, parsed to the nearest f64.
+    let first: Vec<f64> = [
+        "1.3579000000000001e-02",
+        "2.1537700000000001e-01",
+        "-1.7089099999999999e-01",
+    ]
+    .iter()
+    .map(|t| t.parse().unwrap())
+    .collect();
+    assert_eq!(mesh.vertices()[0].to_vec(), first);
 }
 
 #[test]

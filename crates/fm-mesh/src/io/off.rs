@@ -138,26 +138,25 @@ fn read_header<R: BufRead>(
     };
     let mut tokens = first.split_ascii_whitespace();
     let keyword = tokens.next().unwrap_or_default();
-    let (layout, rest): (VertexLayout, Vec<String>) =
-        if keyword.starts_with(|c: char| c.is_ascii_digit()) {
-            // No keyword: some writers start directly with the counts.
-            (
-                VertexLayout::default(),
-                first.split_ascii_whitespace().map(String::from).collect(),
-            )
-        } else {
-            let layout = parse_keyword(keyword).map_err(|message| at.error(message))?;
-            let rest: Vec<String> = tokens.map(String::from).collect();
-            if rest
-                .first()
-                .is_some_and(|t| t.eq_ignore_ascii_case("BINARY"))
-            {
-                return Err(at.error(
-                    "binary OFF is not supported; convert the file to ASCII OFF, OBJ or PLY",
-                ));
-            }
-            (layout, rest)
-        };
+    let (layout, rest): (VertexLayout, Vec<String>) = if keyword.parse::<u64>().is_ok() {
+        // No keyword: some writers start directly with the counts.
+        (
+            VertexLayout::default(),
+            first.split_ascii_whitespace().map(String::from).collect(),
+        )
+    } else {
+        let layout = parse_keyword(keyword).map_err(|message| at.error(message))?;
+        let rest: Vec<String> = tokens.map(String::from).collect();
+        if rest
+            .first()
+            .is_some_and(|t| t.eq_ignore_ascii_case("BINARY"))
+        {
+            return Err(
+                at.error("binary OFF is not supported; convert the file to ASCII OFF, OBJ or PLY")
+            );
+        }
+        (layout, rest)
+    };
     let counts: Vec<String> = if rest.is_empty() {
         match lines.next_content_line()? {
             Some((text, _)) => text.split_ascii_whitespace().map(String::from).collect(),

@@ -216,7 +216,7 @@ fn check_header(
     if needed > payload_bytes as u128 + slack {
         let counts: Vec<String> = elements
             .iter()
-            .map(|(name, e)| format!("{} {name}", e.count))
+            .map(|(name, e)| format!("{} '{name}' elements", e.count))
             .collect();
         return Err((
             true,

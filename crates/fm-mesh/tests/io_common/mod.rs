@@ -10,7 +10,8 @@ pub fn shared_data(relative: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).join(relative)
 }
 
-/// Deterministic pseudo-random numbers in [0, 1) (64-bit LCG, high bits).
+/// Deterministic pseudo-random numbers: a 64-bit LCG state with the
+/// splitmix64 output mix (the raw LCG's low bits have tiny periods).
 pub struct Lcg(pub u64);
 
 impl Lcg {
@@ -19,7 +20,10 @@ impl Lcg {
             .0
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
-        self.0
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        z ^ (z >> 31)
     }
     pub fn next_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64

@@ -1,0 +1,109 @@
+//! A header declaring billions of elements, followed by a few lines of data,
+//! fails as truncated without reserving memory for the declared count.
+//!
+//! This test binary counts the largest single allocation request: a reader
+//! trusting the declared 4_000_000_000 would ask for tens of gigabytes.
+
+use fm_mesh::io::{parse_off, parse_ply};
+use fm_mesh::MeshError;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct LargestRequest;
+
+static LARGEST: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for LargestRequest {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        LARGEST.fetch_max(layout.size(), Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        LARGEST.fetch_max(new_size, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: LargestRequest = LargestRequest;
+
+/// Far below what 4e9 elements of any kind would need, far above what a
+/// capped reservation (65536 elements) needs.
+const LIMIT: usize = 16 << 20;
+
+fn assert_small_allocations() {
+    let largest = LARGEST.load(Ordering::Relaxed);
+    assert!(
+        largest < LIMIT,
+        "largest allocation request: {largest} bytes"
+    );
+}
+
+#[test]
+fn off_declaring_four_billion_vertices() {
+    let text = "OFF\n4000000000 12 0\n0 0 0\n1 0 0\n0 1 0\n";
+    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    assert!(
+        matches!(err, MeshError::Truncated { line: Some(5), .. }),
+        "{err:?}"
+    );
+    let message = err.to_string();
+    assert!(
+        message.starts_with("mesh.off:5: truncated file"),
+        "{message}"
+    );
+    assert!(message.contains("4000000000 vertices"), "{message}");
+    assert_small_allocations();
+}
+
+#[test]
+fn off_declaring_four_billion_faces_or_face_corners() {
+    let text = "OFF\n3 4000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    assert!(
+        matches!(err, MeshError::Truncated { line: Some(6), .. }),
+        "{err:?}"
+    );
+    let text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n";
+    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    assert!(matches!(err, MeshError::Parse { line: 6, .. }), "{err:?}");
+    assert_small_allocations();
+}
+
+#[test]
+fn ply_declaring_four_billion_vertices() {
+    for format in ["ascii", "binary_little_endian", "binary_big_endian"] {
+        let mut bytes = format!(
+            "ply\nformat {format} 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+        )
+        .into_bytes();
+        bytes.extend(b"0 0 0\n1 0 0\n0 1 0\n");
+        let err = parse_ply(&bytes, Path::new("mesh.ply")).unwrap_err();
+        assert!(
+            matches!(err, MeshError::Truncated { .. }),
+            "{format}: {err:?}"
+        );
+        assert!(err.to_string().contains("4000000000"), "{err}");
+    }
+    assert_small_allocations();
+}
+
+#[test]
+fn binary_ply_face_list_declaring_four_billion_corners() {
+    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n".to_vec();
+    bytes.extend([0u8; 36]);
+    bytes.extend(4_000_000_000u32.to_le_bytes());
+    for i in [0i32, 1, 2] {
+        bytes.extend(i.to_le_bytes());
+    }
+    let err = parse_ply(&bytes, Path::new("mesh.ply")).unwrap_err();
+    assert!(
+        matches!(err, MeshError::Truncated { line: None, .. }),
+        "{err:?}"
+    );
+    assert_small_allocations();
+}
