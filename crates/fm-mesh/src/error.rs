@@ -102,6 +102,20 @@ pub enum MeshError {
         matrix: &'static str,
         reason: String,
     },
+    /// A face is still degenerate (zero area) after intrinsic mollification.
+    #[error("face {face}: edge lengths {lengths:?} leave a zero-area triangle after mollification with mollify_factor {mollify_factor}; use a positive mollify_factor (default 1e-5), or remove faces whose vertices coincide")]
+    DegenerateIntrinsicFace {
+        face: usize,
+        lengths: [f64; 3],
+        mollify_factor: f64,
+    },
+    /// Intrinsic Delaunay edge flipping did not finish within its budget.
+    #[error("intrinsic Delaunay flipping did not converge: {flips} flips on a cover of {edges} edges (limit {limit}); the mesh is numerically degenerate: remove duplicate and zero-area faces or raise mollify_factor")]
+    IntrinsicFlipLimit {
+        flips: usize,
+        edges: usize,
+        limit: usize,
+    },
     /// An argument outside what the mesh allows (a vertex id, a size).
     #[error("{0}")]
     InvalidArgument(String),
