@@ -287,6 +287,77 @@ pub(crate) struct ErrorModel {
     eta: f64,
 }
 
+/// Unit roundoff of f64.
+const U64: f64 = f64::EPSILON / 2.0;
+
+/// Lanes of the hand-unrolled scans (lets LLVM vectorize the min / compare).
+const LANES: usize = 8;
+
+/// `min_x shift[x] - 2 dots[x]`.
+#[inline]
+fn min_shifted<T: GemmScalar>(dots: &[T], shift: &[f64]) -> f64 {
+    let mut acc = [f64::INFINITY; LANES];
+    let mut d_chunks = dots.chunks_exact(LANES);
+    let mut s_chunks = shift.chunks_exact(LANES);
+    for (d, s) in (&mut d_chunks).zip(&mut s_chunks) {
+        for k in 0..LANES {
+            let v = s[k] - 2.0 * d[k].to_f64();
+            acc[k] = if v < acc[k] { v } else { acc[k] };
+        }
+    }
+    let mut m = acc
+        .iter()
+        .fold(f64::INFINITY, |m, &v| if v < m { v } else { m });
+    for (d, s) in d_chunks.remainder().iter().zip(s_chunks.remainder()) {
+        let v = s - 2.0 * d.to_f64();
+        if v < m {
+            m = v;
+        }
+    }
+    m
+}
+
+/// Push `offset + x` for every x with `shift[x] - 2 dots[x] <= threshold`
+/// (ascending x).
+#[inline]
+fn push_at_most<T: GemmScalar>(
+    dots: &[T],
+    shift: &[f64],
+    threshold: f64,
+    offset: usize,
+    out: &mut Vec<u32>,
+) {
+    let mut d_chunks = dots.chunks_exact(LANES);
+    let mut s_chunks = shift.chunks_exact(LANES);
+    let mut base = 0;
+    for (d, s) in (&mut d_chunks).zip(&mut s_chunks) {
+        let mut v = [0.0; LANES];
+        let mut hit = false;
+        for k in 0..LANES {
+            v[k] = s[k] - 2.0 * d[k].to_f64();
+            hit |= v[k] <= threshold;
+        }
+        if hit {
+            for (k, &vk) in v.iter().enumerate() {
+                if vk <= threshold {
+                    out.push((offset + base + k) as u32);
+                }
+            }
+        }
+        base += LANES;
+    }
+    for (k, (d, s)) in d_chunks
+        .remainder()
+        .iter()
+        .zip(s_chunks.remainder())
+        .enumerate()
+    {
+        if s - 2.0 * d.to_f64() <= threshold {
+            out.push((offset + base + k) as u32);
+        }
+    }
+}
+
 /// Higham's `gamma_n = n u / (1 - n u)`.
 fn gamma(n: usize, unit_roundoff: f64) -> f64 {
     let nu = n as f64 * unit_roundoff;
@@ -334,16 +405,18 @@ impl ErrorModel {
         self.kappa * norms + self.gamma_direct * approx.abs() + self.eta
     }
 
-    /// A pair has `F >= approx - bound`; `|G| <= 2 (nx + nq)` when the
-    /// dot product is within its bound, so this never underestimates.
+    /// A pair has `F >= approx - bound`.
     #[inline]
     fn lower(&self, approx: f64, norms: f64) -> f64 {
         approx - self.bound(approx, norms)
     }
 
-    #[inline]
-    fn upper(&self, approx: f64, norms: f64) -> f64 {
-        approx + self.bound(approx, norms)
+    /// The coefficient `k` of the linear bound `|G - F| <= k (nx + nq) + eta`
+    /// used by the fast scan: `|G| <= 2 (nx + nq)` (up to the dot product's
+    /// own rounding), and `16 u` absorbs the rounding of the scan's own few
+    /// operations on magnitudes `<= 4 (nx + nq)`.
+    fn linear_kappa(&self) -> f64 {
+        self.kappa + 2.01 * self.gamma_direct + 16.0 * f64::EPSILON
     }
 }
 
@@ -444,6 +517,9 @@ fn gemm_nearest_typed<T: GemmScalar>(
     let norms_2 = rows_2.sq_norms();
     let data_1: Vec<T> = rows_1.data.iter().map(|&v| T::from_f64(v)).collect();
     let block_rows = BLOCK_ROWS.min(n1);
+    let kappa = model.linear_kappa();
+    let shift_lo_all: Vec<f64> = norms_1.iter().map(|&nx| (1.0 - kappa) * nx).collect();
+    let shift_hi_all: Vec<f64> = norms_1.iter().map(|&nx| (1.0 + kappa) * nx).collect();
 
     let mut p2p = vec![0usize; n2];
     let mut dist = vec![0.0f64; n2];
@@ -458,32 +534,32 @@ fn gemm_nearest_typed<T: GemmScalar>(
                 .map(|&v| T::from_f64(v))
                 .collect();
             let mut dots = vec![T::from_f64(0.0); block_rows * n_q];
-            // Per query: the smallest upper bound so far and the rows whose
-            // lower bound was below it when they were scanned.
+            // Per query: the smallest upper bound of F so far, and the rows
+            // whose lower bound was below it when they were scanned (a
+            // superset of the final candidates, re-ranked exactly below).
             let mut best_upper = vec![f64::INFINITY; n_q];
             let mut candidates: Vec<Vec<u32>> = vec![Vec::new(); n_q];
             let mut block_start = 0;
             while block_start < n1 {
                 let block_len = block_rows.min(n1 - block_start);
                 gemm_block(&data_1, d, block_start, block_len, &queries, n_q, &mut dots);
+                let block = block_start..block_start + block_len;
+                let shift_lo = &shift_lo_all[block.clone()];
+                let shift_hi = &shift_hi_all[block];
                 for q in 0..n_q {
                     let nq = norms_2[q_start + q];
                     let column = &dots[q * block_len..(q + 1) * block_len];
-                    let norms_block = &norms_1[block_start..block_start + block_len];
-                    let mut upper_min = best_upper[q];
-                    let cands = &mut candidates[q];
-                    for (x, (&dot, &nx)) in column.iter().zip(norms_block).enumerate() {
-                        let approx = nx + nq - 2.0 * dot.to_f64();
-                        let norms = nx + nq;
-                        if model.lower(approx, norms) <= upper_min {
-                            cands.push((block_start + x) as u32);
-                            let up = model.upper(approx, norms);
-                            if up < upper_min {
-                                upper_min = up;
-                            }
-                        }
+                    // Upper bound of F over this block: min_x (1 + k) nx - 2 dot,
+                    // plus the query's share, rounded upward.
+                    let v = min_shifted(column, shift_hi) + (1.0 + kappa) * nq + model.eta;
+                    let upper = v + 4.0 * U64 * v.abs();
+                    if upper < best_upper[q] {
+                        best_upper[q] = upper;
                     }
-                    best_upper[q] = upper_min;
+                    let u = best_upper[q];
+                    // Rows with (1 - k) nx - 2 dot <= threshold may have F <= u.
+                    let threshold = u - (1.0 - kappa) * nq + model.eta + 4.0 * U64 * (u.abs() + nq);
+                    push_at_most(column, shift_lo, threshold, block_start, &mut candidates[q]);
                 }
                 block_start += block_len;
             }
