@@ -128,7 +128,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let noisy_21: Vec<usize> = truth_21
         .iter()
         .map(|&i| {
-            if next(&mut seed) % 10 == 0 {
+            if next(&mut seed).is_multiple_of(10) {
                 (next(&mut seed) % n as u64) as usize
             } else {
                 i

@@ -1,13 +1,17 @@
 //! Functional-map updates from pointwise maps (ALGORITHM.md section 3).
 //!
 //! Direction: `C_12` (k2 x k1) transfers coefficients from S1 to S2 and comes
-//! from `p2p_21` (n2 entries, vertex of S1 for each vertex of S2).
+//! from `p2p_21` (n2 entries, vertex of S1 for each vertex of S2). Each
+//! update exists for vertex maps (`&[usize]`) and, with the `_point_map(s)`
+//! suffix, for either form of `fm_spectral::maps::PointMap` (vertex or
+//! vertex-to-point).
 
 use crate::check;
 use crate::EnergyError;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use fm_mesh::linalg::{faer_view, to_ndarray};
+use fm_spectral::maps::PointMap;
 use ndarray::{Array2, ArrayView2};
 
 fn check_basis(what: &str, phi: &ArrayView2<f64>, mass: &[f64]) -> Result<(), EnergyError> {
@@ -81,12 +85,26 @@ pub fn fmap_bijective(
         phi_2.nrows(),
     )?;
     check::weight("fmap_bijective: w (bij_weight / couple_weight)", w)?;
+    let pulled_1 = check::gather_rows(phi_1, p2p_21);
+    let pulled_2 = check::gather_rows(phi_2, p2p_12);
+    bijective_from_pullbacks(pulled_1, pulled_2, phi_1, phi_2, mass_1, mass_2, w)
+}
+
+/// The weighted bijective update from the pulled-back bases
+/// `Phi_1^pb = Pi_21 Phi_1` (n2 x k1) and `Phi_2^pb = Pi_12 Phi_2` (n1 x k2).
+fn bijective_from_pullbacks(
+    pulled_1: Array2<f64>,
+    pulled_2: Array2<f64>,
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> Result<Array2<f64>, EnergyError> {
     let k2 = phi_2.ncols();
     // Right-hand side, k2 x k1.
-    let pulled_1 = check::scale_rows(check::gather_rows(phi_1, p2p_21), mass_2);
-    let mut rhs = check::matmul_tn(phi_2, pulled_1.view());
-    // Phi_2^pb (n1 x k2) and A_1 Phi_2^pb.
-    let pulled_2 = check::gather_rows(phi_2, p2p_12);
+    let weighted_1 = check::scale_rows(pulled_1, mass_2);
+    let mut rhs = check::matmul_tn(phi_2, weighted_1.view());
     let weighted_2 = check::scale_rows(pulled_2.clone(), mass_1);
     rhs.scaled_add(w, &check::matmul_tn(weighted_2.view(), phi_1));
     let mut lhs = check::matmul_tn(weighted_2.view(), pulled_2.view());
@@ -106,6 +124,55 @@ pub fn fmap_bijective(
     let c_12 = to_ndarray(solution.as_ref());
     check::finite("fmap_bijective: C_12", &c_12.view())?;
     Ok(c_12)
+}
+
+/// [`fmap_single`] for either form of `Pi_21` (vertex or vertex-to-point,
+/// n2 rows into S1): `C_12 = Phi_2^T A_2 Pi_21 Phi_1` (k2 x k1).
+pub fn fmap_single_point_map(
+    map_21: &PointMap,
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_2: &[f64],
+) -> Result<Array2<f64>, EnergyError> {
+    check_basis("fmap_single_point_map: phi_2 / mass_2", &phi_2, mass_2)?;
+    check_rows("fmap_single_point_map: map_21", map_21, phi_2.nrows())?;
+    let pulled = check::scale_rows(map_21.pull_back(phi_1)?, mass_2);
+    Ok(check::matmul_tn(phi_2, pulled.view()))
+}
+
+/// [`fmap_bijective`] for either form of the maps: `map_21` (n2 rows into
+/// S1, `Pi_21`) and `map_12` (n1 rows into S2, `Pi_12`). Returns `C_12` (k2 x k1).
+#[allow(clippy::too_many_arguments)]
+pub fn fmap_bijective_point_maps(
+    map_21: &PointMap,
+    map_12: &PointMap,
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> Result<Array2<f64>, EnergyError> {
+    check_basis("fmap_bijective_point_maps: phi_1 / mass_1", &phi_1, mass_1)?;
+    check_basis("fmap_bijective_point_maps: phi_2 / mass_2", &phi_2, mass_2)?;
+    check_rows("fmap_bijective_point_maps: map_21", map_21, phi_2.nrows())?;
+    check_rows("fmap_bijective_point_maps: map_12", map_12, phi_1.nrows())?;
+    check::weight(
+        "fmap_bijective_point_maps: w (bij_weight / couple_weight)",
+        w,
+    )?;
+    let pulled_1 = map_21.pull_back(phi_1)?;
+    let pulled_2 = map_12.pull_back(phi_2)?;
+    bijective_from_pullbacks(pulled_1, pulled_2, phi_1, phi_2, mass_1, mass_2, w)
+}
+
+fn check_rows(what: &str, map: &PointMap, n: usize) -> Result<(), EnergyError> {
+    if map.n_rows() != n {
+        return Err(EnergyError::ShapeMismatch(format!(
+            "{what}: has {} rows but its domain has {n} vertices",
+            map.n_rows()
+        )));
+    }
+    Ok(())
 }
 
 /// `U V^T` of the thin SVD `C = U S V^T`: the orthogonal (for rectangular C,

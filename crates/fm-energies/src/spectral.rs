@@ -128,9 +128,10 @@ pub fn try_block_energy(block: &EmbeddingBlock, p2p_21: &[usize]) -> Result<f64,
 ///   spectral blocks"), so it enters the energy squared: 0.25 gives 1/16;
 /// - `normalize_terms` divides each embedding by `sqrt(k)`, k its width
 ///   (k1 for coupling, k2 for orthogonal coupling, bijectivity and
-///   conformal). The descriptor block is divided by `sqrt(p)`, p the number
-///   of descriptors, as the reference does (ALGORITHM.md says k for every
-///   block; p is that block's width).
+///   conformal). The descriptor block (width p, the number of descriptors) is
+///   also divided by `sqrt(k)` (k = k2), as ALGORITHM.md says for every
+///   spectral block; the reference's `descriptor_emb` divides it by `sqrt(p)`
+///   instead (no preset uses descriptors).
 ///
 /// In the reference `orth_coupling` is a switch that adds the orthogonal
 /// coupling block with the *coupling* weight; here it is a weight of its own:
@@ -301,7 +302,7 @@ pub fn spectral_blocks_21(
             name: "descriptors",
             emb_1: check::matmul(phi_1, d_1),
             emb_2: check::matmul(phi_2, d_2),
-            weight: block_weight(terms.descriptor, p),
+            weight: block_weight(terms.descriptor, k2),
         });
     }
     Ok(blocks)
@@ -314,7 +315,7 @@ pub fn spectral_blocks_21(
 /// `weight = couple_weight * gamma^2 / (normalize ? sum_j A_2[j] ||Y_21[j]||^2 : 1)`.
 ///
 /// That is ALGORITHM.md's "scaled by sqrt(couple_weight), divided by
-/// sqrt(sum_j A_2[j] ||Y_21[j]||^2), then multiplied by gamma_t" applied to the
+/// `sqrt(sum_j A_2[j] ||Y_21[j]||^2)`, then multiplied by gamma_t" applied to the
 /// embeddings. `gamma` (the smoothness factor `gamma_t`) multiplies the
 /// **embedding**, so it enters the weight squared: the reference sets
 /// `sm_params.global_reweight = gamma_t` and `get_primal_embeddings_21`

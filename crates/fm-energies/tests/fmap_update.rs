@@ -235,3 +235,95 @@ fn orthogonalize_gives_the_nearest_orthogonal_matrix() {
     assert!(orthogonalize(bad.view()).iter().all(|v| v.is_nan()));
     assert!(try_orthogonalize(bad.view()).is_err());
 }
+
+fn random_precise_map(
+    rng: &mut Rng,
+    n_rows: usize,
+    n_target: usize,
+) -> fm_spectral::maps::PrecisePointMap {
+    let mut faces_vertices = Vec::new();
+    let mut weights = Vec::new();
+    for _ in 0..n_rows {
+        faces_vertices.push([
+            rng.below(n_target),
+            rng.below(n_target),
+            rng.below(n_target),
+        ]);
+        let raw = [
+            rng.uniform() + 1.0,
+            rng.uniform() + 1.0,
+            rng.uniform() + 1.0,
+        ];
+        let s: f64 = raw.iter().sum();
+        weights.push(raw.map(|v| v / s));
+    }
+    fm_spectral::maps::PrecisePointMap {
+        faces_vertices,
+        weights,
+    }
+}
+
+#[test]
+fn point_map_updates_agree_with_vertex_maps_and_the_dense_formula() {
+    use fm_energies::fmap_update::{fmap_bijective_point_maps, fmap_single_point_map};
+    use fm_spectral::maps::PointMap;
+    let mut rng = Rng::new(15);
+    let (n1, n2, k) = (45, 38, 7);
+    let (mass_1, mass_2) = (mass(&mut rng, n1), mass(&mut rng, n2));
+    let phi_1 = random_basis(&mut rng, &mass_1, k);
+    let phi_2 = random_basis(&mut rng, &mass_2, k);
+    let (p2p_21, p2p_12) = (rng.map(n2, n1), rng.map(n1, n2));
+    let (v21, v12) = (
+        PointMap::Vertex(p2p_21.clone()),
+        PointMap::Vertex(p2p_12.clone()),
+    );
+    let w = 0.6;
+    let single = fmap_single(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
+    assert!(
+        max_abs_diff(
+            &single,
+            &fmap_single_point_map(&v21, phi_1.view(), phi_2.view(), &mass_2).unwrap()
+        ) < 1e-13
+    );
+    let bij = fmap_bijective(
+        &p2p_21,
+        &p2p_12,
+        phi_1.view(),
+        phi_2.view(),
+        &mass_1,
+        &mass_2,
+        w,
+    )
+    .unwrap();
+    let bij_pm =
+        fmap_bijective_point_maps(&v21, &v12, phi_1.view(), phi_2.view(), &mass_1, &mass_2, w)
+            .unwrap();
+    assert!(max_abs_diff(&bij, &bij_pm) < 1e-13);
+    // Genuine vertex-to-point maps: the single update is Phi_2^T A_2 Pi_21 Phi_1
+    // with the sparse Pi_21, and the bijective one minimizes its objective.
+    let (p21, p12) = (
+        PointMap::Precise(random_precise_map(&mut rng, n2, n1)),
+        PointMap::Precise(random_precise_map(&mut rng, n1, n2)),
+    );
+    let pi_21 = common::dense(&p21.to_sparse(n1).unwrap());
+    let pi_21 = Array2::from_shape_fn((n2, n1), |(i, j)| pi_21[(i, j)]);
+    let a_2 = Array2::from_diag(&ndarray::Array1::from(mass_2.clone()));
+    let expected = phi_2.t().dot(&a_2).dot(&pi_21).dot(&phi_1);
+    let c = fmap_single_point_map(&p21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
+    assert!(max_abs_diff(&c, &expected) < 1e-12);
+    let c = fmap_bijective_point_maps(&p21, &p12, phi_1.view(), phi_2.view(), &mass_1, &mass_2, w)
+        .unwrap();
+    let f = |c: &Array2<f64>| {
+        let pulled_1 = p21.pull_back(phi_1.view()).unwrap();
+        let pulled_2 = p12.pull_back(phi_2.view()).unwrap();
+        a_norm_sq(&phi_2.dot(c), &pulled_1, &mass_2)
+            + w * a_norm_sq(&pulled_2.dot(c), &phi_1, &mass_1)
+    };
+    let best = f(&c);
+    for _ in 0..10 {
+        let delta = rng.matrix(k, k) * 1e-2;
+        assert!(f(&(&c + &delta)) >= best && f(&(&c - &delta)) >= best);
+    }
+    // Rows that do not fit are errors.
+    assert!(fmap_single_point_map(&v12, phi_1.view(), phi_2.view(), &mass_2).is_err());
+}

@@ -181,8 +181,8 @@ fn spectral_blocks_vanish_at_the_true_map_and_nn_recovers_it() {
 }
 
 /// The conformal block's energy at the identity of one shape with C = I is
-/// zero, and its weight follows normalize / global_reweight; descriptors are
-/// divided by their count p.
+/// zero, and its weight follows normalize / global_reweight, as the
+/// descriptors' weight does.
 #[test]
 fn conformal_and_descriptor_blocks_have_the_documented_weights() {
     let mut rng = Rng::new(4);
@@ -218,7 +218,8 @@ fn conformal_and_descriptor_blocks_have_the_documented_weights() {
     assert!((blocks[0].weight - 3.0 * 4.0 / k as f64).abs() < 1e-14);
     assert!(block_energy(&blocks[0], &id) < 1e-20);
     assert_eq!(blocks[1].name, "descriptors");
-    assert!((blocks[1].weight - 5.0 * 4.0 / p as f64).abs() < 1e-14);
+    // Divided by k (ALGORITHM.md), not by p (the reference).
+    assert!((blocks[1].weight - 5.0 * 4.0 / k as f64).abs() < 1e-14);
     assert_eq!(blocks[1].emb_1.dim(), (n, p));
     // A C that does not commute with Lambda has a positive conformal energy.
     let mut c = identity.clone();

@@ -12,6 +12,10 @@
 //! `b(R)_i = sum_j (w_ij / 2) (R_i + R_j) e_ij`: the normalization under which
 //! the reference's global step `(W + mu I) Y = b(R) + mu Pi X` is exactly the
 //! minimizer of `E_arap + mu ||Y - Pi X||^2`.
+//!
+//! The cotan weights are negative across edges opposite obtuse angles, so
+//! `E_arap` (unlike `tr(Y^T W Y)`, W being PSD) can be slightly negative on
+//! real meshes; the local and global steps still minimize it exactly.
 
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
