@@ -1,12 +1,48 @@
 //! # fm-eval
 //!
-//! Evaluation. It owns:
-//! - [`metrics`]: accuracy, bijectivity, coverage, smoothness, conformal distortion;
-//! - [`ground_truth`]: identity, map files, `.vts` template correspondences;
-//! - [`datasets`]: FAUST, FAUST_r, TOSCA, DeformingThings4D-Matching, generic folders;
-//! - [`tables`]: evaluation tables (CSV, Markdown, JSON).
+//! Evaluation of pointwise maps between shapes. It owns:
+//! - [`metrics`]: accuracy, bijectivity, coverage, smoothness (Dirichlet
+//!   energy), conformal distortion, cumulative error curves, each with its
+//!   exact formula and direction;
+//! - [`ground_truth`]: identity, map files, `.vts` template correspondences,
+//!   sparse pairs, all validated with errors naming the file and line;
+//! - [`shape`]: [`EvalShape`], a processed mesh with its cached geometry
+//!   (areas, cotan stiffness, heat-method factorization);
+//! - [`report`]: every metric of a map at once, in the user's original ids,
+//!   and the JSON `fm eval` / `fm match` print;
+//! - [`landmarks`]: farthest-point landmarks over ground-truth points;
+//! - [`datasets`]: FAUST, FAUST_r, TOSCA, DeformingThings4D-Matching and
+//!   described folders;
+//! - [`tables`]: per-pair result rows, CSV, Markdown and JSON summaries.
+//!
+//! Conventions: SRC is the source, TGT the target; `p2p_12` has n_src
+//! entries (the TGT vertex of each SRC vertex, `fm match`'s
+//! `src_to_tgt.txt`), `p2p_21` n_tgt entries. Meshes are centered and scaled
+//! to unit area before anything is measured, so geodesic figures are in
+//! units of sqrt(area), x100.
+//!
+//! ```no_run
+//! use fm_eval::{report, EvalShape, GroundTruth};
+//! let read = |p: &str| fm_mesh::io::read_mesh(std::path::Path::new(p)).unwrap();
+//! let (a, b) = (read("a.off"), read("b.off"));
+//! let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&b).unwrap());
+//! let gt = GroundTruth::identity(a.n_vertices(), b.n_vertices()).unwrap();
+//! let map: Vec<usize> = (0..a.n_vertices()).collect();
+//! let m = report::evaluate(&src, &tgt, &map, None, &gt, &Default::default()).unwrap();
+//! assert_eq!(m.accuracy, 0.0);
+//! ```
 
 pub mod datasets;
+mod error;
 pub mod ground_truth;
+pub mod landmarks;
 pub mod metrics;
+pub mod report;
+pub mod shape;
 pub mod tables;
+pub mod viz;
+
+pub use error::EvalError;
+pub use ground_truth::{GroundTruth, GroundTruthKind, IdBase};
+pub use report::{evaluate, metrics_json, MetricOptions, Metrics};
+pub use shape::{EvalShape, GeodesicMethod};

@@ -1,1 +1,1 @@
-//! (skeleton: to be filled under issue 4)
+//! (tables: in progress)
