@@ -28,11 +28,28 @@
 //!
 //! ## Where this differs from the authors' code
 //!
-//! The reference is the authors' smoothFM (v1) on top of pyFM. Each deviation
-//! is documented at the item concerned; in short: the nICP stiffness uses the
-//! cotan weights `w_ij` (the reference's incidence matrix squares them), and
-//! the RHM bijectivity term reads `||Pi_12 Y_21 - X_1||` (ALGORITHM.md's text
-//! writes `X_2` but its right-hand side, and the reference, use `X_1`).
+//! The reference is the authors' smoothFM (v1) on top of pyFM; ALGORITHM.md
+//! wins where the two disagree. Each deviation is documented at the item
+//! concerned; in short:
+//! - nICP's stiffness uses the cotan weights `w_ij` (the reference's
+//!   incidence matrix squares them), see [`smooth::nicp`];
+//! - the descriptor block is normalized by `sqrt(k)` like every spectral
+//!   block (the reference uses `sqrt(p)`), see [`spectral::SpectralTerms`];
+//! - the RHM bijectivity term reads `||Pi_12 Y_21 - X_1||` (ALGORITHM.md's
+//!   text writes `X_2`, but its right-hand side and the reference use `X_1`);
+//! - Smooth Shells is not in the reference code; [`smooth::shells`] follows
+//!   the seed's description.
+//!
+//! Matching the reference: `global_reweight` and the smoothness factor
+//! `gamma_t` multiply *embeddings* (so weights by their square); ARAP's
+//! local step starts from `Pi_21 X_1`; ARAP's coupling and nICP's data term
+//! are unweighted by area (nICP has an option for the seed's area weights).
+//!
+//! ## Energy values
+//!
+//! [`smooth::SmoothnessEnergy::energy`] returns "smoothness + mu coupling"
+//! with `mu = couple_weight / smooth_weight`, i.e. the weighted energy
+//! divided by `smooth_weight`: the quantity each solve decreases.
 
 mod check;
 mod error;

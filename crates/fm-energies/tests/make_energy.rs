@@ -129,3 +129,56 @@ fn make_energy_rejects_bad_parameters() {
         Err(EnergyError::ShapeMismatch(_))
     ));
 }
+
+/// A real scan (FAUST_r, ~5000 vertices, obtuse triangles hence some
+/// negative cotan weights), preprocessed: every kind decreases its energy
+/// from `Pi_21 X_1` (Shells: from its projected start) on a noisy self-map.
+#[test]
+fn every_kind_decreases_its_energy_on_a_real_mesh() {
+    use fm_mesh::preprocess::{preprocess, PreprocessOptions};
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/faust_r/tr_reg_000.off"
+    );
+    let raw = fm_mesh::io::read_mesh(std::path::Path::new(path)).expect("shared FAUST_r data");
+    let mesh = preprocess(&raw, &PreprocessOptions::default())
+        .unwrap()
+        .mesh;
+    let lap = cotan(&mesh);
+    let n = mesh.n_vertices();
+    let basis = fm_spectral::eigen::eigen_basis(&lap, 50, &Default::default()).unwrap();
+    let mut rng = Rng::new(51);
+    let x = points(&mesh);
+    let p2p = noisy_identity(&mut rng, n, 0.1);
+    let start_target = gather(&x, &p2p);
+    for kind in SmoothKind::ALL {
+        let params = SmoothParams::reference(kind);
+        let mut energy = make_energy(&params, &mesh, &lap, Some(&basis)).unwrap();
+        let inp = SmoothInput {
+            p2p_21: &p2p,
+            p2p_12: &p2p,
+            points_1: x.view(),
+            mass_1: &lap.mass,
+            y_prev: None,
+        };
+        let y = energy.solve(&inp).unwrap();
+        let start = if kind == SmoothKind::Shells {
+            let mut offset = &start_target - &x;
+            for (mut row, &a) in offset.rows_mut().into_iter().zip(&lap.mass) {
+                row *= a;
+            }
+            let phi = basis.truncated(params.shells_k).unwrap();
+            &x + &phi.dot(&phi.t().dot(&offset))
+        } else {
+            start_target.clone()
+        };
+        let (e_start, e_y) = (
+            energy.energy(&inp, start.view()),
+            energy.energy(&inp, y.view()),
+        );
+        assert!(
+            e_y.is_finite() && e_y < e_start,
+            "{kind:?}: {e_y} !< {e_start}"
+        );
+    }
+}
