@@ -12,6 +12,9 @@
 //! produced (deterministic for a given input, but not canonical).
 
 mod dense;
+mod lanczos;
+mod random;
+mod shift_invert;
 
 pub use dense::{dense_eigen, DENSE_MAX_VERTICES};
 
@@ -30,12 +33,20 @@ pub struct EigenOptions {
     /// Number of vectors per Lanczos block (4-8 resolves multiplicities
     /// up to the block size in one step and amortizes the solves).
     pub block_size: usize,
-    /// Relative residual at which a Ritz pair is accepted:
-    /// `||W phi - lambda A phi|| <= tolerance * (|lambda| + |shift|) * ||A phi||`
-    /// (norms in the A^{-1} inner product).
+    /// Relative residual at which an eigenpair is accepted:
+    /// `||W phi - lambda A phi||_{A^{-1}} <= tolerance * (lambda - shift)`
+    /// for `||phi||_A = 1` (the Euclidean residual of the symmetrized
+    /// problem `A^{-1/2} W A^{-1/2}`).
     pub tolerance: f64,
     /// Maximum number of thick restarts before giving up.
     pub max_restarts: usize,
+    /// Extra eigenpairs converged beyond the K returned. A cluster straddling
+    /// the K-th eigenvalue converges slowly at its lower end; converging a
+    /// few more pairs makes the K returned ones complete (no gap at the top).
+    pub guard_pairs: usize,
+    /// Seed of the pseudo-random Lanczos start block (fixed, so that the
+    /// basis is reproducible bit for bit).
+    pub seed: u64,
 }
 
 impl Default for EigenOptions {
@@ -45,28 +56,112 @@ impl Default for EigenOptions {
             block_size: 6,
             tolerance: 1e-10,
             max_restarts: 100,
+            guard_pairs: 8,
+            seed: 0x5EED_F00D_CAFE_0001,
         }
     }
 }
 
 /// The `k` smallest eigenpairs of `W phi = lambda A phi` for `laplacian`
-/// (W n x n, mass n entries > 0).
+/// (stiffness W n x n, lumped mass A: n entries > 0).
 ///
 /// Returns a [`Basis`]: `k` eigenvalues ascending, vectors n x k with
 /// `Phi^T A Phi = I`; signs as in the module documentation.
+///
+/// Method: `W - shift A` is factorized once (sparse Cholesky); a
+/// thick-restart block Lanczos with full reorthogonalization finds the
+/// `k + guard_pairs` largest eigenvalues `theta = 1 / (lambda - shift)` of the
+/// symmetrized shift-inverted operator (see `shift_invert.rs`,
+/// `lanczos.rs`). Memory: O(n k) dense plus the Cholesky factor.
+///
+/// When `k` is too close to `n` for a Krylov method (the basis needs about
+/// `2 (k + guard_pairs)` vectors), meshes of at most 3000 vertices fall back
+/// to [`dense_eigen`]; larger ones get [`SpectralError::InvalidSize`].
+///
+/// Errors: [`SpectralError::InvalidSize`] for `k == 0`, `k > n` or the case
+/// above; [`SpectralError::ShapeMismatch`] when W and the mass disagree;
+/// [`SpectralError::Numerical`] for non-finite input, non-positive mass, a
+/// failed factorization (shift not below the spectrum) or non-convergence.
 pub fn eigen_basis(
     laplacian: &Laplacian,
     k: usize,
     opts: &EigenOptions,
 ) -> Result<Basis, SpectralError> {
-    let _ = opts;
     let n = check_input(laplacian, k)?;
-    if n <= 3000 {
-        return dense_eigen(laplacian, k);
+    check_options(opts)?;
+    let b = std::env::var("FM_B").ok().and_then(|x| x.parse().ok()).unwrap_or(opts.block_size);
+    let mfac: f64 = std::env::var("FM_MFAC").ok().and_then(|x| x.parse().ok()).unwrap_or(2.0);
+    let nev = (k + opts.guard_pairs).min(n);
+    let max_dim = ((mfac * nev as f64) as usize).max(nev + 4 * b).div_ceil(b) * b;
+    let max_dim = max_dim.min(n.saturating_sub(b));
+    if nev + 2 * b > max_dim || n < 8 * b {
+        if n <= DENSE_FALLBACK_MAX_VERTICES {
+            return dense_eigen(laplacian, k);
+        }
+        return Err(SpectralError::InvalidSize(format!(
+            "asked for k = {k} eigenpairs of a mesh with n = {n} vertices: the Lanczos solver \
+             needs about 2 (k + {}) + {b} <= n; use k <= {} (or the dense solver on meshes of at \
+             most {DENSE_FALLBACK_MAX_VERTICES} vertices)",
+            opts.guard_pairs,
+            (n.saturating_sub(3 * b)) / 2 - opts.guard_pairs.min(n / 2)
+        )));
     }
-    Err(SpectralError::InvalidSize(format!(
-        "eigen_basis: the sparse solver is not available yet (n = {n}, k = {k})"
-    )))
+    let t0 = std::time::Instant::now();
+    let operator = shift_invert::ShiftInvert::new(laplacian, opts.shift)?;
+    if std::env::var_os("FM_EIGEN_TRACE").is_some() {
+        eprintln!("factorization {:.3}", t0.elapsed().as_secs_f64());
+    }
+    let params = lanczos::LanczosParams {
+        nev,
+        block_size: b,
+        // tuning
+        max_dim,
+        tolerance: opts.tolerance,
+        max_restarts: opts.max_restarts,
+        seed: opts.seed,
+    };
+    let pairs = lanczos::largest_eigenpairs(
+        n,
+        |x, y| operator.apply(x, y),
+        |x, y| operator.apply_inverse(x, y),
+        &params,
+    )?;
+    let inv_sqrt_mass: Vec<f64> = laplacian.mass.iter().map(|a| 1.0 / a.sqrt()).collect();
+    let eigenvalues: Vec<f64> = pairs.values[..k]
+        .iter()
+        .map(|&theta| opts.shift + 1.0 / theta)
+        .collect();
+    let mut vectors =
+        Array2::from_shape_fn((n, k), |(i, j)| pairs.vectors[(i, j)] * inv_sqrt_mass[i]);
+    normalize_signs(&mut vectors);
+    Basis::new(eigenvalues, vectors)
+}
+
+/// Meshes up to this size fall back to [`dense_eigen`] when `k` is too close
+/// to `n` for Lanczos.
+pub const DENSE_FALLBACK_MAX_VERTICES: usize = 3000;
+
+fn check_options(opts: &EigenOptions) -> Result<(), SpectralError> {
+    if !(opts.shift.is_finite() && opts.shift < 0.0) {
+        return Err(SpectralError::Numerical(format!(
+            "EigenOptions::shift is {}; it must be a finite negative number (the smallest \
+             eigenvalue of a Laplacian is 0, and W - shift A must be positive definite): use -0.01",
+            opts.shift
+        )));
+    }
+    if opts.block_size == 0 || opts.block_size > 64 {
+        return Err(SpectralError::InvalidSize(format!(
+            "EigenOptions::block_size is {}; use 4 to 8",
+            opts.block_size
+        )));
+    }
+    if !(opts.tolerance.is_finite() && opts.tolerance > 0.0 && opts.tolerance < 1.0) {
+        return Err(SpectralError::Numerical(format!(
+            "EigenOptions::tolerance is {}; it must lie in (0, 1), e.g. 1e-10",
+            opts.tolerance
+        )));
+    }
+    Ok(())
 }
 
 /// Validate the Laplacian and `k`; returns n.

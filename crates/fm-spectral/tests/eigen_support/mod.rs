@@ -131,6 +131,19 @@ pub fn orthonormality_error(vectors: ArrayView2<f64>, mass: &[f64]) -> f64 {
     err
 }
 
+/// Relative residual of each pair (see [`max_relative_residual`]).
+pub fn relative_residuals(lap: &Laplacian, eigenvalues: &[f64], vectors: ArrayView2<f64>) -> Vec<f64> {
+    (0..eigenvalues.len())
+        .map(|j| {
+            max_relative_residual(
+                lap,
+                &eigenvalues[j..j + 1],
+                vectors.slice(ndarray::s![.., j..j + 1]),
+            )
+        })
+        .collect()
+}
+
 /// The largest relative residual over the pairs:
 /// `||W phi - lambda A phi||_2 / ((|lambda| + 1) ||A phi||_2)`.
 pub fn max_relative_residual(
@@ -179,38 +192,12 @@ pub fn normalize(mesh: &TriMesh) -> TriMesh {
     TriMesh::new(v, mesh.faces().to_vec()).unwrap()
 }
 
-/// A minimal OFF reader for the shared test data (the project's reader lives
-/// in fm_mesh::io; this keeps the eigen tests independent of it).
-pub fn read_off(path: &str) -> TriMesh {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut tokens = text
-        .lines()
-        .map(|l| l.split('#').next().unwrap())
-        .flat_map(|l| l.split_whitespace());
-    let head = tokens.next().unwrap();
-    assert!(head.ends_with("OFF"), "{path}: not an OFF file");
-    let nv: usize = tokens.next().unwrap().parse().unwrap();
-    let nf: usize = tokens.next().unwrap().parse().unwrap();
-    let _ne = tokens.next();
-    let mut v = Vec::with_capacity(nv);
-    for _ in 0..nv {
-        let mut p = [0.0; 3];
-        for x in p.iter_mut() {
-            *x = tokens.next().unwrap().parse().unwrap();
-        }
-        v.push(p);
-    }
-    let mut f = Vec::with_capacity(nf);
-    for _ in 0..nf {
-        let c: usize = tokens.next().unwrap().parse().unwrap();
-        assert_eq!(c, 3, "{path}: non-triangle face");
-        let mut t = [0usize; 3];
-        for x in t.iter_mut() {
-            *x = tokens.next().unwrap().parse().unwrap();
-        }
-        f.push(t);
-    }
-    TriMesh::new(v, f).unwrap()
+/// A shared-data mesh, centered and scaled to unit area.
+pub fn shared_mesh(rel: &str) -> TriMesh {
+    let path = shared(rel);
+    let mesh = fm_mesh::io::read_mesh(std::path::Path::new(&path))
+        .unwrap_or_else(|e| panic!("{path}: {e}"));
+    normalize(&mesh)
 }
 
 /// Path of a file of the shared data folder.

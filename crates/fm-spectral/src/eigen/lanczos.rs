@@ -1,0 +1,470 @@
+//! Thick-restart block Lanczos for the largest eigenpairs of a symmetric
+//! positive definite operator given only by its action on blocks of vectors.
+//!
+//! Why this shape:
+//! - **Block** (several vectors per step): a repeated eigenvalue of
+//!   multiplicity up to the block size enters the Krylov space in one step
+//!   (single-vector Lanczos finds the extra copies only through rounding),
+//!   and the operator (a sparse triangular solve) is applied to all vectors
+//!   at once, which is much faster per vector than one at a time.
+//! - **Full reorthogonalization** against the whole basis, twice (classical
+//!   Gram-Schmidt done as two matrix products): without it, rounding makes
+//!   converged eigenvectors reappear and the solver returns duplicates while
+//!   missing others.
+//! - **Explicit projected matrix**: the coefficients of the Gram-Schmidt are
+//!   stored as the projected matrix `H = V^T S V`, so a restart that keeps
+//!   Ritz vectors ("thick restart", Wu & Simon 2000) only has to set the
+//!   kept Ritz values and their coupling to the residual block.
+//! - **Locking**: converged Ritz pairs leave the active Rayleigh-Ritz problem
+//!   (they stay in the basis for orthogonalization), so later restarts work
+//!   on a smaller problem.
+
+use super::random::XorShift64;
+use crate::SpectralError;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+
+/// Sizes and stopping rule of [`largest_eigenpairs`].
+pub(crate) struct LanczosParams {
+    /// Number of wanted eigenpairs.
+    pub nev: usize,
+    /// Vectors per block.
+    pub block_size: usize,
+    /// Largest basis size before a restart (excluding the residual block).
+    pub max_dim: usize,
+    /// A Ritz pair `(theta, y)` with residual `r = S y - theta y` is
+    /// converged when `||r|| <= tolerance * theta` and
+    /// `||S^{-1} r|| <= tolerance`, i.e. the relative residual of the pair
+    /// `(1/theta, y)` of `S^{-1}` is below `tolerance`. (The second condition
+    /// is the one that matters: `S^{-1}` is the original, unbounded
+    /// operator, and a residual small for `S` can be large for it.)
+    pub tolerance: f64,
+    /// Restarts before giving up.
+    pub max_restarts: usize,
+    /// Seed of the start block.
+    pub seed: u64,
+}
+
+/// Converged eigenpairs, eigenvalues descending.
+pub(crate) struct Eigenpairs {
+    /// `nev` eigenvalues of `S`, descending.
+    pub values: Vec<f64>,
+    /// n x nev orthonormal eigenvectors, column j for `values[j]`.
+    pub vectors: Mat<f64>,
+    /// Restarts used (0 = converged in the first cycle).
+    pub restarts: usize,
+}
+
+/// The `nev` largest eigenpairs of the symmetric positive definite n x n
+/// operator whose action on an n x b block is `apply(input, output)`.
+///
+/// `apply_inverse(input, output)` applies `S^{-1}` (cheap: it is the
+/// original operator); it is used only for the convergence test.
+pub(crate) fn largest_eigenpairs(
+    n: usize,
+    apply: impl Fn(MatRef<'_, f64>, MatMut<'_, f64>),
+    apply_inverse: impl Fn(MatRef<'_, f64>, MatMut<'_, f64>),
+    params: &LanczosParams,
+) -> Result<Eigenpairs, SpectralError> {
+    let b = params.block_size;
+    let nev = params.nev;
+    let m_max = params.max_dim;
+    if b == 0 || nev == 0 || nev + 2 * b > m_max || m_max + b > n {
+        return Err(SpectralError::InvalidSize(format!(
+            "block Lanczos: inconsistent sizes (n = {n}, wanted {nev}, block {b}, basis {m_max})"
+        )));
+    }
+    let par = faer::get_global_parallelism();
+    let mut rng = XorShift64::new(params.seed);
+
+    // v: the basis, m_max columns plus one residual block. h: the projected
+    // matrix; column j holds the coefficients of S v_j on the basis.
+    let mut v = Mat::<f64>::zeros(n, m_max + b);
+    let mut h = Mat::<f64>::zeros(m_max + b, m_max);
+    let mut block = Mat::<f64>::zeros(n, b);
+    let mut coeffs = Mat::<f64>::zeros(m_max + b, b);
+    let mut r = Mat::<f64>::zeros(b, b);
+
+    for j in 0..b {
+        for i in 0..n {
+            block[(i, j)] = rng.next_symmetric();
+        }
+    }
+    orthonormalize_block(
+        v.as_ref().subcols(0, 0),
+        block.as_mut(),
+        coeffs.as_mut().subrows_mut(0, 0),
+        r.as_mut(),
+        &mut rng,
+        par,
+    );
+    v.as_mut().subcols_mut(0, b).copy_from(&block);
+
+    // Columns [0, nlock) of v are locked eigenvectors (values in
+    // `locked_values`); [nlock, cur) are active; [cur, cur + b) is the
+    // block whose image is next.
+    let mut locked_values: Vec<f64> = Vec::new();
+    let mut nlock = 0usize;
+    let mut cur = 0usize;
+
+    let trace = std::env::var_os("FM_EIGEN_TRACE").is_some();
+    let (mut t_apply, mut t_orth, mut t_rr, mut t_restart, mut napply) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    for restart in 0..=params.max_restarts {
+        while cur + b <= m_max {
+            let t0 = std::time::Instant::now();
+            apply(v.as_ref().subcols(cur, b), block.as_mut());
+            t_apply += t0.elapsed().as_secs_f64();
+            napply += b;
+            let t0 = std::time::Instant::now();
+            let known = cur + b;
+            orthonormalize_block(
+                v.as_ref().subcols(0, known),
+                block.as_mut(),
+                coeffs.as_mut().subrows_mut(0, known),
+                r.as_mut(),
+                &mut rng,
+                par,
+            );
+            h.as_mut()
+                .submatrix_mut(0, cur, known, b)
+                .copy_from(coeffs.as_ref().subrows(0, known));
+            h.as_mut().submatrix_mut(known, cur, b, b).copy_from(&r);
+            v.as_mut().subcols_mut(known, b).copy_from(&block);
+            cur += b;
+            t_orth += t0.elapsed().as_secs_f64();
+        }
+        let t0 = std::time::Instant::now();
+
+        // Rayleigh-Ritz on the active part. The computed H is symmetric up
+        // to rounding; use its symmetric part.
+        let nact = cur - nlock;
+        let mut hact = Mat::<f64>::zeros(nact, nact);
+        for j in 0..nact {
+            for i in 0..nact {
+                hact[(i, j)] = 0.5 * (h[(nlock + i, nlock + j)] + h[(nlock + j, nlock + i)]);
+            }
+        }
+        let evd = hact.self_adjoint_eigen(Side::Lower).map_err(|e| {
+            SpectralError::Numerical(format!(
+                "block Lanczos: the {nact} x {nact} projected eigenproblem did not converge ({e:?})"
+            ))
+        })?;
+        let ritz_vectors = evd.U();
+        let ritz_values_asc = evd.S().column_vector();
+        // Descending order: active Ritz pair t is column nact - 1 - t.
+        let ritz_value = |t: usize| ritz_values_asc[nact - 1 - t];
+        let mut residual = Mat::<f64>::zeros(b, nact);
+        matmul(
+            residual.as_mut(),
+            Accum::Replace,
+            h.as_ref().submatrix(cur, nlock, b, nact),
+            ritz_vectors,
+            1.0,
+            par,
+        );
+        // ||S^{-1} r|| for r = V_res s: from the Gram matrix of S^{-1} V_res.
+        apply_inverse(v.as_ref().subcols(cur, b), block.as_mut());
+        let mut gram = Mat::<f64>::zeros(b, b);
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            block.as_ref().transpose(),
+            block.as_ref(),
+            1.0,
+            par,
+        );
+        let mut gram_residual = Mat::<f64>::zeros(b, nact);
+        matmul(
+            gram_residual.as_mut(),
+            Accum::Replace,
+            gram.as_ref(),
+            residual.as_ref(),
+            1.0,
+            par,
+        );
+        let converged = |t: usize| {
+            let c = nact - 1 - t;
+            let norm = residual.col(c).norm_l2();
+            let mut inverse_sq = 0.0;
+            for i in 0..b {
+                inverse_sq += residual[(i, c)] * gram_residual[(i, c)];
+            }
+            norm <= params.tolerance * ritz_value(t).abs()
+                && inverse_sq.max(0.0).sqrt() <= params.tolerance
+        };
+
+        // The active pairs among the global nev largest (locked or active).
+        let mut all: Vec<f64> = locked_values.clone();
+        all.extend((0..nact).map(ritz_value));
+        all.sort_by(|x, y| y.total_cmp(x));
+        let threshold = all[nev - 1];
+        let want = (0..nact)
+            .take_while(|&t| ritz_value(t) >= threshold)
+            .count()
+            .min(nev);
+        let (to_lock, rest): (Vec<usize>, Vec<usize>) = (0..nact).partition(|&t| {
+            t < want && converged(t)
+        });
+
+        t_rr += t0.elapsed().as_secs_f64();
+        if trace {
+            eprintln!("restart {restart}: nlock {nlock} nact {nact} want {want} converged {} apply {t_apply:.3} orth {t_orth:.3} rr {t_rr:.3} restart {t_restart:.3} napply {napply} skipped {}", to_lock.len(), SKIPPED.with(|c| c.get()));
+        }
+        let t0 = std::time::Instant::now();
+        if to_lock.len() == want {
+            // Done: append the newly converged Ritz vectors to the locked ones.
+            let mut selection = Mat::<f64>::zeros(nact, want);
+            for (s, &t) in to_lock.iter().enumerate() {
+                selection.col_mut(s).copy_from(ritz_vectors.col(nact - 1 - t));
+            }
+            let mut fresh = Mat::<f64>::zeros(n, want);
+            matmul(
+                fresh.as_mut(),
+                Accum::Replace,
+                v.as_ref().subcols(nlock, nact),
+                selection.as_ref(),
+                1.0,
+                par,
+            );
+            let mut pairs: Vec<(f64, usize)> = locked_values
+                .iter()
+                .enumerate()
+                .map(|(j, &x)| (x, j))
+                .chain(to_lock.iter().enumerate().map(|(s, &t)| (ritz_value(t), nlock + s)))
+                .collect();
+            pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+            pairs.truncate(nev);
+            let mut vectors = Mat::<f64>::zeros(n, nev);
+            for (j, &(_, source)) in pairs.iter().enumerate() {
+                if source < nlock {
+                    vectors.col_mut(j).copy_from(v.col(source));
+                } else {
+                    vectors.col_mut(j).copy_from(fresh.col(source - nlock));
+                }
+            }
+            return Ok(Eigenpairs {
+                values: pairs.iter().map(|p| p.0).collect(),
+                vectors,
+                restarts: restart,
+            });
+        }
+        if restart == params.max_restarts {
+            break;
+        }
+
+        // Thick restart: keep the newly converged pairs (to be locked) and
+        // the best unconverged ones; the residual block follows them.
+        let nlock_new = nlock + to_lock.len();
+        let free = m_max - nlock_new;
+        let want_new = want - to_lock.len();
+        if want_new + 2 * b > free {
+            return Err(SpectralError::Numerical(format!(
+                "block Lanczos: the basis of {m_max} vectors is too small for {nev} eigenpairs \
+                 ({nlock_new} locked); increase the basis size"
+            )));
+        }
+        let keep_unconverged = (want_new + (free - want_new) / 2)
+            .min(free - b)
+            .min(rest.len());
+        let kept: Vec<usize> = to_lock
+            .iter()
+            .chain(rest.iter().take(keep_unconverged))
+            .copied()
+            .collect();
+        let nkept = kept.len();
+        let mut selection = Mat::<f64>::zeros(nact, nkept);
+        for (s, &t) in kept.iter().enumerate() {
+            selection.col_mut(s).copy_from(ritz_vectors.col(nact - 1 - t));
+        }
+        let mut kept_vectors = Mat::<f64>::zeros(n, nkept);
+        matmul(
+            kept_vectors.as_mut(),
+            Accum::Replace,
+            v.as_ref().subcols(nlock, nact),
+            selection.as_ref(),
+            1.0,
+            par,
+        );
+        block.copy_from(v.as_ref().subcols(cur, b));
+        v.as_mut().subcols_mut(nlock, nkept).copy_from(&kept_vectors);
+        let new_cur = nlock + nkept;
+        v.as_mut().subcols_mut(new_cur, b).copy_from(&block);
+
+        h.fill(0.0);
+        for (s, &t) in kept.iter().enumerate() {
+            h[(nlock + s, nlock + s)] = ritz_value(t);
+        }
+        // Coupling of the kept unconverged Ritz vectors to the residual block
+        // (the converged ones are deflated: their coupling is below tolerance).
+        for (s, &t) in kept.iter().enumerate().skip(to_lock.len()) {
+            for i in 0..b {
+                h[(new_cur + i, nlock + s)] = residual[(i, nact - 1 - t)];
+            }
+        }
+        locked_values.extend(to_lock.iter().map(|&t| ritz_value(t)));
+        nlock = nlock_new;
+        cur = new_cur;
+        t_restart += t0.elapsed().as_secs_f64();
+    }
+    Err(SpectralError::Numerical(format!(
+        "block Lanczos did not converge: {nlock} of {nev} eigenpairs after {} restarts; \
+         raise EigenOptions::max_restarts or loosen the tolerance ({:e})",
+        params.max_restarts, params.tolerance
+    )))
+}
+
+/// Make `block` (n x b) orthonormal and orthogonal to the orthonormal
+/// `basis` (n x m): on return `block_in = basis coeffs + block_out r`, with
+/// `coeffs` m x b and `r` b x b upper triangular. A direction that vanishes
+/// (the Krylov space became invariant) is replaced by a random unit vector
+/// orthogonal to everything, with a zero diagonal entry in `r`, which keeps
+/// the relation exact.
+fn orthonormalize_block(
+    basis: MatRef<'_, f64>,
+    mut block: MatMut<'_, f64>,
+    mut coeffs: MatMut<'_, f64>,
+    mut r: MatMut<'_, f64>,
+    rng: &mut XorShift64,
+    par: Par,
+) {
+    let n = block.nrows();
+    let b = block.ncols();
+    let m = basis.ncols();
+    let original_norms: Vec<f64> = (0..b).map(|j| block.as_ref().col(j).norm_l2()).collect();
+    // Two passes of block classical Gram-Schmidt: the second removes what
+    // rounding left after the first ("twice is enough").
+    coeffs.fill(0.0);
+    if m > 0 {
+        // The coefficients are computed transposed (b x m = block^T basis):
+        // faer's kernel for a short-and-wide output is several times faster
+        // than for the tall-and-skinny basis^T block.
+        let mut pass = Mat::<f64>::zeros(b, m);
+        for round in 0..2 {
+            matmul(
+                pass.as_mut(),
+                Accum::Replace,
+                block.as_ref().transpose(),
+                basis,
+                1.0,
+                par,
+            );
+            matmul(
+                block.as_mut(),
+                Accum::Add,
+                basis,
+                pass.as_ref().transpose(),
+                -1.0,
+                par,
+            );
+            for j in 0..b {
+                for i in 0..m {
+                    coeffs[(i, j)] += pass[(j, i)];
+                }
+            }
+            // The second pass is needed only where the first cancelled much
+            // of the vector (Daniel-Gragg-Kaufman-Stewart criterion): then
+            // its rounding error is large relative to what is left.
+            let eta = dgks_eta();
+            if round == 0
+                && (0..b).all(|j| block.as_ref().col(j).norm_l2() >= eta * original_norms[j])
+            {
+                SKIPPED.with(|c| c.set(c.get() + 1));
+                break;
+            }
+        }
+    }
+    // Modified Gram-Schmidt inside the block, also twice.
+    r.fill(0.0);
+    for j in 0..b {
+        for _ in 0..2 {
+            for i in 0..j {
+                let d = dot(block.as_ref(), i, j);
+                r[(i, j)] += d;
+                axpy(block.as_mut(), -d, i, j);
+            }
+        }
+        let norm = block.as_ref().col(j).norm_l2();
+        if norm > 1e-10 * original_norms[j].max(f64::MIN_POSITIVE) && norm > 0.0 {
+            r[(j, j)] = norm;
+            scale(block.as_mut(), 1.0 / norm, j);
+            continue;
+        }
+        // Invariant subspace: continue the Krylov space with a fresh
+        // direction; its coefficient in the relation is 0.
+        for _attempt in 0..4 {
+            for i in 0..n {
+                block[(i, j)] = rng.next_symmetric();
+            }
+            for _ in 0..2 {
+                if m > 0 {
+                    let mut pass = Mat::<f64>::zeros(m, 1);
+                    matmul(
+                        pass.as_mut(),
+                        Accum::Replace,
+                        basis.transpose(),
+                        block.as_ref().subcols(j, 1),
+                        1.0,
+                        par,
+                    );
+                    matmul(
+                        block.as_mut().subcols_mut(j, 1),
+                        Accum::Add,
+                        basis,
+                        pass.as_ref(),
+                        -1.0,
+                        par,
+                    );
+                }
+                for i in 0..j {
+                    let d = dot(block.as_ref(), i, j);
+                    axpy(block.as_mut(), -d, i, j);
+                }
+            }
+            let norm = block.as_ref().col(j).norm_l2();
+            if norm > 1e-3 {
+                scale(block.as_mut(), 1.0 / norm, j);
+                break;
+            }
+        }
+    }
+}
+
+fn dot(block: MatRef<'_, f64>, i: usize, j: usize) -> f64 {
+    let x = column(block, i);
+    let y = column(block, j);
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// `block[:, j] += alpha * block[:, i]` for `i < j`.
+fn axpy(block: MatMut<'_, f64>, alpha: f64, i: usize, j: usize) {
+    let (left, right) = block.split_at_col_mut(j);
+    let x = column(left.as_ref(), i);
+    let y = column_mut(right, 0);
+    for (yk, xk) in y.iter_mut().zip(x) {
+        *yk += alpha * xk;
+    }
+}
+
+fn scale(block: MatMut<'_, f64>, alpha: f64, j: usize) {
+    for x in column_mut(block, j) {
+        *x *= alpha;
+    }
+}
+
+/// Column `j` as a slice (the blocks here are always column-major).
+fn column(m: MatRef<'_, f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("Lanczos blocks are column-major")
+        .as_slice()
+}
+
+fn column_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
+    m.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("Lanczos blocks are column-major")
+        .as_slice_mut()
+}
+
+thread_local! { pub(crate) static SKIPPED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) }; }
+fn dgks_eta() -> f64 { std::env::var("FM_ETA").ok().and_then(|x| x.parse().ok()).unwrap_or(0.7071) }
