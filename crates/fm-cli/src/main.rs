@@ -24,6 +24,8 @@ enum Command {
     Info(cmd::info::InfoArgs),
     /// Laplace-Beltrami eigenvalues of a mesh (after centering and unit-area scaling).
     Spectrum(cmd::spectrum::SpectrumArgs),
+    /// Metrics of a pointwise map against ground truth (accuracy, bijectivity, coverage, smoothness, conformal).
+    Eval(cmd::eval::EvalArgs),
 }
 
 fn main() {
@@ -31,6 +33,7 @@ fn main() {
     let result = match &cli.command {
         Command::Info(args) => cmd::info::run(args),
         Command::Spectrum(args) => cmd::spectrum::run(args),
+        Command::Eval(args) => cmd::eval::run(args),
     };
     if let Err(err) = result {
         eprintln!("fm: error: {err}");

@@ -1,4 +1,5 @@
 //! One module per subcommand: its arguments and its `run`.
 
+pub mod eval;
 pub mod info;
 pub mod spectrum;
