@@ -583,14 +583,16 @@ fn gemm_nearest_typed<T: GemmScalar>(
 }
 
 /// For each row j of `emb_2`, every row i of `emb_1` that may satisfy
-/// `squared_distance(emb_1[i], emb_2[j]) <= radius_sq[j]`: a superset of the
-/// exact answer (rows within the rounding bound of the radius also come
-/// back), indices ascending. Inputs must be validated.
-pub(crate) fn within_radius_superset(
+/// `sqrt(squared_distance(emb_1[i], emb_2[j])) <= reach_of_query[j] + reach_of_row[i]`,
+/// with a rigorous lower bound of its [`squared_distance`] (clamped at 0):
+/// a superset of the exact answer (rows within the rounding bound also come
+/// back), ascending in i. Inputs must be validated.
+pub(crate) fn within_reach(
     rows_1: &RowMatrix,
     rows_2: &RowMatrix,
-    radius_sq: &[f64],
-) -> Vec<Vec<usize>> {
+    reach_of_query: &[f64],
+    reach_of_row: &[f64],
+) -> Vec<Vec<(u32, f64)>> {
     let d = rows_1.ncols;
     let n1 = rows_1.nrows;
     let model = ErrorModel::new(d, Precision::F64);
@@ -598,7 +600,7 @@ pub(crate) fn within_radius_superset(
     let norms_2 = rows_2.sq_norms();
     let block_rows = BLOCK_ROWS.min(n1);
     let tile_rows = DEFAULT_TILE_ROWS;
-    let mut out: Vec<Vec<usize>> = vec![Vec::new(); rows_2.nrows];
+    let mut out: Vec<Vec<(u32, f64)>> = vec![Vec::new(); rows_2.nrows];
     out.par_chunks_mut(tile_rows)
         .enumerate()
         .for_each(|(tile, out_tile)| {
@@ -618,18 +620,22 @@ pub(crate) fn within_radius_superset(
                     n_q,
                     &mut dots,
                 );
+                let block = block_start..block_start + block_len;
                 for (q, found) in out_tile.iter_mut().enumerate() {
                     let nq = norms_2[q_start + q];
-                    let r = radius_sq[q_start + q];
+                    let reach_q = reach_of_query[q_start + q];
                     let column = &dots[q * block_len..(q + 1) * block_len];
-                    for (x, (&dot, &nx)) in column
+                    for (x, ((&dot, &nx), &reach_x)) in column
                         .iter()
-                        .zip(&norms_1[block_start..block_start + block_len])
+                        .zip(&norms_1[block.clone()])
+                        .zip(&reach_of_row[block.clone()])
                         .enumerate()
                     {
-                        let approx = nx + nq - 2.0 * dot;
-                        if model.lower(approx, nx + nq) <= r {
-                            found.push(block_start + x);
+                        let lower = model.lower(nx + nq - 2.0 * dot, nx + nq);
+                        let r = reach_q + reach_x;
+                        // (1 + 4u) covers the rounding of r * r.
+                        if lower <= r * r * (1.0 + 4.0 * U64) {
+                            found.push(((block_start + x) as u32, lower.max(0.0)));
                         }
                     }
                 }

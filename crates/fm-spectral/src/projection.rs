@@ -9,14 +9,16 @@
 //! from q to the nearest vertex of f. With `best` the distance to any
 //! triangle already projected on (e.g. around the nearest vertex), only
 //! triangles with `dmin_f - lmax_f <= best` can do better, and all of them
-//! have a vertex within `best + max_f lmax_f` of q: a radius query finds
-//! them. The tests keep a relative margin for rounding, so the returned
+//! have a vertex v within `best + reach_v` of q (`reach_v` the longest edge
+//! around v): a radius query finds them (a kd-tree in 3-D; in an embedding
+//! the GEMM pass of [`crate::knn`], whose rigorous lower bounds of the vertex
+//! distances also serve as `dmin_f`, so only the surviving triangles cost
+//! O(d)). The tests keep a relative margin for rounding, so the returned
 //! triangle attains the minimum distance up to the rounding of the
 //! projection itself; ties go to the smallest face index.
 
 use crate::knn::{
-    check_embeddings, nearest_neighbors_with, squared_distance, within_radius_superset, KnnOptions,
-    RowMatrix,
+    check_embeddings, nearest_neighbors_with, squared_distance, within_reach, KnnOptions, RowMatrix,
 };
 use crate::maps::PrecisePointMap;
 use crate::SpectralError;
@@ -131,6 +133,8 @@ struct FaceIndex {
     faces_of_vertex: Vec<usize>,
     lmax: Vec<f64>,
     lmax_global: f64,
+    /// Per vertex the longest edge of the faces around it (0 if none).
+    reach: Vec<f64>,
 }
 
 impl FaceIndex {
@@ -164,11 +168,18 @@ impl FaceIndex {
             })
             .collect();
         let lmax_global = lmax.iter().fold(0.0f64, |m, &l| m.max(l));
+        let mut reach = vec![0.0f64; n_vertices];
+        for (f, &l) in faces.iter().zip(&lmax) {
+            for &v in f {
+                reach[v] = reach[v].max(l);
+            }
+        }
         FaceIndex {
             offsets,
             faces_of_vertex,
             lmax,
             lmax_global,
+            reach,
         }
     }
 
@@ -205,37 +216,48 @@ fn project_on_face(
 }
 
 /// Refine `best` (from the seed ring) over the faces incident to the
-/// vertices `near` (those that may lie within `sqrt(best) + lmax_global`),
-/// keeping only faces the `dmin_f - lmax_f` bound cannot exclude.
+/// vertices `near`: (vertex, lower bound of its squared distance to
+/// `point`), a superset of the vertices within `sqrt(best) + lmax_f` of the
+/// point for some incident face f. Only faces the `dmin_f - lmax_f` bound
+/// cannot exclude are projected on. `scratch` has one entry per vertex, all
+/// infinite, and is left so.
 fn refine_exact(
     point: &[f64],
     faces: &[[usize; 3]],
     index: &FaceIndex,
     coords: &Coords<'_>,
-    near: &[usize],
+    near: &[(u32, f64)],
+    scratch: &mut [f64],
     mut best: Option<Best>,
 ) -> Option<Best> {
     let Some((seed_dist, _, _)) = best else {
         return best;
     };
     let bound = seed_dist.sqrt() * (1.0 + PRUNE_SLACK) + f64::MIN_POSITIVE;
+    for &(v, lower) in near {
+        scratch[v as usize] = lower;
+    }
     let mut candidates: Vec<usize> = near
         .iter()
-        .flat_map(|&v| index.faces_around(v).iter().copied())
+        .flat_map(|&(v, _)| index.faces_around(v as usize).iter().copied())
         .collect();
     candidates.sort_unstable();
     candidates.dedup();
     for face in candidates {
-        let dmin = faces[face]
+        // Vertices outside `near` are too far to let their faces pass.
+        let dmin_lower = faces[face]
             .iter()
-            .map(|&v| squared_distance(point, coords.row(v)))
+            .map(|&v| scratch[v])
             .fold(f64::INFINITY, f64::min)
             .sqrt();
-        if dmin * (1.0 - PRUNE_SLACK) - index.lmax[face] > bound {
+        if dmin_lower * (1.0 - PRUNE_SLACK) - index.lmax[face] > bound {
             continue;
         }
         let (w, dist) = project_on_face(point, faces, face, coords);
         consider(&mut best, dist, face, w);
+    }
+    for &(v, _) in near {
+        scratch[v as usize] = f64::INFINITY;
     }
     best
 }
@@ -315,18 +337,22 @@ pub fn project_to_mesh(
         .collect();
     let bests: Vec<Best> = queries
         .par_iter()
-        .map(|q| {
-            let seed = referenced[tree.nearest_one::<SquaredEuclidean>(q).item as usize];
-            let best = seed_ring(q, faces, &index, &coords, seed);
-            let radius = search_radius_sq(best.map_or(f64::INFINITY, |b| b.0), index.lmax_global);
-            let near: Vec<usize> = tree
-                .within_unsorted::<SquaredEuclidean>(q, radius)
-                .into_iter()
-                .map(|nb| referenced[nb.item as usize])
-                .collect();
-            refine_exact(q, faces, &index, &coords, &near, best)
-                .expect("a referenced seed vertex has at least one face")
-        })
+        .map_init(
+            || vec![f64::INFINITY; vertices.len()],
+            |scratch, q| {
+                let seed = referenced[tree.nearest_one::<SquaredEuclidean>(q).item as usize];
+                let best = seed_ring(q, faces, &index, &coords, seed);
+                let radius =
+                    search_radius_sq(best.map_or(f64::INFINITY, |b| b.0), index.lmax_global);
+                let near: Vec<(u32, f64)> = tree
+                    .within_unsorted::<SquaredEuclidean>(q, radius)
+                    .into_iter()
+                    .map(|nb| (referenced[nb.item as usize] as u32, nb.distance))
+                    .collect();
+                refine_exact(q, faces, &index, &coords, &near, scratch, best)
+                    .expect("a referenced seed vertex has at least one face")
+            },
+        )
         .collect();
     Ok(to_precise(faces, bests))
 }
@@ -436,19 +462,36 @@ pub fn precise_map_from_embeddings(
             nrows: chunk.len(),
             ncols: rows_2.ncols,
         };
-        let radius: Vec<f64> = ring
+        // Distances (not squared) with a relative margin for rounding.
+        let reach_of_query: Vec<f64> = ring
             .iter()
-            .map(|b| search_radius_sq(b.map_or(f64::INFINITY, |b| b.0), index.lmax_global))
+            .map(|b| b.map_or(f64::INFINITY, |b| b.0.sqrt() * (1.0 + 2.0 * PRUNE_SLACK)))
             .collect();
-        let near = within_radius_superset(&rows_1, &chunk_rows, &radius);
+        let reach_of_row: Vec<f64> = index
+            .reach
+            .iter()
+            .map(|r| r * (1.0 + 2.0 * PRUNE_SLACK))
+            .collect();
+        let near = within_reach(&rows_1, &chunk_rows, &reach_of_query, &reach_of_row);
         let refined: Vec<Best> = ring
             .into_par_iter()
             .zip(near.par_iter())
             .enumerate()
-            .map(|(local, (best, near))| {
-                refine_exact(chunk_rows.row(local), faces_1, &index, &coords, near, best)
+            .map_init(
+                || vec![f64::INFINITY; n1],
+                |scratch, (local, (best, near))| {
+                    refine_exact(
+                        chunk_rows.row(local),
+                        faces_1,
+                        &index,
+                        &coords,
+                        near,
+                        scratch,
+                        best,
+                    )
                     .expect("seeds lie on faces")
-            })
+                },
+            )
             .collect();
         bests.extend(refined);
     }
