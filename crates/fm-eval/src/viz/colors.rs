@@ -61,16 +61,13 @@ pub fn transfer_colors(
         .enumerate()
         .map(|(entry, &i)| match i {
             None => Ok(UNMATCHED_GREY),
-            Some(i) => src_colors
-                .get(i)
-                .copied()
-                .ok_or(VizError::IndexOutOfRange {
-                    what: "transfer_colors: p2p_21".into(),
-                    entry,
-                    index: i,
-                    role: "source",
-                    n_vertices: src_colors.len(),
-                }),
+            Some(i) => src_colors.get(i).copied().ok_or(VizError::IndexOutOfRange {
+                what: "transfer_colors: p2p_21".into(),
+                entry,
+                index: i,
+                role: "source",
+                n_vertices: src_colors.len(),
+            }),
         })
         .collect()
 }

@@ -26,15 +26,15 @@ pub mod raster;
 pub mod transfer;
 
 pub use colors::{
-    error_colors, field_colors, field_ranges, label_colors, pair_colors, push_colors, source_colors, transfer_colors,
-    viridis, UNMATCHED_GREY,
+    error_colors, field_colors, field_ranges, label_colors, pair_colors, push_colors,
+    source_colors, transfer_colors, viridis, UNMATCHED_GREY,
 };
 pub use export::{write_colored_pair, SRC_COLORED, TGT_COLORED};
 pub use image::{read_png, write_png, RgbImage};
 pub use raster::{render_grid, render_pair, render_view, Camera, RenderOptions, View};
 pub use transfer::{
-    hit_mask, nearest_hit, push_field, push_labels, transfer_field, transfer_field_masked, transfer_labels,
-    Unhit,
+    hit_mask, nearest_hit, push_field, push_labels, transfer_field, transfer_field_masked,
+    transfer_labels, Unhit,
 };
 
 use std::path::PathBuf;

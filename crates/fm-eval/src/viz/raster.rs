@@ -54,14 +54,14 @@ impl View {
             "bottom" => View::Bottom,
             _ => {
                 let parsed = name.split_once(':').and_then(|(az, el)| {
-                    Some((az.trim().parse::<f64>().ok()?, el.trim().parse::<f64>().ok()?))
+                    Some((
+                        az.trim().parse::<f64>().ok()?,
+                        el.trim().parse::<f64>().ok()?,
+                    ))
                 });
                 match parsed {
                     Some((azimuth, elevation)) if azimuth.is_finite() && elevation.is_finite() => {
-                        View::Orbit {
-                            azimuth,
-                            elevation,
-                        }
+                        View::Orbit { azimuth, elevation }
                     }
                     _ => {
                         return Err(VizError::InvalidArgument(format!(
@@ -99,10 +99,7 @@ impl View {
             View::Right => "right".into(),
             View::Top => "top".into(),
             View::Bottom => "bottom".into(),
-            View::Orbit {
-                azimuth,
-                elevation,
-            } => format!("{azimuth}:{elevation}"),
+            View::Orbit { azimuth, elevation } => format!("{azimuth}:{elevation}"),
         }
     }
 
@@ -115,10 +112,7 @@ impl View {
             View::Right => (90.0, 0.0),
             View::Top => (0.0, 90.0),
             View::Bottom => (0.0, -90.0),
-            View::Orbit {
-                azimuth,
-                elevation,
-            } => (azimuth, elevation),
+            View::Orbit { azimuth, elevation } => (azimuth, elevation),
         }
     }
 
@@ -214,7 +208,8 @@ impl RenderOptions {
     pub fn light_world(&self, view: View) -> [f64; 3] {
         let (right, up, toward) = view.frame();
         let l = self.light;
-        let world: [f64; 3] = std::array::from_fn(|d| l[0] * right[d] + l[1] * up[d] + l[2] * toward[d]);
+        let world: [f64; 3] =
+            std::array::from_fn(|d| l[0] * right[d] + l[1] * up[d] + l[2] * toward[d]);
         let n = norm(world);
         world.map(|v| v / n)
     }
@@ -498,7 +493,11 @@ fn render_cell(
                 }
             }
             // Rounded mean.
-            out.put(x, y, sum.map(|v| ((2 * v + per_pixel) / (2 * per_pixel)) as u8));
+            out.put(
+                x,
+                y,
+                sum.map(|v| ((2 * v + per_pixel) / (2 * per_pixel)) as u8),
+            );
         }
     }
     out

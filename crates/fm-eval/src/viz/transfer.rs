@@ -42,7 +42,12 @@ pub fn transfer_field(
     field_src: ArrayView2<'_, f64>,
     p2p_21: &[usize],
 ) -> Result<Array2<f64>, VizError> {
-    check_map(p2p_21, field_src.nrows(), "transfer_field: p2p_21", "source")?;
+    check_map(
+        p2p_21,
+        field_src.nrows(),
+        "transfer_field: p2p_21",
+        "source",
+    )?;
     let mut out = Array2::<f64>::zeros((p2p_21.len(), field_src.ncols()));
     for (mut row, &i) in out.rows_mut().into_iter().zip(p2p_21) {
         row.assign(&field_src.row(i));
@@ -78,7 +83,12 @@ pub fn transfer_field_masked(
 /// Pull labels back along `p2p_21`: `labels_src[p2p_21[j]]` for each target
 /// vertex j. `labels_src`: n1 entries; `p2p_21`: n2 entries `< n1`.
 pub fn transfer_labels(labels_src: &[i64], p2p_21: &[usize]) -> Result<Vec<i64>, VizError> {
-    check_map(p2p_21, labels_src.len(), "transfer_labels: p2p_21", "source")?;
+    check_map(
+        p2p_21,
+        labels_src.len(),
+        "transfer_labels: p2p_21",
+        "source",
+    )?;
     Ok(p2p_21.iter().map(|&i| labels_src[i]).collect())
 }
 
@@ -210,7 +220,11 @@ pub fn push_labels(
         "one entry per source vertex (label)",
     )?;
     check_map(p2p_12, n2, "push_labels: p2p_12", "target")?;
-    let mut votes: Vec<(usize, i64)> = p2p_12.iter().copied().zip(labels_src.iter().copied()).collect();
+    let mut votes: Vec<(usize, i64)> = p2p_12
+        .iter()
+        .copied()
+        .zip(labels_src.iter().copied())
+        .collect();
     votes.sort_unstable();
     let mut out: Vec<Option<i64>> = vec![None; n2];
     let mut start = 0;
