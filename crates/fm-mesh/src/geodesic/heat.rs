@@ -17,23 +17,21 @@
 //! `e_1, e_2` the face's edges leaving the vertex and `theta_1, theta_2` the
 //! angles opposite them.
 
+use super::block_cholesky::{LowerPattern, SharedPattern};
 use super::{check_pairs, check_vertices, PairsBySource};
 use crate::intrinsic_mesh::IntrinsicMesh;
 use crate::laplacian::LaplacianKind;
 use crate::{MeshError, TriMesh};
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
-};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, Mat, Par, Side};
 use rayon::prelude::*;
+use std::collections::HashMap;
 
-/// Right-hand sides solved together: multi-column triangular solves reuse
-/// each factor entry across the block, much faster than one column at a time,
-/// while the memory stays `O(#V * BLOCK)` per worker thread.
-const BLOCK: usize = 32;
+/// Right-hand sides solved together: each factor entry and each face's
+/// operators are then loaded once per block instead of once per source
+/// (about 4x faster than one at a time on 5K vertices). Capped so that a
+/// block (two `#V x block` matrices per worker thread) stays within ~64 MB.
+fn block_size(n_vertices: usize) -> usize {
+    (4_000_000 / n_vertices.max(1)).clamp(1, 32)
+}
 
 /// Parameters of the heat method.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,14 +73,16 @@ impl Default for HeatOptions {
 pub struct HeatGeodesics {
     n_vertices: usize,
     time_step: f64,
+    /// Per-face operators, vertex ids in the factorization order.
     faces: Vec<FaceOperators>,
     /// Connected component of each vertex, #V (through non-degenerate faces).
     component: Vec<usize>,
     n_components: usize,
-    /// The pinned (first) vertex of each component.
+    /// The pinned vertex of each component, in the factorization order.
     pinned: Vec<usize>,
-    /// The heat and Poisson matrices share one sparsity pattern.
-    symbolic: SymbolicCholesky<usize>,
+    /// The heat and Poisson matrices share one sparsity pattern; unknowns
+    /// are numbered in its fill-reducing order.
+    pattern: SharedPattern,
     heat_factor: Vec<f64>,
     poisson_factor: Vec<f64>,
 }
@@ -95,7 +95,8 @@ struct FaceOperators {
     /// `grad u = sum_k u_k gradient[k]`: the edge opposite corner `k`,
     /// rotated by 90 degrees, over twice the area.
     gradient: [[f64; 2]; 3],
-    /// `div(G)` at corner `k` gets `divergence[k] . G`.
+    /// `div(G)` at corner `k` gets `divergence[k] . G` (times the number
+    /// of identical copies of the face, which are merged).
     divergence: [[f64; 2]; 3],
 }
 
@@ -142,9 +143,7 @@ impl HeatGeodesics {
         }
         validate(triangulation)?;
 
-        let faces: Vec<FaceOperators> = (0..triangulation.faces.len())
-            .filter_map(|f| face_operators(triangulation, f))
-            .collect();
+        let mut faces = merged_face_operators(triangulation);
         let (component, n_components) = components(n, &faces);
         let mut pinned = vec![usize::MAX; n_components];
         for v in (0..n).rev() {
@@ -164,55 +163,42 @@ impl HeatGeodesics {
         }
 
         let laplacian = triangulation.cotan_laplacian(LaplacianKind::Cotan);
-        let lower = LowerPattern::with_diagonal(laplacian.stiffness);
-        let mut heat_values = Vec::with_capacity(lower.row_idx.len());
-        let mut poisson_values = Vec::with_capacity(lower.row_idx.len());
+        let (lower, stiffness) = lower_with_diagonal(laplacian.stiffness);
+        let mut heat_values = Vec::with_capacity(stiffness.len());
+        let mut poisson_values = Vec::with_capacity(stiffness.len());
         for col in 0..n {
-            for p in lower.col_ptr[col]..lower.col_ptr[col + 1] {
-                let (row, w) = (lower.row_idx[p], lower.stiffness[p]);
-                let diagonal = row == col;
+            let entries = lower.col_ptr[col]..lower.col_ptr[col + 1];
+            for (&row, &w) in lower.row_idx[entries.clone()]
+                .iter()
+                .zip(&stiffness[entries])
+            {
+                let identity = if row == col { 1.0 } else { 0.0 };
                 heat_values.push(if !on_a_face[row] || !on_a_face[col] {
-                    if diagonal {
-                        1.0
-                    } else {
-                        0.0
-                    }
-                } else if diagonal {
+                    identity
+                } else if row == col {
                     laplacian.mass[row] + time_step * w
                 } else {
                     time_step * w
                 });
                 poisson_values.push(if is_pinned[row] || is_pinned[col] {
-                    if diagonal {
-                        1.0
-                    } else {
-                        0.0
-                    }
+                    identity
                 } else {
                     w
                 });
             }
         }
 
-        let pattern =
-            SymbolicSparseColMatRef::new_checked(n, n, &lower.col_ptr, None, &lower.row_idx);
-        let symbolic = factorize_symbolic_cholesky(
-            pattern,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| MeshError::Factorization {
-            matrix: "the heat-method pattern",
-            reason: format!("{e:?}"),
-        })?;
-        let heat_factor = factor(&symbolic, pattern, &heat_values, "A + t W (heat flow)")?;
-        let poisson_factor = factor(
-            &symbolic,
-            pattern,
+        let pattern = SharedPattern::new(&lower)?;
+        let heat_factor = pattern.factor(&heat_values, "A + t W (heat flow)")?;
+        let poisson_factor = pattern.factor(
             &poisson_values,
             "W (Poisson, one vertex pinned per component)",
         )?;
+        let new_of_old = pattern.new_of_old();
+        for face in &mut faces {
+            face.vertices = face.vertices.map(|v| new_of_old[v]);
+        }
+        let pinned = pinned.iter().map(|&v| new_of_old[v]).collect();
         Ok(HeatGeodesics {
             n_vertices: n,
             time_step,
@@ -220,7 +206,7 @@ impl HeatGeodesics {
             component,
             n_components,
             pinned,
-            symbolic,
+            pattern,
             heat_factor,
             poisson_factor,
         })
@@ -248,8 +234,7 @@ impl HeatGeodesics {
     pub fn distances_from(&self, sources: &[usize]) -> Result<Vec<f64>, MeshError> {
         check_vertices(sources.iter().copied(), self.n_vertices, "source")?;
         let potential = self.solve_block(&[sources]);
-        let column = potential.col(0).try_as_col_major().expect("contiguous");
-        Ok(self.shift_to_sources(column.as_slice(), sources))
+        Ok(self.shift_to_sources(&potential, 1, 0, sources))
     }
 
     /// One distance field per source: entry `i` is the #V distances from
@@ -260,15 +245,12 @@ impl HeatGeodesics {
     pub fn distances_from_each(&self, sources: &[usize]) -> Result<Vec<Vec<f64>>, MeshError> {
         check_vertices(sources.iter().copied(), self.n_vertices, "source")?;
         let blocks: Vec<Vec<Vec<f64>>> = sources
-            .par_chunks(BLOCK)
+            .par_chunks(block_size(self.n_vertices))
             .map(|chunk| {
                 let columns: Vec<&[usize]> = chunk.iter().map(std::slice::from_ref).collect();
                 let potential = self.solve_block(&columns);
                 (0..chunk.len())
-                    .map(|j| {
-                        let column = potential.col(j).try_as_col_major().expect("contiguous");
-                        self.shift_to_sources(column.as_slice(), &chunk[j..j + 1])
-                    })
+                    .map(|j| self.shift_to_sources(&potential, chunk.len(), j, &chunk[j..j + 1]))
                     .collect()
             })
             .collect();
@@ -286,22 +268,23 @@ impl HeatGeodesics {
         check_pairs(pairs, self.n_vertices)?;
         let grouped = PairsBySource::new(pairs);
         let group_ids: Vec<usize> = (0..grouped.sources.len()).collect();
+        let new_of_old = self.pattern.new_of_old();
         let per_block: Vec<Vec<(usize, f64)>> = group_ids
-            .par_chunks(BLOCK)
+            .par_chunks(block_size(self.n_vertices))
             .map(|block| {
                 let columns: Vec<&[usize]> = block
                     .iter()
-                    .map(|&k| std::slice::from_ref(&grouped.sources[k]))
+                    .map(|&g| std::slice::from_ref(&grouped.sources[g]))
                     .collect();
                 let potential = self.solve_block(&columns);
+                let k = block.len();
                 let mut found = Vec::new();
-                for (j, &k) in block.iter().enumerate() {
-                    let source = grouped.sources[k];
-                    let column = potential.col(j).try_as_col_major().expect("contiguous");
-                    let phi = column.as_slice();
-                    for &(i, target) in grouped.targets_of(k) {
+                for (j, &g) in block.iter().enumerate() {
+                    let source = grouped.sources[g];
+                    let at_source = potential[new_of_old[source] * k + j];
+                    for &(i, target) in grouped.targets_of(g) {
                         let d = if self.component[target] == self.component[source] {
-                            phi[target] - phi[source]
+                            potential[new_of_old[target] * k + j] - at_source
                         } else {
                             f64::INFINITY
                         };
@@ -318,99 +301,103 @@ impl HeatGeodesics {
         Ok(out)
     }
 
-    /// Unshifted potentials, #V by `columns.len()`: column `j` is the
-    /// solution of the Poisson step for heat started at `columns[j]`.
-    fn solve_block(&self, columns: &[&[usize]]) -> Mat<f64> {
-        let n = self.n_vertices;
+    /// Unshifted potentials for heat started at each of `columns`: a
+    /// row-major `#V x k` block (`k = columns.len()`), rows in the
+    /// factorization order (`potential[new_of_old[v] * k + j]`).
+    fn solve_block(&self, columns: &[&[usize]]) -> Vec<f64> {
         let k = columns.len();
-        let mut heat = Mat::<f64>::zeros(n, k);
+        let new_of_old = self.pattern.new_of_old();
+        let mut heat = vec![0.0; self.n_vertices * k];
         for (j, sources) in columns.iter().enumerate() {
             for &s in *sources {
-                heat[(s, j)] += 1.0;
+                heat[new_of_old[s] * k + j] += 1.0;
             }
         }
-        // Sequential inside: the parallelism is across blocks.
-        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, Par::Seq));
-        let stack = MemStack::new(&mut buffer);
-        LltRef::new(&self.symbolic, &self.heat_factor).solve_in_place_with_conj(
-            Conj::No,
-            heat.as_mut(),
-            Par::Seq,
-            stack,
-        );
-        let mut potential = Mat::<f64>::zeros(n, k);
-        for j in 0..k {
-            let u = heat.col(j).try_as_col_major().expect("contiguous");
-            let div = potential
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .expect("contiguous");
-            self.divergence_of_unit_gradient(u.as_slice(), div.as_slice_mut());
-        }
+        self.pattern.solve_in_place(&self.heat_factor, &mut heat, k);
+        let mut potential = vec![0.0; self.n_vertices * k];
+        self.divergence_of_unit_gradient(&heat, &mut potential, k);
         for &p in &self.pinned {
-            for j in 0..k {
-                potential[(p, j)] = 0.0;
-            }
+            potential[p * k..(p + 1) * k].fill(0.0);
         }
-        LltRef::new(&self.symbolic, &self.poisson_factor).solve_in_place_with_conj(
-            Conj::No,
-            potential.as_mut(),
-            Par::Seq,
-            stack,
-        );
+        self.pattern
+            .solve_in_place(&self.poisson_factor, &mut potential, k);
         potential
     }
 
-    /// Accumulate into `div` (#V, zeroed) the cotan divergence of the
-    /// per-face unit gradient of `u` (#V). Faces where `u` is constant (no
-    /// heat reached them) contribute nothing.
-    fn divergence_of_unit_gradient(&self, u: &[f64], div: &mut [f64]) {
+    /// Accumulate into `div` the cotan divergence of the per-face unit
+    /// gradient of `u`; both row-major `#V x k` blocks. Faces where a column
+    /// of `u` is constant (no heat reached them) contribute nothing to it.
+    fn divergence_of_unit_gradient(&self, u: &[f64], div: &mut [f64], k: usize) {
         for face in &self.faces {
-            let [a, b, c] = face.vertices;
+            let [a, b, c] = face.vertices.map(|v| v * k);
             let [ga, gb, gc] = face.gradient;
-            let gx = u[a] * ga[0] + u[b] * gb[0] + u[c] * gc[0];
-            let gy = u[a] * ga[1] + u[b] * gb[1] + u[c] * gc[1];
-            // hypot: far from the sources u is tiny and gx^2 could underflow.
-            let length = gx.hypot(gy);
-            if !(length > 0.0 && length.is_finite()) {
-                continue;
-            }
-            let (gx, gy) = (gx / length, gy / length);
-            for (&v, d) in face.vertices.iter().zip(&face.divergence) {
-                div[v] += d[0] * gx + d[1] * gy;
+            let [da, db, dc] = face.divergence;
+            for j in 0..k {
+                let (ua, ub, uc) = (u[a + j], u[b + j], u[c + j]);
+                let mut gx = ua * ga[0] + ub * gb[0] + uc * gc[0];
+                let mut gy = ua * ga[1] + ub * gb[1] + uc * gc[1];
+                let squared = gx * gx + gy * gy;
+                if squared > 1e-280 {
+                    let inverse = 1.0 / squared.sqrt();
+                    gx *= inverse;
+                    gy *= inverse;
+                } else {
+                    // Far from the sources u is tiny and squaring could
+                    // underflow: rescale first (hypot is much slower).
+                    let length = gx.hypot(gy);
+                    if !(length > 0.0 && length.is_finite()) {
+                        continue;
+                    }
+                    gx /= length;
+                    gy /= length;
+                }
+                div[a + j] += da[0] * gx + da[1] * gy;
+                div[b + j] += db[0] * gx + db[1] * gy;
+                div[c + j] += dc[0] * gx + dc[1] * gy;
             }
         }
     }
 
-    /// Distances from a potential (#V): per component, minus the mean value
-    /// at its sources; components without a source at infinity.
-    fn shift_to_sources(&self, potential: &[f64], sources: &[usize]) -> Vec<f64> {
+    /// Distances (#V, original numbering) from column `j` of a row-major
+    /// `#V x k` potential block: per component, minus the mean value at its
+    /// sources; components without a source at infinity.
+    fn shift_to_sources(
+        &self,
+        potential: &[f64],
+        k: usize,
+        j: usize,
+        sources: &[usize],
+    ) -> Vec<f64> {
+        let new_of_old = self.pattern.new_of_old();
+        let value = |v: usize| potential[new_of_old[v] * k + j];
         let mut sum = vec![0.0; self.n_components];
         let mut count = vec![0usize; self.n_components];
         for &s in sources {
-            sum[self.component[s]] += potential[s];
+            sum[self.component[s]] += value(s);
             count[self.component[s]] += 1;
         }
-        potential
-            .iter()
-            .zip(&self.component)
-            .map(|(&phi, &c)| {
+        (0..self.n_vertices)
+            .map(|v| {
+                let c = self.component[v];
                 if count[c] == 0 {
                     f64::INFINITY
                 } else {
-                    phi - sum[c] / count[c] as f64
+                    value(v) - sum[c] / count[c] as f64
                 }
             })
             .collect()
     }
 }
 
-/// The intrinsic-Delaunay triangulation for `HeatOptions::robust`.
-///
-/// The intrinsic-Delaunay construction of `crate::laplacian::intrinsic` is
-/// not available yet; until it is, this is the mesh itself.
+/// The triangulation `HeatOptions::robust` runs on: the tufted, mollified
+/// intrinsic-Delaunay double cover of `mesh` (as geometry-central's heat
+/// solver with `useRobustLaplacian`). Its doubled areas and stiffness
+/// cancel in the heat method: both steps scale by 2.
 fn robust_triangulation(mesh: &TriMesh) -> Result<IntrinsicMesh, MeshError> {
-    Ok(IntrinsicMesh::from_mesh(mesh))
+    crate::laplacian::intrinsic::intrinsic_delaunay(
+        mesh,
+        crate::laplacian::intrinsic::DEFAULT_MOLLIFY_FACTOR,
+    )
 }
 
 /// Mean length of the distinct edges (each vertex pair once), as
@@ -463,6 +450,46 @@ fn validate(triangulation: &IntrinsicMesh) -> Result<(), MeshError> {
         }
     }
     Ok(())
+}
+
+/// The operators of every non-degenerate face, identical copies merged
+/// (the tufted cover holds each face of a manifold mesh twice, once per
+/// orientation): a copy adds exactly the same divergence as the original,
+/// since `divergence[k] . G` does not depend on the layout's orientation.
+fn merged_face_operators(triangulation: &IntrinsicMesh) -> Vec<FaceOperators> {
+    let mut faces: Vec<FaceOperators> = Vec::with_capacity(triangulation.faces.len());
+    let mut copies: Vec<f64> = Vec::with_capacity(triangulation.faces.len());
+    let mut seen: HashMap<[(usize, u64); 3], usize> = HashMap::new();
+    for f in 0..triangulation.faces.len() {
+        let Some(operators) = face_operators(triangulation, f) else {
+            continue;
+        };
+        let face = triangulation.faces[f];
+        let mut key: [(usize, u64); 3] =
+            std::array::from_fn(|k| (face[k], triangulation.lengths[f][k].to_bits()));
+        key.sort_unstable();
+        // A face using a vertex twice has no orientation-free key.
+        if key[0].0 == key[1].0 || key[1].0 == key[2].0 {
+            faces.push(operators);
+            copies.push(1.0);
+            continue;
+        }
+        match seen.get(&key) {
+            Some(&i) => copies[i] += 1.0,
+            None => {
+                seen.insert(key, faces.len());
+                faces.push(operators);
+                copies.push(1.0);
+            }
+        }
+    }
+    for (face, &m) in faces.iter_mut().zip(&copies) {
+        for d in face.divergence.iter_mut() {
+            d[0] *= m;
+            d[1] *= m;
+        }
+    }
+    faces
 }
 
 /// The 2D layout operators of face `f`, or `None` for a zero-area face
@@ -533,79 +560,31 @@ fn components(n: usize, faces: &[FaceOperators]) -> (Vec<usize>, usize) {
     (label, count)
 }
 
-/// The lower triangle (diagonal included, present for every column even
-/// when zero) of a symmetric CSC matrix, with its values.
-struct LowerPattern {
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    stiffness: Vec<f64>,
-}
-
-impl LowerPattern {
-    fn with_diagonal(matrix: sprs::CsMat<f64>) -> Self {
-        let n = matrix.cols();
-        let matrix = crate::linalg::csc(matrix);
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        let mut stiffness = Vec::new();
-        col_ptr.push(0);
-        for (col, column) in matrix.outer_iterator().enumerate() {
-            let mut entries: Vec<(usize, f64)> = column
-                .iter()
-                .filter(|&(row, _)| row >= col)
-                .map(|(row, &w)| (row, w))
-                .collect();
-            if entries.first().map(|e| e.0) != Some(col) {
-                entries.push((col, 0.0));
-            }
-            entries.sort_unstable_by_key(|e| e.0);
-            for (row, w) in entries {
-                row_idx.push(row);
-                stiffness.push(w);
-            }
-            col_ptr.push(row_idx.len());
+/// The lower triangle of a symmetric CSC matrix (diagonal included and
+/// present for every column, even when zero) and its values.
+fn lower_with_diagonal(matrix: sprs::CsMat<f64>) -> (LowerPattern, Vec<f64>) {
+    let matrix = crate::linalg::csc(matrix);
+    let mut col_ptr = Vec::with_capacity(matrix.cols() + 1);
+    let mut row_idx = Vec::new();
+    let mut values = Vec::new();
+    col_ptr.push(0);
+    for (col, column) in matrix.outer_iterator().enumerate() {
+        let mut entries: Vec<(usize, f64)> = column
+            .iter()
+            .filter(|&(row, _)| row >= col)
+            .map(|(row, &w)| (row, w))
+            .collect();
+        entries.sort_unstable_by_key(|e| e.0);
+        if entries.first().map(|e| e.0) != Some(col) {
+            entries.insert(0, (col, 0.0));
         }
-        LowerPattern {
-            col_ptr,
-            row_idx,
-            stiffness,
+        for (row, w) in entries {
+            row_idx.push(row);
+            values.push(w);
         }
+        col_ptr.push(row_idx.len());
     }
-}
-
-/// Numeric LL^T factor of the matrix with `values` on the shared pattern.
-fn factor(
-    symbolic: &SymbolicCholesky<usize>,
-    pattern: SymbolicSparseColMatRef<'_, usize>,
-    values: &[f64],
-    matrix: &'static str,
-) -> Result<Vec<f64>, MeshError> {
-    let mut factor_values = vec![0.0; symbolic.len_val()];
-    let par = faer::get_global_parallelism();
-    let mut buffer =
-        MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-            .map_err(|e| MeshError::Factorization {
-                matrix,
-                reason: format!("out of memory ({e:?})"),
-            })?;
-    symbolic
-        .factorize_numeric_llt::<f64>(
-            &mut factor_values,
-            SparseColMatRef::new(pattern, values),
-            Side::Lower,
-            LltRegularization::default(),
-            par,
-            MemStack::new(&mut buffer),
-            Default::default(),
-        )
-        .map_err(|e| MeshError::Factorization {
-            matrix,
-            reason: format!(
-                "{e:?}: the matrix is not numerically positive definite \
-                 (near-degenerate triangles? use the robust option)"
-            ),
-        })?;
-    Ok(factor_values)
+    (LowerPattern { col_ptr, row_idx }, values)
 }
 
 #[cfg(test)]
