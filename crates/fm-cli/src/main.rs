@@ -26,6 +26,12 @@ enum Command {
     Spectrum(cmd::spectrum::SpectrumArgs),
     /// Metrics of a pointwise map against ground truth (accuracy, bijectivity, coverage, smoothness, conformal).
     Eval(cmd::eval::EvalArgs),
+    /// Picture of a correspondence: source coloured by position, colours carried to the target, side by side (PNG).
+    Render(cmd::render::RenderArgs),
+    /// Carry a per-vertex field (scalars, UVs, segmentation labels) from the source to the target along a map.
+    Transfer(cmd::transfer::TransferArgs),
+    /// Run the whole pipeline on the bundled pair and write maps, coloured meshes, pictures and metrics.
+    Demo(cmd::demo::DemoArgs),
 }
 
 fn main() {
@@ -34,6 +40,9 @@ fn main() {
         Command::Info(args) => cmd::info::run(args),
         Command::Spectrum(args) => cmd::spectrum::run(args),
         Command::Eval(args) => cmd::eval::run(args),
+        Command::Render(args) => cmd::render::run(args),
+        Command::Transfer(args) => cmd::transfer::run(args),
+        Command::Demo(args) => cmd::demo::run(args),
     };
     if let Err(err) = result {
         eprintln!("fm: error: {err}");

@@ -3,3 +3,6 @@
 pub mod eval;
 pub mod info;
 pub mod spectrum;
+pub mod render;
+pub mod transfer;
+pub mod demo;

@@ -1,0 +1,338 @@
+//! `fm transfer`: carry a per-vertex field (scalars, vectors such as UVs, or
+//! integer segmentation labels) from the source to the target along a map.
+
+use crate::cmd::render::{read_pair_maps, viz_error};
+use crate::error::CliError;
+use crate::output::{emit, print_json};
+use fm_eval::viz::{self, transfer::Unhit};
+use ndarray::Array2;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `fm transfer`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+The field file has one row per source vertex (blank lines and lines starting
+with # are skipped), each row the same number of whitespace-separated numbers.
+A single column of integers is read as labels (segmentation ids), anything
+else as a continuous field; --kind overrides the guess.
+
+How values move (S = source, T = target):
+  with --map-back   exact pull-back: T vertex j takes the row of S vertex
+                    tgt_to_src[j]; labels are copied
+  with --map only   push-forward: T vertex j takes the mean of the rows of
+                    the S vertices sent to j (labels: the most frequent, ties
+                    to the smaller id); T vertices no S vertex reaches take
+                    the value of the nearest reached T vertex along the
+                    mesh edges (--unhit nearest) or nan (--unhit nan)
+The output has one row per target vertex, values written so they parse back
+exactly; a missing value is written nan.
+
+--colors DIR writes DIR/src_colored.ply and DIR/tgt_colored.ply (binary PLY
+with per-vertex red/green/blue; MeshLab, Blender): by default the position
+colouring carried along the map (as fm render), with --color-by field the
+field itself (labels: one hue per id; one column: viridis over the source's
+range; two or more: the first three columns as red, green, blue).
+
+Example:
+  fm transfer fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --map fm-demo/src_to_tgt.txt --field labels_a.txt -o labels_b.txt --colors colored/")]
+pub struct TransferArgs {
+    /// Source mesh (.off, .obj or .ply).
+    pub src: PathBuf,
+    /// Target mesh.
+    pub tgt: PathBuf,
+    /// Source-to-target map as `fm match` writes src_to_tgt.txt: one 0-based
+    /// target id per line, a line per source vertex.
+    #[arg(long, value_name = "FILE")]
+    pub map: PathBuf,
+    /// Target-to-source map (tgt_to_src.txt): when given, the field is
+    /// pulled back along it exactly.
+    #[arg(long, value_name = "FILE")]
+    pub map_back: Option<PathBuf>,
+    /// The source field: one row per source vertex.
+    #[arg(long, value_name = "FILE")]
+    pub field: PathBuf,
+    /// Write the target field here (one row per target vertex); stdout
+    /// otherwise.
+    #[arg(short = 'o', long = "output", value_name = "OUT")]
+    pub output: Option<PathBuf>,
+    /// How to read the field: auto (labels if one integer column), labels,
+    /// continuous.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "labels", "continuous"])]
+    pub kind: String,
+    /// Target vertices reached by no source vertex (only without
+    /// --map-back): nearest (the nearest reached vertex's value) or nan.
+    #[arg(long, default_value = "nearest", value_parser = ["nearest", "nan"])]
+    pub unhit: String,
+    /// Also write DIR/src_colored.ply and DIR/tgt_colored.ply.
+    #[arg(long, value_name = "DIR")]
+    pub colors: Option<PathBuf>,
+    /// What --colors shows: coords (the position colouring carried along
+    /// the map) or field.
+    #[arg(long, default_value = "coords", value_parser = ["coords", "field"])]
+    pub color_by: String,
+    /// Print a JSON summary on stdout (needs -o, so the field does not mix
+    /// with it).
+    #[arg(long, requires = "output")]
+    pub json: bool,
+}
+
+/// A field read from a file: continuous rows, or labels.
+enum Field {
+    Continuous(Array2<f64>),
+    Labels(Vec<i64>),
+}
+
+/// A transferred field: continuous rows (NaN = missing), or labels.
+enum Transferred {
+    Continuous(Array2<f64>),
+    Labels(Vec<Option<i64>>),
+}
+
+/// Read everything, transfer, then write the outputs.
+pub fn run(args: &TransferArgs) -> Result<(), CliError> {
+    let src = fm_mesh::io::read_mesh(&args.src)?;
+    let tgt = fm_mesh::io::read_mesh(&args.tgt)?;
+    let maps = read_pair_maps(&args.map, args.map_back.as_deref(), &src, &tgt)?;
+    let field = read_field(&args.field, src.n_vertices(), &args.kind)?;
+    let unhit = if args.unhit == "nan" {
+        Unhit::Missing
+    } else {
+        Unhit::NearestHit
+    };
+    let out = match (&field, &maps.p2p_21) {
+        (Field::Continuous(f), Some(p2p_21)) => {
+            Transferred::Continuous(viz::transfer_field(f.view(), p2p_21).map_err(viz_error)?)
+        }
+        (Field::Continuous(f), None) => Transferred::Continuous(
+            viz::push_field(f.view(), &maps.p2p_12, &tgt, unhit).map_err(viz_error)?,
+        ),
+        (Field::Labels(l), Some(p2p_21)) => Transferred::Labels(
+            viz::transfer_labels(l, p2p_21)
+                .map_err(viz_error)?
+                .into_iter()
+                .map(Some)
+                .collect(),
+        ),
+        (Field::Labels(l), None) => {
+            Transferred::Labels(viz::push_labels(l, &maps.p2p_12, &tgt, unhit).map_err(viz_error)?)
+        }
+    };
+    let text = format_field(&out);
+    let colored = match &args.colors {
+        Some(dir) => {
+            let (src_colors, tgt_colors) = match args.color_by.as_str() {
+                "field" => field_colors(&field, &out)?,
+                _ => viz::colors::pair_colors(&src, &tgt, &maps.p2p_12, maps.p2p_21.as_deref())
+                    .map_err(viz_error)?,
+            };
+            Some(
+                viz::write_colored_pair(dir, &src, &src_colors, &tgt, &tgt_colors)
+                    .map_err(viz_error)?,
+            )
+        }
+        None => None,
+    };
+    let (kind, n_cols, n_missing) = match &out {
+        Transferred::Continuous(f) => (
+            "continuous",
+            f.ncols(),
+            f.rows()
+                .into_iter()
+                .filter(|r| r.iter().any(|v| v.is_nan()))
+                .count(),
+        ),
+        Transferred::Labels(l) => ("labels", 1, l.iter().filter(|l| l.is_none()).count()),
+    };
+    let method = if maps.p2p_21.is_some() {
+        "pull-back along --map-back"
+    } else {
+        "push-forward along --map"
+    };
+    let unreached = maps.unreached_targets(tgt.n_vertices());
+    let Some(output) = &args.output else {
+        emit(&text)?;
+        if let Some((a, b)) = &colored {
+            eprintln!("fm: wrote {} and {}", a.display(), b.display());
+        }
+        return Ok(());
+    };
+    fm_mesh::io::write_atomic(output, |w| w.write_all(text.as_bytes()))?;
+    if args.json {
+        return print_json(&serde_json::json!({
+            "output": output.display().to_string(),
+            "kind": kind,
+            "rows": tgt.n_vertices(),
+            "columns": n_cols,
+            "method": if maps.p2p_21.is_some() { "pull_back" } else { "push_forward" },
+            "tgt_unreached": unreached,
+            "unhit": args.unhit,
+            "missing_rows": n_missing,
+            "colors": colored.as_ref().map(|(a, b)| vec![a.display().to_string(), b.display().to_string()]),
+        }));
+    }
+    let mut summary = String::new();
+    let _ = writeln!(
+        summary,
+        "wrote {}: {} rows (one per target vertex) x {n_cols} column(s), {kind}, {method}",
+        output.display(),
+        tgt.n_vertices()
+    );
+    if unreached > 0 {
+        let fill = if unhit == Unhit::Missing {
+            "written nan"
+        } else {
+            "filled from the nearest reached vertex"
+        };
+        let _ = writeln!(
+            summary,
+            "  {unreached} target vertices are reached by no source vertex: {fill}"
+        );
+    }
+    if n_missing > 0 {
+        let _ = writeln!(summary, "  {n_missing} rows have no value (nan)");
+    }
+    if let Some((a, b)) = &colored {
+        let _ = writeln!(summary, "wrote {} and {}", a.display(), b.display());
+    }
+    emit(&summary)
+}
+
+/// Colours of the field on both shapes, with the source's normalization.
+fn field_colors(
+    field: &Field,
+    out: &Transferred,
+) -> Result<(Vec<[u8; 3]>, Vec<[u8; 3]>), CliError> {
+    Ok(match (field, out) {
+        (Field::Labels(src), Transferred::Labels(tgt)) => {
+            let src: Vec<Option<i64>> = src.iter().map(|&l| Some(l)).collect();
+            (viz::label_colors(&src), viz::label_colors(tgt))
+        }
+        (Field::Continuous(src), Transferred::Continuous(tgt)) => {
+            let ranges = viz::field_ranges(src.view());
+            (
+                viz::field_colors(src.view(), &ranges).map_err(viz_error)?,
+                viz::field_colors(tgt.view(), &ranges).map_err(viz_error)?,
+            )
+        }
+        _ => unreachable!("a field keeps its kind through the transfer"),
+    })
+}
+
+/// Read the field file: `n_rows` data rows of equally many numbers. `kind`:
+/// auto, labels or continuous.
+fn read_field(path: &Path, n_rows: usize, kind: &str) -> Result<Field, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let at = |line: usize, message: String| {
+        CliError::Input(format!("{}:{line}: {message}", path.display()))
+    };
+    let mut values = Vec::new();
+    let mut all_integers = true;
+    let mut n_cols = None;
+    let mut n_read = 0;
+    for (index, content) in text.lines().enumerate() {
+        let line = index + 1;
+        let content = content.trim();
+        if content.is_empty() || content.starts_with('#') {
+            continue;
+        }
+        let tokens: Vec<&str> = content.split_whitespace().collect();
+        match n_cols {
+            None => n_cols = Some(tokens.len()),
+            Some(n) if n != tokens.len() => {
+                return Err(at(
+                    line,
+                    format!(
+                        "{} values, but the first row has {n}: every row needs the same number of columns",
+                        tokens.len()
+                    ),
+                ))
+            }
+            Some(_) => {}
+        }
+        for token in tokens {
+            let value: f64 = token
+                .parse()
+                .map_err(|_| at(line, format!("'{token}' is not a number")))?;
+            all_integers &= token.parse::<i64>().is_ok();
+            values.push((line, token, value));
+        }
+        n_read += 1;
+    }
+    let n_cols = n_cols.unwrap_or(0);
+    if n_read != n_rows {
+        return Err(CliError::Input(format!(
+            "{}: {n_read} rows, but the source mesh has {n_rows} vertices (the field needs one row per source vertex)",
+            path.display()
+        )));
+    }
+    let as_labels = match kind {
+        "labels" => true,
+        "continuous" => false,
+        _ => n_cols == 1 && all_integers,
+    };
+    if as_labels {
+        if n_cols != 1 {
+            return Err(CliError::Input(format!(
+                "{}: labels need one column, but the rows have {n_cols}",
+                path.display()
+            )));
+        }
+        let labels = values
+            .iter()
+            .map(|&(line, token, _)| {
+                token.parse::<i64>().map_err(|_| {
+                    at(
+                        line,
+                        format!("'{token}' is not an integer label (--kind labels)"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        return Ok(Field::Labels(labels));
+    }
+    let flat: Vec<f64> = values.iter().map(|&(_, _, v)| v).collect();
+    let field = Array2::from_shape_vec((n_rows, n_cols), flat)
+        .expect("every row has n_cols values, checked while reading");
+    Ok(Field::Continuous(field))
+}
+
+/// One row per target vertex; shortest round-trip decimals; `nan` for a
+/// missing value.
+fn format_field(out: &Transferred) -> String {
+    let mut text = String::new();
+    match out {
+        Transferred::Continuous(f) => {
+            for row in f.rows() {
+                for (k, v) in row.iter().enumerate() {
+                    if k > 0 {
+                        text.push(' ');
+                    }
+                    if v.is_nan() {
+                        text.push_str("nan");
+                    } else {
+                        // Debug: shortest round-trip digits, exponent form for
+                        // very large or small values.
+                        let _ = write!(text, "{v:?}");
+                    }
+                }
+                text.push('\n');
+            }
+        }
+        Transferred::Labels(labels) => {
+            for label in labels {
+                match label {
+                    Some(l) => {
+                        let _ = writeln!(text, "{l}");
+                    }
+                    None => text.push_str("nan\n"),
+                }
+            }
+        }
+    }
+    text
+}
