@@ -110,7 +110,11 @@ impl GroundTruth {
 
     /// A dense map: `p2p_12` has `n_src` entries, the TGT vertex (< `n_tgt`)
     /// of each SRC vertex. Pairs `(i, p2p_12[i])`.
-    pub fn from_map(p2p_12: &[usize], n_src: usize, n_tgt: usize) -> Result<GroundTruth, EvalError> {
+    pub fn from_map(
+        p2p_12: &[usize],
+        n_src: usize,
+        n_tgt: usize,
+    ) -> Result<GroundTruth, EvalError> {
         if p2p_12.len() != n_src {
             return Err(EvalError::InvalidMap {
                 what: "ground-truth map".into(),
@@ -393,10 +397,14 @@ impl GroundTruth {
                 image[a] = b;
             }
         }
-        let covered: Vec<usize> = (0..self.n_src).filter(|&i| image[i] != usize::MAX).collect();
+        let covered: Vec<usize> = (0..self.n_src)
+            .filter(|&i| image[i] != usize::MAX)
+            .collect();
         if covered.len() < self.n_src {
             let covered_points: Vec<[f64; 3]> = covered.iter().map(|&i| src_points[i]).collect();
-            let queries: Vec<usize> = (0..self.n_src).filter(|&i| image[i] == usize::MAX).collect();
+            let queries: Vec<usize> = (0..self.n_src)
+                .filter(|&i| image[i] == usize::MAX)
+                .collect();
             let query_points: Vec<[f64; 3]> = queries.iter().map(|&i| src_points[i]).collect();
             let nearest = nearest_points(&covered_points, &query_points)?;
             for (&q, &c) in queries.iter().zip(&nearest) {
@@ -519,7 +527,8 @@ fn check_id(
     }
     let hint = match base {
         IdBase::Zero if id as u64 == n_vertices as u64 => {
-            "; an id equal to the vertex count suggests a 1-based file (use --one-based)".to_string()
+            "; an id equal to the vertex count suggests a 1-based file (use --one-based)"
+                .to_string()
         }
         IdBase::One if id == 0 => {
             "; an id 0 suggests a 0-based file (drop --one-based)".to_string()
@@ -590,7 +599,14 @@ mod tests {
         assert!(msg.contains("m.txt:5"), "{msg}");
         assert!(msg.contains("vertex id 7"), "{msg}");
         let e = GroundTruth::read_map(&path, IdBase::Zero, 4, 8).unwrap_err();
-        assert!(matches!(e, EvalError::WrongLength { found: 3, expected: 4, .. }));
+        assert!(matches!(
+            e,
+            EvalError::WrongLength {
+                found: 3,
+                expected: 4,
+                ..
+            }
+        ));
         let bad = write(dir.path(), "b.txt", "0\nx\n");
         let msg = GroundTruth::read_map(&bad, IdBase::Zero, 2, 2)
             .unwrap_err()
@@ -638,16 +654,14 @@ mod tests {
         let y = write(dir.path(), "y.vts", "1\n2\n");
         // X point k -> Y point: 2, 1, 2.
         let xy = write(dir.path(), "X_Y.vts", "2\n1\n2\n");
-        let gt =
-            GroundTruth::read_vts_cross(&x, &y, &xy, CrossDirection::SrcToTgt, 8, 2).unwrap();
+        let gt = GroundTruth::read_vts_cross(&x, &y, &xy, CrossDirection::SrcToTgt, 8, 2).unwrap();
         assert_eq!(gt.pairs(), vec![(4, 1), (5, 0), (6, 1)]);
         // Y as the source: the same file read from the target's side.
-        let gt =
-            GroundTruth::read_vts_cross(&y, &x, &xy, CrossDirection::TgtToSrc, 2, 8).unwrap();
+        let gt = GroundTruth::read_vts_cross(&y, &x, &xy, CrossDirection::TgtToSrc, 2, 8).unwrap();
         assert_eq!(gt.pairs(), vec![(1, 4), (0, 5), (1, 6)]);
         let bad = write(dir.path(), "bad.vts", "2\n3\n1\n");
-        let e = GroundTruth::read_vts_cross(&x, &y, &bad, CrossDirection::SrcToTgt, 8, 2)
-            .unwrap_err();
+        let e =
+            GroundTruth::read_vts_cross(&x, &y, &bad, CrossDirection::SrcToTgt, 8, 2).unwrap_err();
         assert!(e.to_string().contains("bad.vts:2"), "{e}");
     }
 
@@ -674,7 +688,12 @@ mod tests {
 
     #[test]
     fn dense_map_takes_first_line_and_fills_by_nearest() {
-        let points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.9, 0.0, 0.0]];
+        let points = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.1, 0.0, 0.0],
+            [0.9, 0.0, 0.0],
+        ];
         let gt = GroundTruth::from_vts_lines(&[0, 1, 0], &[5, 6, 7], 4, 8).unwrap();
         let dense = gt.dense_map_12(&points).unwrap();
         // 0 -> first line (5), 1 -> 6, 2 is nearest to 0, 3 nearest to 1.

@@ -73,6 +73,11 @@ mod tests {
         // Farthest from vertex 0 is x = 6 (pair 6), then x = 0 (pair 0),
         // then the middle x = 3 (pair 3), always the first of repeats.
         assert_eq!(picks, vec![6, 0, 3]);
-        assert_eq!(farthest_point_landmarks(&mesh, &pairs[..2], 5).unwrap().len(), 2);
+        assert_eq!(
+            farthest_point_landmarks(&mesh, &pairs[..2], 5)
+                .unwrap()
+                .len(),
+            2
+        );
     }
 }

@@ -113,7 +113,10 @@ pub fn evaluate_processed(
     let smoothness = dirichlet_energy(src, tgt, p2p_12)?;
     let conformal = conformal_distortion(src, tgt, p2p_12)?;
     let curve = (opts.curve_steps > 0).then(|| {
-        cumulative_curve(&errors, &default_thresholds(opts.curve_max, opts.curve_steps))
+        cumulative_curve(
+            &errors,
+            &default_thresholds(opts.curve_max, opts.curve_steps),
+        )
     });
     Ok(Metrics {
         accuracy: mean(&errors),

@@ -90,7 +90,10 @@ impl EvalShape {
     }
 
     /// From a recorded preprocessing of `original` (the mesh it came from).
-    pub fn from_preprocessed(prep: Preprocessed, original: &TriMesh) -> Result<EvalShape, EvalError> {
+    pub fn from_preprocessed(
+        prep: Preprocessed,
+        original: &TriMesh,
+    ) -> Result<EvalShape, EvalError> {
         let processed_of_original = prep.original_to_processed_nearest(original)?;
         Ok(EvalShape {
             prep,

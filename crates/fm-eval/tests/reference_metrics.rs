@@ -54,11 +54,21 @@ fn load(case: &Value) -> Case {
     let a = fm_mesh::io::read_mesh(&path("src")).unwrap();
     let b = fm_mesh::io::read_mesh(&path("tgt")).unwrap();
     let gt = if case["src_vts"].is_string() {
-        GroundTruth::read_vts(&path("src_vts"), &path("tgt_vts"), a.n_vertices(), b.n_vertices())
-            .unwrap()
+        GroundTruth::read_vts(
+            &path("src_vts"),
+            &path("tgt_vts"),
+            a.n_vertices(),
+            b.n_vertices(),
+        )
+        .unwrap()
     } else {
-        GroundTruth::read_map(&path("gt_src_to_tgt"), IdBase::Zero, a.n_vertices(), b.n_vertices())
-            .unwrap()
+        GroundTruth::read_map(
+            &path("gt_src_to_tgt"),
+            IdBase::Zero,
+            a.n_vertices(),
+            b.n_vertices(),
+        )
+        .unwrap()
     };
     Case {
         name: case["name"].as_str().unwrap().to_string(),
@@ -80,9 +90,9 @@ fn maps(case: &Case, method: &str) -> (Vec<usize>, Option<Vec<usize>>) {
         "target",
     )
     .unwrap();
-    let p2p_21 = entry["tgt_to_src"].as_str().map(|p| {
-        read_map_file(&shared(p), IdBase::Zero, n2, n1, "source").unwrap()
-    });
+    let p2p_21 = entry["tgt_to_src"]
+        .as_str()
+        .map(|p| read_map_file(&shared(p), IdBase::Zero, n2, n1, "source").unwrap());
     (p2p_12, p2p_21)
 }
 
@@ -96,7 +106,12 @@ fn reference(case: &Case, method: &str, key: &str) -> f64 {
 fn coverage_smoothness_and_conformal_match_on_every_stored_map() {
     for case in cases().iter().map(load) {
         let identity = identity_dirichlet_energy(&case.src);
-        close(identity, 2.0, 1e-8, &format!("{}: identity energy", case.name));
+        close(
+            identity,
+            2.0,
+            1e-8,
+            &format!("{}: identity energy", case.name),
+        );
         for method in METHODS.iter().copied().chain(["gt"]) {
             let (p2p_12, _) = maps(&case, method);
             let what = |m: &str| format!("{} {method}: {m}", case.name);
@@ -107,7 +122,12 @@ fn coverage_smoothness_and_conformal_match_on_every_stored_map() {
                 &what("coverage"),
             );
             let energy = dirichlet_energy(&case.src, &case.tgt, &p2p_12).unwrap();
-            close(energy, reference(&case, method, "smoothness"), 1e-8, &what("smoothness"));
+            close(
+                energy,
+                reference(&case, method, "smoothness"),
+                1e-8,
+                &what("smoothness"),
+            );
             close(
                 energy / identity,
                 reference(&case, method, "smoothness_ratio"),
@@ -118,7 +138,12 @@ fn coverage_smoothness_and_conformal_match_on_every_stored_map() {
             let harness = &case.json["ref"][method]["conformal_harness"];
             let spiky = case.name.starts_with("lion") && method == "bijective_zoomout";
             let tol = if spiky { 1e-5 } else { 1e-6 };
-            close(conformal.mean, reference(&case, method, "conformal"), tol, &what("conformal"));
+            close(
+                conformal.mean,
+                reference(&case, method, "conformal"),
+                tol,
+                &what("conformal"),
+            );
             close(
                 conformal.median,
                 harness["conf_K_median"].as_f64().unwrap(),
@@ -150,7 +175,10 @@ fn coverage_smoothness_and_conformal_match_on_every_stored_map() {
 /// Accuracy and bijectivity of every method on one case, with the geodesics
 /// `method`; each distinct source is solved once for all maps.
 fn check_geodesic_metrics(case: &Case, geodesics: &GeodesicMethod, suffix: &str, tol: f64) {
-    let gt_pairs = case.src.pairs_to_processed(case.gt.as_pairs(), &case.tgt).unwrap();
+    let gt_pairs = case
+        .src
+        .pairs_to_processed(case.gt.as_pairs(), &case.tgt)
+        .unwrap();
     assert_eq!(
         gt_pairs.len() as u64,
         case.json["n_gt_points"]
@@ -206,7 +234,10 @@ fn heat_accuracy_and_bijectivity_match_within_a_percent() {
 
 #[test]
 fn farthest_point_landmarks_are_the_reference_lines() {
-    for case in cases().iter().filter(|c| c["landmark_vts_lines_0based"].is_array()) {
+    for case in cases()
+        .iter()
+        .filter(|c| c["landmark_vts_lines_0based"].is_array())
+    {
         let case = load(case);
         let expected: Vec<usize> = case.json["landmark_vts_lines_0based"]
             .as_array()
@@ -214,7 +245,10 @@ fn farthest_point_landmarks_are_the_reference_lines() {
             .iter()
             .map(|v| v.as_u64().unwrap() as usize)
             .collect();
-        let pairs = case.src.pairs_to_processed(case.gt.as_pairs(), &case.tgt).unwrap();
+        let pairs = case
+            .src
+            .pairs_to_processed(case.gt.as_pairs(), &case.tgt)
+            .unwrap();
         let picks =
             fm_eval::landmarks::farthest_point_landmarks(case.src.mesh(), &pairs, 5).unwrap();
         assert_eq!(picks, expected, "{}", case.name);

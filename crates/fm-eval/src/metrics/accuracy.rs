@@ -42,7 +42,12 @@ pub fn geodesic_errors_many(
                 });
             }
         }
-        check_vertex_map(&format!("map {m} (source to target)"), p2p_12, p2p_12.len(), n_tgt)?;
+        check_vertex_map(
+            &format!("map {m} (source to target)"),
+            p2p_12,
+            p2p_12.len(),
+            n_tgt,
+        )?;
         queries.extend(gt_pairs.iter().map(|&(a, b)| (b, p2p_12[a])));
     }
     let scale = 100.0 / tgt.area().sqrt();
@@ -61,5 +66,7 @@ pub fn accuracy(
     gt_pairs: &[(usize, usize)],
     method: &GeodesicMethod,
 ) -> Result<f64, EvalError> {
-    Ok(super::mean(&geodesic_errors(tgt, p2p_12, gt_pairs, method)?))
+    Ok(super::mean(&geodesic_errors(
+        tgt, p2p_12, gt_pairs, method,
+    )?))
 }

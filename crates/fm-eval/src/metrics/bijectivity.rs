@@ -34,7 +34,12 @@ pub fn bijectivity_errors_many(
             n_src,
             p2p_21.len(),
         )?;
-        check_vertex_map(&format!("map {m} (target to source)"), p2p_21, p2p_21.len(), n_src)?;
+        check_vertex_map(
+            &format!("map {m} (target to source)"),
+            p2p_21,
+            p2p_21.len(),
+            n_src,
+        )?;
         queries.extend((0..n_src).map(|x| (x, p2p_21[p2p_12[x]])));
     }
     let scale = 100.0 / src.area().sqrt();
@@ -53,5 +58,7 @@ pub fn bijectivity(
     p2p_21: &[usize],
     method: &GeodesicMethod,
 ) -> Result<f64, EvalError> {
-    Ok(super::mean(&bijectivity_errors(src, p2p_12, p2p_21, method)?))
+    Ok(super::mean(&bijectivity_errors(
+        src, p2p_12, p2p_21, method,
+    )?))
 }

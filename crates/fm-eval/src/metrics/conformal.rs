@@ -49,7 +49,12 @@ pub fn conformal_distortion(
     tgt: &EvalShape,
     p2p_12: &[usize],
 ) -> Result<ConformalStats, EvalError> {
-    check_vertex_map("map (source to target)", p2p_12, src.n_vertices(), tgt.n_vertices())?;
+    check_vertex_map(
+        "map (source to target)",
+        p2p_12,
+        src.n_vertices(),
+        tgt.n_vertices(),
+    )?;
     let x_src = src.mesh().vertices();
     let x_tgt = tgt.mesh().vertices();
     let mut ratios = Vec::with_capacity(src.mesh().n_faces());
@@ -101,36 +106,51 @@ struct FaceDistortion {
 }
 
 /// `None` for a SRC face of zero area (no linear map is defined from it).
+///
+/// Both triangles are laid out in their own planes with the first edge on
+/// the x axis, which makes `J` the 2 x 2 upper-triangular `[[a, b], [0, d]]`;
+/// then `sigma_max -+ sigma_min = sqrt((a -+ d)^2 + b^2)` without the
+/// cancellation of the eigenvalues of `J^T J` near a similarity.
 fn face_distortion(face: [[f64; 3]; 3], image: [[f64; 3]; 3]) -> Option<FaceDistortion> {
-    let e1 = sub(face[1], face[0]);
-    let e2 = sub(face[2], face[0]);
-    let normal = cross(e1, e2);
-    let double_area = norm(normal);
-    let l1 = norm(e1);
-    if !(double_area > 0.0 && l1 > 0.0) {
-        return None;
-    }
-    // The face in its own plane: e1 -> (l1, 0), e2 -> (u, v), v > 0.
-    let x_axis = scale(e1, 1.0 / l1);
-    let y_axis = scale(cross(normal, e1), 1.0 / (double_area * l1));
-    let (u, v) = (dot(e2, x_axis), dot(e2, y_axis));
+    let (l1, u, v) = planar_layout(sub(face[1], face[0]), sub(face[2], face[0]))?;
     let f1 = sub(image[1], image[0]);
     let f2 = sub(image[2], image[0]);
-    // J [l1 u; 0 v] = [f1 f2]  =>  J = [f1 / l1, (f2 - f1 u / l1) / v].
-    let j0 = scale(f1, 1.0 / l1);
-    let j1 = scale(sub(f2, scale(f1, u / l1)), 1.0 / v);
-    let trace = dot(j0, j0) + dot(j1, j1);
-    // |det J| from the areas is exact for flat images, where the Gram
-    // determinant would cancel catastrophically.
-    let det = norm(cross(f1, f2)) / double_area;
-    let half = 0.5 * trace;
-    let sigma_max_sq = half + (half * half - det * det).max(0.0).sqrt();
+    let area = 0.5 * l1 * v;
+    // |det J| from the areas stays exact for flat images.
+    let det = norm(cross(f1, f2)) / (l1 * v);
+    let Some((m1, mu, mv)) = planar_layout(f1, f2).filter(|_| det > COLLAPSE_THRESHOLD) else {
+        return Some(FaceDistortion {
+            area,
+            det,
+            trace: f64::NAN,
+            sigma_max_sq: f64::NAN,
+        });
+    };
+    // J [l1 u; 0 v] = [m1 mu; 0 mv].
+    let (a, d) = (m1 / l1, mv / v);
+    let b = (mu - a * u) / v;
+    let sum = ((a + d).powi(2) + b * b).sqrt();
+    let difference = ((a - d).powi(2) + b * b).sqrt();
+    let sigma_max = 0.5 * (sum + difference);
     Some(FaceDistortion {
-        area: 0.5 * double_area,
+        area,
         det,
-        trace,
-        sigma_max_sq,
+        trace: a * a + b * b + d * d,
+        sigma_max_sq: sigma_max * sigma_max,
     })
+}
+
+/// A triangle with edges `e1`, `e2` from its first corner, in its own
+/// plane: `e1 -> (l1, 0)`, `e2 -> (u, v)` with `v >= 0`. `None` when it has
+/// no area.
+fn planar_layout(e1: [f64; 3], e2: [f64; 3]) -> Option<(f64, f64, f64)> {
+    let l1 = norm(e1);
+    let double_area = norm(cross(e1, e2));
+    if !(l1 > 0.0 && double_area > 0.0 && double_area.is_finite()) {
+        return None;
+    }
+    let u = dot(e2, e1) / l1;
+    Some((l1, u, double_area / l1))
 }
 
 fn median(values: &mut [f64]) -> f64 {
@@ -166,10 +186,6 @@ fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
 
-fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,7 +196,13 @@ mod tests {
     fn similarity_has_ratio_one_and_stretch_has_its_ratio() {
         // Rotate about z by 0.7 rad and scale by 3: a similarity.
         let (c, s) = (0.7f64.cos(), 0.7f64.sin());
-        let sim = TRI.map(|p| [3.0 * (c * p[0] - s * p[1]), 3.0 * (s * p[0] + c * p[1]), 0.0]);
+        let sim = TRI.map(|p| {
+            [
+                3.0 * (c * p[0] - s * p[1]),
+                3.0 * (s * p[0] + c * p[1]),
+                0.0,
+            ]
+        });
         let d = face_distortion(TRI, sim).unwrap();
         assert!((d.sigma_max_sq / d.det - 1.0).abs() < 1e-12);
         // Stretch x by 4: singular values 4 and 1.

@@ -14,6 +14,11 @@ pub fn coverage(tgt: &EvalShape, p2p_12: &[usize]) -> Result<f64, EvalError> {
     for &v in p2p_12 {
         hit[v] = true;
     }
-    let covered: f64 = areas.iter().zip(&hit).filter(|(_, &h)| h).map(|(a, _)| a).sum();
+    let covered: f64 = areas
+        .iter()
+        .zip(&hit)
+        .filter(|(_, &h)| h)
+        .map(|(a, _)| a)
+        .sum();
     Ok(100.0 * covered / areas.iter().sum::<f64>())
 }

@@ -10,8 +10,17 @@ use sprs::CsMat;
 /// mesh (n_src x n_src, `W_ij = -(cot a + cot b) / 2`) and `X_TGT` the
 /// processed TGT coordinates (n_tgt x 3). `p2p_12`: n_src entries, a TGT
 /// vertex for each SRC vertex. Invariant to rotating or translating TGT.
-pub fn dirichlet_energy(src: &EvalShape, tgt: &EvalShape, p2p_12: &[usize]) -> Result<f64, EvalError> {
-    check_vertex_map("map (source to target)", p2p_12, src.n_vertices(), tgt.n_vertices())?;
+pub fn dirichlet_energy(
+    src: &EvalShape,
+    tgt: &EvalShape,
+    p2p_12: &[usize],
+) -> Result<f64, EvalError> {
+    check_vertex_map(
+        "map (source to target)",
+        p2p_12,
+        src.n_vertices(),
+        tgt.n_vertices(),
+    )?;
     let points = tgt.mesh().vertices();
     let image: Vec<[f64; 3]> = p2p_12.iter().map(|&j| points[j]).collect();
     Ok(quadratic_trace(&src.cotan().stiffness, &image))
@@ -25,7 +34,11 @@ pub fn identity_dirichlet_energy(src: &EvalShape) -> f64 {
 
 /// [`dirichlet_energy`] divided by [`identity_dirichlet_energy`]: 1 means as
 /// smooth as the source itself.
-pub fn smoothness_ratio(src: &EvalShape, tgt: &EvalShape, p2p_12: &[usize]) -> Result<f64, EvalError> {
+pub fn smoothness_ratio(
+    src: &EvalShape,
+    tgt: &EvalShape,
+    p2p_12: &[usize],
+) -> Result<f64, EvalError> {
     Ok(dirichlet_energy(src, tgt, p2p_12)? / identity_dirichlet_energy(src))
 }
 
