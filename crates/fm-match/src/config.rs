@@ -355,7 +355,12 @@ impl SolverConfig {
     pub fn gamma_schedule(&self) -> Vec<f64> {
         match &self.smooth {
             None => Vec::new(),
-            Some(sm) => spaced_values(sm.sm_weight_range[0], sm.sm_weight_range[1], self.nit + 1, true),
+            Some(sm) => spaced_values(
+                sm.sm_weight_range[0],
+                sm.sm_weight_range[1],
+                self.nit + 1,
+                true,
+            ),
         }
     }
 
@@ -513,7 +518,9 @@ fn check_known_keys(
                 });
             }
             Some(toml::Value::Table(sub_template)) => match value {
-                toml::Value::Table(sub) => check_known_keys(sub, sub_template, &format!("{path}."))?,
+                toml::Value::Table(sub) => {
+                    check_known_keys(sub, sub_template, &format!("{path}."))?
+                }
                 other => {
                     return Err(MatchError::Config(format!(
                         "'{path}' must be a table ([{path}] with keys {}), not {other}",
@@ -571,7 +578,10 @@ mod tests {
         assert_eq!(sm.kind, SmoothKind::Dirichlet);
         assert_eq!(sm.smooth_weight, 1e-3);
         assert_eq!(sm.sm_weight_range, [1e-2, 1.0]);
-        assert_eq!(d.k_schedule(), vec![10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60]);
+        assert_eq!(
+            d.k_schedule(),
+            vec![10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60]
+        );
 
         let r = SolverConfig::preset("rhm").unwrap();
         assert_eq!(r.smooth.as_ref().unwrap().rhm_bij_weight, 1e4);
@@ -646,7 +656,10 @@ mod tests {
     #[test]
     fn unknown_keys_are_named() {
         let e = SolverConfig::from_toml_str("nitt = 3").unwrap_err();
-        assert!(matches!(&e, MatchError::UnknownConfigKey { key, .. } if key == "nitt"), "{e}");
+        assert!(
+            matches!(&e, MatchError::UnknownConfigKey { key, .. } if key == "nitt"),
+            "{e}"
+        );
         assert!(e.to_string().contains("nit"));
         let e = SolverConfig::from_toml_str("[smooth]\nsmoth_weight = 1").unwrap_err();
         assert!(

@@ -61,7 +61,9 @@ pub enum MatchError {
     #[error("{given} distinct landmark pair(s) given but at least {needed} are needed to fit the initial functional map (the paper uses 5)")]
     TooFewLandmarks { given: usize, needed: usize },
     /// A spectral size above what the computed basis (or the mesh) has.
-    #[error("k={k} exceeds the basis size K={basis_k}{which}; compute a larger basis or lower nit/step")]
+    #[error(
+        "k={k} exceeds the basis size K={basis_k}{which}; compute a larger basis or lower nit/step"
+    )]
     BasisTooSmall {
         k: usize,
         basis_k: usize,

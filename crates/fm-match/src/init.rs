@@ -14,10 +14,10 @@
 
 use crate::shape::{check_map, Shape};
 use crate::MatchError;
+use faer::linalg::solvers::Solve;
 use fm_spectral::descriptors::{hks_auto, hks_landmarks_auto, wks_auto, wks_landmarks_auto};
 use fm_spectral::knn::nearest_neighbors_3d;
 use fm_spectral::maps::{fmap_from_p2p, p2p_from_fmap};
-use faer::linalg::solvers::Solve;
 use ndarray::{s, Array2, ArrayView2, Axis};
 
 /// Pointwise maps in both directions between S1 (source) and S2 (target).
@@ -395,7 +395,13 @@ fn normalize_descriptor_pair(
     let norms = |d: &Array2<f64>, mass: &[f64]| -> Vec<f64> {
         d.columns()
             .into_iter()
-            .map(|c| c.iter().zip(mass).map(|(v, a)| a * v * v).sum::<f64>().sqrt())
+            .map(|c| {
+                c.iter()
+                    .zip(mass)
+                    .map(|(v, a)| a * v * v)
+                    .sum::<f64>()
+                    .sqrt()
+            })
             .collect()
     };
     let (n1, n2) = (norms(&d1, mass_1), norms(&d2, mass_2));
@@ -413,7 +419,11 @@ fn normalize_descriptor_pair(
 }
 
 /// `Phi^T A diag(d) Phi` (k x k) for one descriptor column `d`.
-fn multiplication_operator(phi: ArrayView2<'_, f64>, mass: &[f64], d: ArrayView2<'_, f64>) -> Array2<f64> {
+fn multiplication_operator(
+    phi: ArrayView2<'_, f64>,
+    mass: &[f64],
+    d: ArrayView2<'_, f64>,
+) -> Array2<f64> {
     let mut weighted = phi.to_owned();
     for ((mut row, &a), &v) in weighted.rows_mut().into_iter().zip(mass).zip(d.iter()) {
         row *= a * v;
@@ -488,7 +498,10 @@ impl FitProblem {
             let b = faer::Mat::<f64>::from_fn(n, 1, |i, _| self.rhs[[i / k, i % k]]);
             // G is symmetric positive semi-definite; a tiny ridge keeps the
             // solve well posed when a direction is unconstrained.
-            let scale = (0..n).map(|i| g[(i, i)].abs()).fold(0.0, f64::max).max(1e-300);
+            let scale = (0..n)
+                .map(|i| g[(i, i)].abs())
+                .fold(0.0, f64::max)
+                .max(1e-300);
             for i in 0..n {
                 g[(i, i)] += 1e-12 * scale;
             }
@@ -501,7 +514,9 @@ impl FitProblem {
             }
             return Ok(c);
         }
-        let diag = self.diagonal().mapv(|d| if d > 0.0 { 1.0 / d } else { 1.0 });
+        let diag = self
+            .diagonal()
+            .mapv(|d| if d > 0.0 { 1.0 / d } else { 1.0 });
         let mut x = Array2::<f64>::zeros((k, k));
         let mut r = self.rhs.clone();
         let mut z = &r * &diag;
@@ -607,7 +622,9 @@ mod tests {
     fn random_sym(k: usize, seed: u64) -> Array2<f64> {
         let mut state = seed;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         };
         let a = Array2::from_shape_fn((k, k), |_| next());
@@ -626,7 +643,9 @@ mod tests {
             d1_gram: d1.dot(&d1.t()),
             rhs: d2.dot(&d1.t()),
             ev_sqdiff: ev,
-            ops: (0..4).map(|s| (random_sym(k, s), random_sym(k, 100 + s))).collect(),
+            ops: (0..4)
+                .map(|s| (random_sym(k, s), random_sym(k, 100 + s)))
+                .collect(),
         }
     }
 

@@ -29,6 +29,7 @@
 //! ```
 
 pub mod config;
+mod embedding;
 mod error;
 pub mod init;
 pub mod shape;

@@ -15,6 +15,7 @@
 //! (`config.knn.parallel_directions`); the result does not depend on it.
 
 use crate::config::{FmapConfig, FmapUpdateKind, SolverConfig};
+use crate::embedding::reduced_embeddings;
 use crate::shape::{check_map, Shape};
 use crate::{InitialMaps, MatchError};
 use fm_energies::fmap_update::{fmap_bijective, fmap_single, try_orthogonalize};
@@ -129,10 +130,12 @@ struct Side<'a> {
     evals_b: &'a [f64],
     points_b: ArrayView2<'a, f64>,
     mass_a: &'a [f64],
+    mass_b: &'a [f64],
 }
 
 /// The embedding blocks of the update of `p2p_ab` (n_a entries), from
-/// `c_ba` (k x k, from `p2p_ab`), `c_ab` and the primal `y_ab` (n_a x 3).
+/// `c_ba` (k x k, from `p2p_ab`), `c_ab` and the primal `y_ab` (n_a x 3):
+/// (spectral blocks, primal blocks).
 fn blocks_for(
     config: &SolverConfig,
     side: &Side<'_>,
@@ -140,9 +143,9 @@ fn blocks_for(
     c_ab: ArrayView2<'_, f64>,
     y_ab: Option<ArrayView2<'_, f64>>,
     gamma: Option<f64>,
-) -> Result<Vec<EmbeddingBlock>, MatchError> {
+) -> Result<(Vec<EmbeddingBlock>, Vec<EmbeddingBlock>), MatchError> {
     // spectral_blocks_21 updates p2p_21 (domain S2): here S2 := a, S1 := b.
-    let mut blocks = spectral_blocks_21(
+    let spectral = spectral_blocks_21(
         &config.spectral,
         side.phi_b,
         side.phi_a,
@@ -152,8 +155,9 @@ fn blocks_for(
         c_ab,
         None,
     )?;
+    let mut primal = Vec::new();
     if let (Some(sm), Some(y), Some(gamma)) = (&config.smooth, y_ab, gamma) {
-        blocks.push(primal_block(
+        primal.push(primal_block(
             side.points_b,
             y,
             side.mass_a,
@@ -162,18 +166,52 @@ fn blocks_for(
             gamma,
         )?);
     }
-    Ok(blocks)
+    Ok((spectral, primal))
 }
 
-/// `p2p_ab` (n_a entries) from the blocks: exact nearest neighbours of the
-/// stacked embeddings. Also returns the stacked embeddings (b's, a's).
+/// `p2p_ab` (n_a entries): exact nearest neighbours of the stacked blocks,
+/// queried in the narrower equivalent embedding of [`crate::embedding`].
 fn nearest_from_blocks(
     config: &SolverConfig,
-    blocks: &[EmbeddingBlock],
-) -> Result<(Vec<usize>, Array2<f64>, Array2<f64>), MatchError> {
-    let (emb_b, emb_a) = stack_blocks(blocks)?;
-    let p2p = nearest_neighbors_with(emb_b.view(), emb_a.view(), &config.knn.options())?;
-    Ok((p2p, emb_b, emb_a))
+    side: &Side<'_>,
+    blocks: &(Vec<EmbeddingBlock>, Vec<EmbeddingBlock>),
+) -> Result<Vec<usize>, MatchError> {
+    let (emb_b, emb_a) = reduced_embeddings(
+        &blocks.0,
+        &blocks.1,
+        side.phi_b,
+        side.mass_b,
+        side.phi_a,
+        side.mass_a,
+    )?;
+    Ok(nearest_neighbors_with(
+        emb_b.view(),
+        emb_a.view(),
+        &config.knn.options(),
+    )?)
+}
+
+/// The vertex-to-point map of `p2p_ab`: each vertex of a projected onto
+/// b's triangles in the full stacked embedding of `blocks`.
+fn precise_from_blocks(
+    config: &SolverConfig,
+    faces_b: &[[usize; 3]],
+    blocks: &(Vec<EmbeddingBlock>, Vec<EmbeddingBlock>),
+    p2p_ab: &[usize],
+) -> Result<PrecisePointMap, MatchError> {
+    let all: Vec<EmbeddingBlock> = blocks.0.iter().chain(&blocks.1).cloned().collect();
+    let (emb_b, emb_a) = stack_blocks(&all)?;
+    let options = PreciseOptions {
+        knn: config.knn.options(),
+        ..PreciseOptions::default()
+    };
+    Ok(precise_map_from_embeddings(
+        emb_b.view(),
+        faces_b,
+        emb_a.view(),
+        Some(p2p_ab),
+        &options,
+    )?)
 }
 
 /// Refine `init` between `shape_1` (S1, source) and `shape_2` (S2, target)
@@ -206,7 +244,8 @@ pub fn solve(
             });
         }
         if let Some(sm) = &config.smooth {
-            if sm.kind == fm_energies::smooth::SmoothKind::Shells && sm.shells_k > shape.basis_size()
+            if sm.kind == fm_energies::smooth::SmoothKind::Shells
+                && sm.shells_k > shape.basis_size()
             {
                 return Err(MatchError::BasisTooSmall {
                     k: sm.shells_k,
@@ -241,7 +280,7 @@ pub fn solve(
     let mut c_21 = Array2::<f64>::zeros((0, 0));
     let mut y_12: Option<Array2<f64>> = None;
     let mut y_21: Option<Array2<f64>> = None;
-    let mut last_embeddings = None;
+    let mut last_blocks = None;
     let mut iterations = Vec::with_capacity(ks.len() * config.n_inner);
 
     for (outer, &k) in ks.iter().enumerate() {
@@ -303,6 +342,7 @@ pub fn solve(
                 evals_b: evals_2,
                 points_b: x_2,
                 mass_a: mass_1,
+                mass_b: mass_2,
             };
             let side_21 = Side {
                 phi_a: phi_2,
@@ -311,27 +351,41 @@ pub fn solve(
                 evals_b: evals_1,
                 points_b: x_1,
                 mass_a: mass_2,
+                mass_b: mass_1,
             };
             let (blocks_12, blocks_21) = (
-                blocks_for(config, &side_12, c_21.view(), c_12.view(), y_12.as_ref().map(|y| y.view()), gamma)?,
-                blocks_for(config, &side_21, c_12.view(), c_21.view(), y_21.as_ref().map(|y| y.view()), gamma)?,
+                blocks_for(
+                    config,
+                    &side_12,
+                    c_21.view(),
+                    c_12.view(),
+                    y_12.as_ref().map(|y| y.view()),
+                    gamma,
+                )?,
+                blocks_for(
+                    config,
+                    &side_21,
+                    c_12.view(),
+                    c_21.view(),
+                    y_21.as_ref().map(|y| y.view()),
+                    gamma,
+                )?,
             );
             let (res_12, res_21) = both(
                 parallel,
-                || nearest_from_blocks(config, &blocks_12),
-                || nearest_from_blocks(config, &blocks_21),
+                || nearest_from_blocks(config, &side_12, &blocks_12),
+                || nearest_from_blocks(config, &side_21, &blocks_21),
             );
-            let (new_12, emb_2_for_12, emb_1_for_12) = res_12?;
-            let (new_21, emb_1_for_21, emb_2_for_21) = res_21?;
-            p2p_12 = new_12;
-            p2p_21 = new_21;
-            for (blocks, p2p, suffix) in [(&blocks_12, &p2p_12, "12"), (&blocks_21, &p2p_21, "21")] {
-                for b in blocks.iter() {
+            p2p_12 = res_12?;
+            p2p_21 = res_21?;
+            for (blocks, p2p, suffix) in [(&blocks_12, &p2p_12, "12"), (&blocks_21, &p2p_21, "21")]
+            {
+                for b in blocks.0.iter().chain(&blocks.1) {
                     record_energies.push((format!("{}_{suffix}", b.name), block_energy(b, p2p)));
                 }
             }
             if config.precise_final {
-                last_embeddings = Some((emb_2_for_12, emb_1_for_12, emb_1_for_21, emb_2_for_21));
+                last_blocks = Some((blocks_12, blocks_21));
             }
             let record = IterationRecord {
                 k,
@@ -346,32 +400,12 @@ pub fn solve(
         }
     }
 
-    let (precise_12, precise_21) = match last_embeddings {
-        Some((emb_2_for_12, emb_1_for_12, emb_1_for_21, emb_2_for_21)) => {
-            let options = PreciseOptions {
-                knn: config.knn.options(),
-                ..PreciseOptions::default()
-            };
+    let (precise_12, precise_21) = match &last_blocks {
+        Some((blocks_12, blocks_21)) => {
             let (p12, p21) = both(
                 parallel,
-                || {
-                    precise_map_from_embeddings(
-                        emb_2_for_12.view(),
-                        shape_2.mesh().faces(),
-                        emb_1_for_12.view(),
-                        Some(&p2p_12),
-                        &options,
-                    )
-                },
-                || {
-                    precise_map_from_embeddings(
-                        emb_1_for_21.view(),
-                        shape_1.mesh().faces(),
-                        emb_2_for_21.view(),
-                        Some(&p2p_21),
-                        &options,
-                    )
-                },
+                || precise_from_blocks(config, shape_2.mesh().faces(), blocks_12, &p2p_12),
+                || precise_from_blocks(config, shape_1.mesh().faces(), blocks_21, &p2p_21),
             );
             (Some(p12?), Some(p21?))
         }
