@@ -469,3 +469,69 @@ fn time_step_is_the_squared_mean_edge_length() {
     let d = heat.distances_from(&[0]).unwrap();
     assert!(d[0].abs() < 1e-14 && d[1] > 0.0 && d[2] > 0.0);
 }
+
+#[test]
+fn robust_heat_crosses_a_non_manifold_spine() {
+    // Three square pages [0, 1] x [0, 1] glued along their common edge (the
+    // spine x = 0), each an m x m grid: every spine edge has three faces.
+    let m = 16;
+    let h = 1.0 / m as f64;
+    let directions = [
+        [1.0, 0.0],
+        [-0.5, 0.75f64.sqrt()],
+        [-0.5, -(0.75f64.sqrt())],
+    ];
+    let mut v = Vec::new();
+    for j in 0..=m {
+        v.push([0.0, j as f64 * h, 0.0]);
+    }
+    let mut f = Vec::new();
+    let mut vertex_at = Vec::new(); // per page: (i, j) -> vertex id, i = distance index from the spine
+    for d in directions {
+        let mut ids = vec![vec![0usize; m + 1]; m + 1];
+        for (j, id) in ids[0].iter_mut().enumerate() {
+            *id = j;
+        }
+        for (i, column) in ids.iter_mut().enumerate().skip(1) {
+            for (j, id) in column.iter_mut().enumerate() {
+                let a = i as f64 * h;
+                *id = v.len();
+                v.push([a * d[0], j as f64 * h, a * d[1]]);
+            }
+        }
+        for i in 0..m {
+            for j in 0..m {
+                let (p, q, r, s) = (ids[i][j], ids[i + 1][j], ids[i + 1][j + 1], ids[i][j + 1]);
+                f.push([p, q, r]);
+                f.push([p, r, s]);
+            }
+        }
+        vertex_at.push(ids);
+    }
+    let mesh = TriMesh::new(v, f).unwrap();
+    let heat = HeatGeodesics::new(&mesh, &on_mesh(true)).unwrap();
+    // Source on page 0, a quarter from the spine, low.
+    let source = vertex_at[0][m / 4][m / 4];
+    let d = heat.distances_from(&[source]).unwrap();
+    let graph = dijkstra(&mesh, &[source]).unwrap();
+    let (a0, y0) = (0.25, 0.25);
+    let mut worst: f64 = 0.0;
+    let range = m / 4..=3 * m / 4;
+    for page in &vertex_at[1..] {
+        for (i, column) in page.iter().enumerate().filter(|(i, _)| range.contains(i)) {
+            for (j, &vertex) in column.iter().enumerate().filter(|(j, _)| range.contains(j)) {
+                // Unfold the two pages into one plane across the spine.
+                let (b, y) = (i as f64 * h, j as f64 * h);
+                let exact = ((a0 + b).powi(2) + (y - y0).powi(2)).sqrt();
+                assert!(graph[vertex] >= exact - 1e-12);
+                worst = worst.max((d[vertex] - exact).abs() / exact);
+            }
+        }
+    }
+    // Measured: 4.2%, the heat method's usual error 8-20 edges from the
+    // source (the same without `robust`: this mesh is Delaunay already).
+    assert!(
+        worst < 0.06,
+        "worst relative error across the spine {worst}"
+    );
+}

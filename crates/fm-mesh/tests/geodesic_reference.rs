@@ -18,30 +18,6 @@ fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// A minimal ASCII OFF reader (triangles only), enough for the shared data.
-fn read_off(path: &Path) -> TriMesh {
-    let text = read(path);
-    let mut tokens = text
-        .lines()
-        .map(|l| l.split('#').next().unwrap_or(""))
-        .flat_map(str::split_whitespace);
-    assert_eq!(tokens.next(), Some("OFF"), "{}", path.display());
-    let mut next = || tokens.next().expect("truncated OFF");
-    let n_vertices: usize = next().parse().unwrap();
-    let n_faces: usize = next().parse().unwrap();
-    let _n_edges = next();
-    let vertices = (0..n_vertices)
-        .map(|_| std::array::from_fn(|_| next().parse::<f64>().unwrap()))
-        .collect();
-    let faces = (0..n_faces)
-        .map(|_| {
-            assert_eq!(next(), "3", "triangles only");
-            std::array::from_fn(|_| next().parse::<usize>().unwrap())
-        })
-        .collect();
-    TriMesh::new(vertices, faces).unwrap()
-}
-
 /// Centered (vertex mean) and scaled to unit total area.
 fn normalized(mesh: TriMesh) -> TriMesh {
     let area = fm_mesh::geometry::total_area(&mesh);
@@ -109,7 +85,8 @@ fn mean_x100(d: &[f64]) -> f64 {
 
 #[test]
 fn init_map_accuracy_matches_the_reference() {
-    let target = normalized(read_off(&shared("data/faust_r/tr_reg_051.off")));
+    let target =
+        normalized(fm_mesh::io::read_mesh(&shared("data/faust_r/tr_reg_051.off")).unwrap());
     let pairs = gt_pairs(target.n_vertices());
 
     let dijkstra_accuracy = mean_x100(&dijkstra_pairs(&target, &pairs).unwrap());
@@ -119,11 +96,13 @@ fn init_map_accuracy_matches_the_reference() {
         "Dijkstra accuracy {dijkstra_accuracy} vs reference {want}"
     );
 
+    // Measured: 11.93171 against 11.93326 (1.3e-4 relative; the reference
+    // used potpourri3d's robust solver, as HeatOptions::default()).
     let heat = HeatGeodesics::new(&target, &HeatOptions::default()).unwrap();
     let heat_accuracy = mean_x100(&heat.distances_at(&pairs).unwrap());
     let want = reference_number("accuracy");
     assert!(
-        (heat_accuracy - want).abs() < 0.01 * want,
+        (heat_accuracy - want).abs() < 0.002 * want,
         "heat accuracy {heat_accuracy} vs reference {want}"
     );
 }
