@@ -107,6 +107,12 @@ impl HeatGeodesics {
     /// mean taken over the edges of the triangulation the method runs on (as
     /// geometry-central does): the mesh's own edges, or with `opts.robust`
     /// the intrinsic-Delaunay edges.
+    ///
+    /// Errors: [`MeshError::InvalidArgument`] for a `t_coef` that is not
+    /// positive; with `robust`, those of
+    /// [`crate::laplacian::intrinsic::intrinsic_delaunay`]; and
+    /// [`MeshError::Factorization`] if a system is not numerically positive
+    /// definite (near-degenerate triangles without `robust`).
     pub fn new(mesh: &TriMesh, opts: &HeatOptions) -> Result<Self, MeshError> {
         if !(opts.t_coef.is_finite() && opts.t_coef > 0.0) {
             return Err(MeshError::InvalidArgument(format!(
