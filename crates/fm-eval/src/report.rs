@@ -4,8 +4,8 @@
 
 use crate::ground_truth::GroundTruth;
 use crate::metrics::{
-    bijectivity_errors, conformal_distortion, coverage, cumulative_curve, default_thresholds,
-    dirichlet_energy, geodesic_errors, identity_dirichlet_energy, mean, CumulativeCurve,
+    bijectivity_errors_many, conformal_distortion, coverage, cumulative_curve, default_thresholds,
+    dirichlet_energy, geodesic_errors_many, identity_dirichlet_energy, mean, CumulativeCurve,
 };
 use crate::shape::{EvalShape, GeodesicMethod};
 use crate::EvalError;
@@ -86,54 +86,77 @@ pub fn evaluate_processed(
     gt_pairs: &[(usize, usize)],
     opts: &MetricOptions,
 ) -> Result<Metrics, EvalError> {
+    Ok(
+        evaluate_many_processed(src, tgt, &[(p2p_12, p2p_21)], gt_pairs, opts)?
+            .pop()
+            .expect("one map in, one record out"),
+    )
+}
+
+/// [`evaluate_processed`] for several maps of the same pair (e.g. every
+/// method's output): each distinct geodesic source is solved once for all
+/// of them. One record per `(p2p_12, p2p_21)` entry, in order.
+pub fn evaluate_many_processed(
+    src: &EvalShape,
+    tgt: &EvalShape,
+    maps: &[(&[usize], Option<&[usize]>)],
+    gt_pairs: &[(usize, usize)],
+    opts: &MetricOptions,
+) -> Result<Vec<Metrics>, EvalError> {
     if gt_pairs.is_empty() {
         return Err(EvalError::InvalidArgument(
             "the ground truth has no pair: accuracy is undefined".into(),
         ));
     }
-    let errors = geodesic_errors(tgt, p2p_12, gt_pairs, &opts.geodesics)?;
-    let accuracy_dijkstra = match (opts.also_dijkstra, &opts.geodesics) {
-        (true, GeodesicMethod::Heat(_)) => Some(mean(&geodesic_errors(
+    let maps_12: Vec<&[usize]> = maps.iter().map(|m| m.0).collect();
+    let errors = geodesic_errors_many(tgt, &maps_12, gt_pairs, &opts.geodesics)?;
+    let dijkstra = match (opts.also_dijkstra, &opts.geodesics) {
+        (true, GeodesicMethod::Heat(_)) => Some(geodesic_errors_many(
             tgt,
-            p2p_12,
+            &maps_12,
             gt_pairs,
             &GeodesicMethod::Dijkstra,
-        )?)),
+        )?),
         _ => None,
     };
-    let bijectivity = match p2p_21 {
-        Some(p2p_21) => Some(mean(&bijectivity_errors(
-            src,
-            p2p_12,
-            p2p_21,
-            &opts.geodesics,
-        )?)),
-        None => None,
-    };
-    let smoothness = dirichlet_energy(src, tgt, p2p_12)?;
-    let conformal = conformal_distortion(src, tgt, p2p_12)?;
-    let curve = (opts.curve_steps > 0).then(|| {
-        cumulative_curve(
-            &errors,
-            &default_thresholds(opts.curve_max, opts.curve_steps),
-        )
-    });
-    Ok(Metrics {
-        accuracy: mean(&errors),
-        accuracy_dijkstra,
-        bijectivity,
-        coverage: coverage(tgt, p2p_12)?,
-        smoothness,
-        smoothness_ratio: smoothness / identity_dirichlet_energy(src),
-        conformal: conformal.mean,
-        conformal_median: conformal.median,
-        conformal_mips: conformal.mips_mean,
-        conformal_collapsed_fraction: conformal.collapsed_area_fraction,
-        n_gt_points: gt_pairs.len(),
-        geodesics: opts.geodesics.name().to_string(),
-        seconds: None,
-        curve,
-    })
+    let round_trips: Vec<(&[usize], &[usize])> = maps
+        .iter()
+        .filter_map(|(a, b)| b.map(|b| (*a, b)))
+        .collect();
+    let mut round_trip_errors =
+        bijectivity_errors_many(src, &round_trips, &opts.geodesics)?.into_iter();
+    let identity = identity_dirichlet_energy(src);
+    let mut out = Vec::with_capacity(maps.len());
+    for (i, &(p2p_12, p2p_21)) in maps.iter().enumerate() {
+        let bijectivity = p2p_21
+            .and_then(|_| round_trip_errors.next())
+            .map(|e| mean(&e));
+        let smoothness = dirichlet_energy(src, tgt, p2p_12)?;
+        let conformal = conformal_distortion(src, tgt, p2p_12)?;
+        let curve = (opts.curve_steps > 0).then(|| {
+            cumulative_curve(
+                &errors[i],
+                &default_thresholds(opts.curve_max, opts.curve_steps),
+            )
+        });
+        out.push(Metrics {
+            accuracy: mean(&errors[i]),
+            accuracy_dijkstra: dijkstra.as_ref().map(|d| mean(&d[i])),
+            bijectivity,
+            coverage: coverage(tgt, p2p_12)?,
+            smoothness,
+            smoothness_ratio: smoothness / identity,
+            conformal: conformal.mean,
+            conformal_median: conformal.median,
+            conformal_mips: conformal.mips_mean,
+            conformal_collapsed_fraction: conformal.collapsed_area_fraction,
+            n_gt_points: gt_pairs.len(),
+            geodesics: opts.geodesics.name().to_string(),
+            seconds: None,
+            curve,
+        });
+    }
+    Ok(out)
 }
 
 /// Every metric of a map given in the user's ORIGINAL ids.
