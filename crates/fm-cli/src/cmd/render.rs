@@ -21,8 +21,8 @@ Views: front (camera on +z, +y up), back, left (camera on -x), right, top
 (camera on +y), bottom, or AZIMUTH:ELEVATION in degrees (e.g. 45:30). Each
 view is a row; each mesh is fitted to its own cell.
 
-Example:
-  fm render fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+Example (after `fm demo`, which writes fm-demo/):
+  fm render fm-demo/creature_a.off fm-demo/creature_b.off \\
       --map fm-demo/src_to_tgt.txt -o pair.png --views front,back --size 1200x1200")]
 pub struct RenderArgs {
     /// Source mesh (.off, .obj or .ply).

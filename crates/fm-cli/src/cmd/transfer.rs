@@ -34,9 +34,9 @@ colouring carried along the map (as fm render), with --color-by field the
 field itself (labels: one hue per id; one column: viridis over the source's
 range; two or more: the first three columns as red, green, blue).
 
-Example:
-  fm transfer fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
-      --map fm-demo/src_to_tgt.txt --field labels_a.txt -o labels_b.txt --colors colored/")]
+Example (after `fm demo`, which writes fm-demo/):
+  fm transfer fm-demo/creature_a.off fm-demo/creature_b.off --map fm-demo/src_to_tgt.txt \\
+      --field fm-demo/labels_a.txt -o labels_b.txt --colors seg --color-by field")]
 pub struct TransferArgs {
     /// Source mesh (.off, .obj or .ply).
     pub src: PathBuf,

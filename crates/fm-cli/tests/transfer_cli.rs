@@ -1,0 +1,413 @@
+//! `fm transfer` through the real binary: identity and permutation maps move
+//! fields exactly, push-forward fills holes as documented, coloured PLYs
+//! read back, bad fields exit 1 naming file and line.
+
+use fm_eval::viz::colors::{label_colors, pair_colors, source_colors};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fm"))
+        .args(args)
+        .output()
+        .expect("run fm")
+}
+
+fn repo(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .collect()
+}
+
+fn lines<T: std::fmt::Display>(values: &[T]) -> String {
+    values.iter().map(|v| format!("{v}\n")).collect()
+}
+
+/// A 4 x 4 grid (16 vertices) and, for the target, the same grid with its
+/// vertices renumbered by `perm` (new vertex perm[i] is old vertex i).
+fn grid_off(perm: Option<&[usize]>) -> String {
+    let n = 4;
+    let mut vertices = vec![[0.0; 3]; n * n];
+    let id = |v: usize| perm.map_or(v, |p| p[v]);
+    for v in 0..n * n {
+        vertices[id(v)] = [(v % n) as f64, (v / n) as f64, 0.1 * ((v * 7) % 5) as f64];
+    }
+    let mut text = format!("OFF\n{} {} 0\n", n * n, 2 * (n - 1) * (n - 1));
+    for p in &vertices {
+        text.push_str(&format!("{} {} {}\n", p[0], p[1], p[2]));
+    }
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let v = j * n + i;
+            text.push_str(&format!("3 {} {} {}\n", id(v), id(v + 1), id(v + n + 1)));
+            text.push_str(&format!("3 {} {} {}\n", id(v), id(v + n + 1), id(v + n)));
+        }
+    }
+    text
+}
+
+const PERM: [usize; 16] = [5, 12, 0, 9, 3, 15, 7, 1, 14, 2, 10, 6, 13, 4, 11, 8];
+
+fn field_text() -> String {
+    (0..16)
+        .map(|i| {
+            format!(
+                "{} {} {:e}\n",
+                i as f64 * 0.1,
+                -(i as f64) / 3.0,
+                1e-30 * i as f64
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn identity_map_returns_the_field_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write_tmp(&dir, "grid.off", &grid_off(None));
+    let identity = write_tmp(&dir, "id.txt", &lines(&(0..16).collect::<Vec<_>>()));
+    let field = write_tmp(&dir, "f.txt", &field_text());
+    for with_back in [false, true] {
+        let mut args = vec![
+            "transfer",
+            s(&mesh),
+            s(&mesh),
+            "--map",
+            s(&identity),
+            "--field",
+            s(&field),
+        ];
+        if with_back {
+            args.extend(["--map-back", s(&identity)]);
+        }
+        let out = fm(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert_eq!(
+            rows(&String::from_utf8_lossy(&out.stdout)),
+            rows(&field_text()),
+            "map back: {with_back}"
+        );
+    }
+}
+
+#[test]
+fn permutation_map_permutes_fields_and_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = write_tmp(&dir, "src.off", &grid_off(None));
+    let tgt = write_tmp(&dir, "tgt.off", &grid_off(Some(&PERM)));
+    let map = write_tmp(&dir, "map.txt", &lines(&PERM));
+    let mut inverse = [0; 16];
+    for (i, &j) in PERM.iter().enumerate() {
+        inverse[j] = i;
+    }
+    let back = write_tmp(&dir, "back.txt", &lines(&inverse));
+    let field = write_tmp(&dir, "f.txt", &field_text());
+    let expected_field: Vec<Vec<f64>> = {
+        let f = rows(&field_text());
+        (0..16).map(|j| f[inverse[j]].clone()).collect()
+    };
+    let labels: Vec<i64> = (0..16).map(|i| (i as i64 * 5) % 7 - 3).collect();
+    let label_file = write_tmp(&dir, "labels.txt", &lines(&labels));
+    let expected_labels: String = (0..16)
+        .map(|j| format!("{}\n", labels[inverse[j]]))
+        .collect();
+    for with_back in [false, true] {
+        let out_path = dir.path().join(format!("out_{with_back}.txt"));
+        let mut args = vec![
+            "transfer",
+            s(&src),
+            s(&tgt),
+            "--map",
+            s(&map),
+            "--field",
+            s(&field),
+            "-o",
+            s(&out_path),
+        ];
+        if with_back {
+            args.extend(["--map-back", s(&back)]);
+        }
+        let out = fm(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert_eq!(
+            rows(&std::fs::read_to_string(&out_path).unwrap()),
+            expected_field
+        );
+        let mut args = vec![
+            "transfer",
+            s(&src),
+            s(&tgt),
+            "--map",
+            s(&map),
+            "--field",
+            s(&label_file),
+        ];
+        if with_back {
+            args.extend(["--map-back", s(&back)]);
+        }
+        let out = fm(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            expected_labels,
+            "labels stay integers"
+        );
+    }
+}
+
+#[test]
+fn push_forward_averages_and_fills_unreached_vertices() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write_tmp(&dir, "grid.off", &grid_off(None));
+    // Every source vertex lands on target 0 or 15 (opposite corners).
+    let map: Vec<usize> = (0..16).map(|i| if i < 8 { 0 } else { 15 }).collect();
+    let map = write_tmp(&dir, "map.txt", &lines(&map));
+    let values: Vec<f64> = (0..16).map(|i| i as f64).collect();
+    let field = write_tmp(&dir, "f.txt", &lines(&values));
+    let out_path = dir.path().join("nan.txt");
+    let out = fm(&[
+        "transfer",
+        "--kind",
+        "continuous",
+        s(&mesh),
+        s(&mesh),
+        "--map",
+        s(&map),
+        "--field",
+        s(&field),
+        "--unhit",
+        "nan",
+        "-o",
+        s(&out_path),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["tgt_unreached"], 14);
+    assert_eq!(summary["missing_rows"], 14);
+    assert_eq!(summary["method"], "push_forward");
+    let got = rows(&std::fs::read_to_string(&out_path).unwrap());
+    assert_eq!(got.len(), 16);
+    assert_eq!(got[0], vec![3.5], "mean of 0..8");
+    assert_eq!(got[15], vec![11.5], "mean of 8..16");
+    assert!(got[1..15].iter().all(|r| r[0].is_nan()));
+    // Nearest reached vertex along the edges: the grid's corner 0 is (0, 0),
+    // corner 15 is (3, 3); vertex 1 = (1, 0) is nearer 0, vertex 14 nearer 15.
+    let out = fm(&[
+        "transfer",
+        "--kind",
+        "continuous",
+        s(&mesh),
+        s(&mesh),
+        "--map",
+        s(&map),
+        "--field",
+        s(&field),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let got = rows(&String::from_utf8_lossy(&out.stdout));
+    assert!(got.iter().all(|r| r[0] == 3.5 || r[0] == 11.5));
+    assert_eq!(got[1][0], 3.5);
+    assert_eq!(got[4][0], 3.5);
+    assert_eq!(got[14][0], 11.5);
+    assert_eq!(got[11][0], 11.5);
+}
+
+#[test]
+fn colour_files_read_back_with_the_expected_colours() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = repo("fixtures/pair/creature_a.off");
+    let b = repo("fixtures/pair/creature_b.off");
+    let gt = repo("fixtures/pair/gt_a_to_b.txt");
+    let mesh_a = fm_mesh::io::read_mesh(Path::new(&a)).unwrap();
+    let mesh_b = fm_mesh::io::read_mesh(Path::new(&b)).unwrap();
+    let n = mesh_a.n_vertices();
+    let labels: Vec<i64> = mesh_a
+        .vertices()
+        .iter()
+        .map(|p| i64::from(p[1] > 0.0))
+        .collect();
+    let field = write_tmp(&dir, "labels.txt", &lines(&labels));
+    let out_path = dir.path().join("labels_b.txt");
+    let colors = dir.path().join("coords");
+    let out = fm(&[
+        "transfer",
+        &a,
+        &b,
+        "--map",
+        &gt,
+        "--field",
+        s(&field),
+        "-o",
+        s(&out_path),
+        "--colors",
+        s(&colors),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let gt_map: Vec<usize> = std::fs::read_to_string(&gt)
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().parse().unwrap())
+        .collect();
+    let (src_expected, tgt_expected) = pair_colors(&mesh_a, &mesh_b, &gt_map, None).unwrap();
+    assert_eq!(src_expected, source_colors(&mesh_a));
+    for (name, mesh, expected) in [
+        ("src_colored.ply", &mesh_a, &src_expected),
+        ("tgt_colored.ply", &mesh_b, &tgt_expected),
+    ] {
+        let (read, read_colors) = fm_mesh::io::read_mesh_with_colors(&colors.join(name)).unwrap();
+        assert_eq!(read.n_vertices(), mesh.n_vertices(), "{name}");
+        assert_eq!(read.faces(), mesh.faces(), "{name}");
+        assert_eq!(read_colors.as_ref(), Some(expected), "{name}");
+    }
+    // Coloured by the field: each vertex shows the colour of its label.
+    let by_field = dir.path().join("field");
+    let out = fm(&[
+        "transfer",
+        &a,
+        &b,
+        "--map",
+        &gt,
+        "--field",
+        s(&field),
+        "-o",
+        s(&out_path),
+        "--colors",
+        s(&by_field),
+        "--color-by",
+        "field",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let labels_b: Vec<Option<i64>> = std::fs::read_to_string(&out_path)
+        .unwrap()
+        .lines()
+        .map(|l| Some(l.parse().unwrap()))
+        .collect();
+    assert_eq!(labels_b.len(), mesh_b.n_vertices());
+    let (_, tgt_colors) =
+        fm_mesh::io::read_mesh_with_colors(&by_field.join("tgt_colored.ply")).unwrap();
+    assert_eq!(tgt_colors.unwrap(), label_colors(&labels_b));
+    let (_, src_colors) =
+        fm_mesh::io::read_mesh_with_colors(&by_field.join("src_colored.ply")).unwrap();
+    assert_eq!(src_colors.unwrap().len(), n);
+}
+
+#[test]
+fn bad_fields_exit_1_naming_file_and_line_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write_tmp(&dir, "grid.off", &grid_off(None));
+    let identity = write_tmp(&dir, "id.txt", &lines(&(0..16).collect::<Vec<_>>()));
+    let out_path = dir.path().join("never.txt");
+    let colors = dir.path().join("never_colors");
+    let fifteen: String = (0..15).map(|i| format!("{i}\n")).collect();
+    let ragged: String = (0..16)
+        .map(|i| {
+            if i == 6 {
+                "1 2\n".into()
+            } else {
+                format!("{i}\n")
+            }
+        })
+        .collect();
+    let word: String = (0..16)
+        .map(|i| {
+            if i == 9 {
+                "ten\n".into()
+            } else {
+                format!("{i}\n")
+            }
+        })
+        .collect();
+    let cases = [
+        ("fifteen.txt", fifteen, vec!["fifteen.txt", "15 rows", "16"]),
+        ("ragged.txt", ragged, vec!["ragged.txt:7"]),
+        ("word.txt", word, vec!["word.txt:10", "ten"]),
+    ];
+    for (name, text, needles) in cases {
+        let field = write_tmp(&dir, name, &text);
+        let out = fm(&[
+            "transfer",
+            s(&mesh),
+            s(&mesh),
+            "--map",
+            s(&identity),
+            "--field",
+            s(&field),
+            "-o",
+            s(&out_path),
+            "--colors",
+            s(&colors),
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{name}: {}", stderr(&out));
+        for needle in needles {
+            assert!(
+                stderr(&out).contains(needle),
+                "{name}: '{needle}' not in {}",
+                stderr(&out)
+            );
+        }
+        assert!(
+            !out_path.exists() && !colors.exists(),
+            "{name}: nothing is written"
+        );
+    }
+    let floats = write_tmp(
+        &dir,
+        "floats.txt",
+        &lines(&(0..16).map(|i| i as f64 + 0.5).collect::<Vec<_>>()),
+    );
+    let out = fm(&[
+        "transfer",
+        s(&mesh),
+        s(&mesh),
+        "--map",
+        s(&identity),
+        "--field",
+        s(&floats),
+        "--kind",
+        "labels",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("floats.txt:1"), "{}", stderr(&out));
+    // --json needs -o (usage error), and help has an example.
+    let field = write_tmp(&dir, "ok.txt", &fifteen_plus_one());
+    let out = fm(&[
+        "transfer",
+        s(&mesh),
+        s(&mesh),
+        "--map",
+        s(&identity),
+        "--field",
+        s(&field),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let help = fm(&["transfer", "--help"]);
+    assert!(String::from_utf8_lossy(&help.stdout).contains("Example"));
+}
+
+fn fifteen_plus_one() -> String {
+    (0..16).map(|i| format!("{i}\n")).collect()
+}
