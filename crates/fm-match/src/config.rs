@@ -316,6 +316,21 @@ impl SolverConfig {
         })
     }
 
+    /// The `preset` a TOML configuration names, if any (an error if the
+    /// text is not TOML or `preset` is not a string).
+    pub fn toml_preset(text: &str) -> Result<Option<String>, MatchError> {
+        let table: toml::Table = toml::from_str(text)
+            .map_err(|e| MatchError::Config(format!("configuration is not valid TOML: {e}")))?;
+        match table.get("preset") {
+            None => Ok(None),
+            Some(toml::Value::String(name)) => Ok(Some(name.clone())),
+            Some(other) => Err(MatchError::Config(format!(
+                "'preset' must be a string naming a preset ({}), not {other}",
+                PRESET_NAMES.join(", ")
+            ))),
+        }
+    }
+
     /// As [`SolverConfig::from_toml_file`], from the text of a file.
     pub fn from_toml_str(text: &str) -> Result<SolverConfig, MatchError> {
         SolverConfig::preset("dirichlet")?.with_toml(text)

@@ -1,0 +1,351 @@
+//! `fm match` through the real binary: output files and their directions on
+//! an asymmetric pair, and bad input (exit code 1, a message naming the
+//! problem, and no output file at all).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fm"))
+        .args(args)
+        .output()
+        .expect("run fm")
+}
+
+fn repo(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+fn lines(path: &Path) -> Vec<usize> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().parse().unwrap())
+        .collect()
+}
+
+/// A short dirichlet run (k = 10..20) for the bundled meshes.
+const FAST: &str = "preset = 'dirichlet'\nk_init = 10\nstep = 5\nnit = 2\nn_inner = 2\n";
+
+/// creature_b with three extra vertices that no face uses, appended: an
+/// asymmetric pair (2562 -> 2565 vertices) whose target loses vertices in
+/// preprocessing.
+fn target_with_unreferenced(dir: &Path) -> String {
+    let text = std::fs::read_to_string(repo("fixtures/pair/creature_b.off")).unwrap();
+    let mut it = text.lines();
+    assert_eq!(it.next(), Some("OFF"));
+    let counts: Vec<usize> = it
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let (nv, nf) = (counts[0], counts[1]);
+    let body: Vec<&str> = it.collect();
+    let mut out = format!("OFF\n{} {nf} 0\n", nv + 3);
+    for l in &body[..nv] {
+        out.push_str(l);
+        out.push('\n');
+    }
+    // Copies of vertices 0, 1 and 2, slightly moved: their nearest kept
+    // vertices are 0, 1 and 2.
+    let v: Vec<Vec<f64>> = body[..3]
+        .iter()
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    for p in &v {
+        out.push_str(&format!("{} {} {}\n", p[0] + 1e-4, p[1], p[2]));
+    }
+    for l in &body[nv..nv + nf] {
+        out.push_str(l);
+        out.push('\n');
+    }
+    write(dir, "target_plus3.off", &out)
+}
+
+fn assert_fails_without_output(args: &[&str], out_dir: &Path, needle: &str) {
+    let out = fm(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "args {args:?}: stderr {stderr}");
+    assert!(stderr.contains(needle), "expected '{needle}' in: {stderr}");
+    assert!(!out_dir.exists(), "{} was created", out_dir.display());
+}
+
+#[test]
+fn writes_maps_in_original_ids_for_an_asymmetric_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = repo("fixtures/pair/creature_a.off");
+    let tgt = target_with_unreferenced(dir.path());
+    let config = write(dir.path(), "fast.toml", FAST);
+    let out_dir = dir.path().join("out");
+    let out = fm(&[
+        "match",
+        &src,
+        &tgt,
+        "--landmarks",
+        &repo("fixtures/pair/landmarks.txt"),
+        "--config",
+        &config,
+        "-k",
+        "30",
+        "-o",
+        out_dir.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["preset"], "dirichlet");
+    assert_eq!(summary["config"]["nit"], 2);
+    assert_eq!(summary["vertices"]["source"], 2562);
+    assert_eq!(summary["vertices"]["target"], 2565);
+    assert_eq!(summary["vertices"]["target_processed"], 2562);
+    assert_eq!(summary["iterations"].as_array().unwrap().len(), 3 * 2);
+    for stage in ["load", "init", "solve", "write"] {
+        assert!(
+            summary["seconds"][stage].as_f64().unwrap() >= 0.0,
+            "{stage}"
+        );
+    }
+    assert!(summary["seconds"]["basis"]["source"].as_f64().is_some());
+    let on_disk: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(on_disk["vertices"], summary["vertices"]);
+
+    let src_to_tgt = lines(&out_dir.join("src_to_tgt.txt"));
+    let tgt_to_src = lines(&out_dir.join("tgt_to_src.txt"));
+    assert_eq!(src_to_tgt.len(), 2562);
+    assert!(
+        src_to_tgt.iter().all(|&j| j < 2562),
+        "dropped target vertices are never an image"
+    );
+    assert_eq!(tgt_to_src.len(), 2565);
+    assert!(tgt_to_src.iter().all(|&i| i < 2562));
+    // Each dropped vertex maps as its nearest kept vertex does.
+    for (extra, kept) in [(2562, 0), (2563, 1), (2564, 2)] {
+        assert_eq!(tgt_to_src[extra], tgt_to_src[kept]);
+    }
+    let fmap: Vec<Vec<f64>> = std::fs::read_to_string(out_dir.join("fmap_12.txt"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(fmap.len(), 20);
+    assert!(fmap.iter().all(|r| r.len() == 20));
+    assert!(std::fs::read_to_string(out_dir.join("fmap_12.txt"))
+        .unwrap()
+        .starts_with("# C_12"));
+    // The constant function maps to the constant function.
+    assert!(
+        (fmap[0][0].abs() - 1.0).abs() < 0.05,
+        "C_12[0][0] = {}",
+        fmap[0][0]
+    );
+}
+
+#[test]
+fn an_initial_map_in_one_direction_is_accepted_and_refined() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = repo("fixtures/pair/creature_a.off");
+    let tgt = repo("fixtures/pair/creature_b.off");
+    let config = write(
+        dir.path(),
+        "fast.toml",
+        "preset = 'zoomout'\nk_init = 10\nnit = 2\n",
+    );
+    let out_dir = dir.path().join("out");
+    let out = fm(&[
+        "match",
+        &src,
+        &tgt,
+        "--init-map",
+        &repo("fixtures/pair/gt_a_to_b.txt"),
+        "--config",
+        &config,
+        "-k",
+        "20",
+        "-o",
+        out_dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let gt = lines(Path::new(&repo("fixtures/pair/gt_a_to_b.txt")));
+    let src_to_tgt = lines(&out_dir.join("src_to_tgt.txt"));
+    assert_eq!(src_to_tgt.len(), gt.len());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["init"]["method"], "map");
+    assert!(summary["init"]["derived"]
+        .as_str()
+        .unwrap()
+        .contains("tgt_to_src"));
+}
+
+#[test]
+fn bad_inputs_fail_with_a_message_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let src = repo("fixtures/pair/creature_a.off");
+    let tgt = repo("fixtures/pair/creature_b.off");
+    let out_dir: PathBuf = d.join("out");
+    let out = out_dir.to_str().unwrap().to_string();
+    let fast = write(d, "fast.toml", FAST);
+    let run = |extra: &[&str], needle: &str| {
+        let mut args = vec![
+            "match",
+            src.as_str(),
+            tgt.as_str(),
+            "-o",
+            out.as_str(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        assert_fails_without_output(&args, &out_dir, needle);
+    };
+
+    // Landmarks: out of range (the message names the file line), too few, malformed.
+    let lm_range = write(d, "lm_range.txt", "# pairs\n0 0\n1 1\n\n99999 2\n3 3\n");
+    run(
+        &["--landmarks", &lm_range, "--config", &fast, "-k", "30"],
+        "lm_range.txt:5",
+    );
+    run(
+        &["--landmarks", &lm_range, "--config", &fast, "-k", "30"],
+        "out of range",
+    );
+    let lm_target = write(d, "lm_target.txt", "0 0\n1 1\n2 2562\n");
+    run(
+        &["--landmarks", &lm_target, "--config", &fast, "-k", "30"],
+        "lm_target.txt:3: target vertex 2562",
+    );
+    let lm_few = write(d, "lm_few.txt", "0 0\n1 1\n0 0\n");
+    run(
+        &["--landmarks", &lm_few, "--config", &fast, "-k", "30"],
+        "at least 3",
+    );
+    let lm_bad = write(d, "lm_bad.txt", "0 0\n1 x\n");
+    run(
+        &["--landmarks", &lm_bad, "--config", &fast, "-k", "30"],
+        "lm_bad.txt:2",
+    );
+    let lm_zero = write(d, "lm_zero.txt", "1 1\n2 2\n0 3\n");
+    run(
+        &[
+            "--landmarks",
+            &lm_zero,
+            "--one-based",
+            "--config",
+            &fast,
+            "-k",
+            "30",
+        ],
+        "lm_zero.txt:3",
+    );
+
+    // Initial maps: wrong length, bad id.
+    let short_map = write(d, "short.txt", &"0\n".repeat(100));
+    run(
+        &["--init-map", &short_map, "--config", &fast, "-k", "30"],
+        "100 ids but the source mesh has 2562",
+    );
+    let mut ids = vec!["0"; 2562];
+    ids[7] = "7000";
+    let bad_map = write(d, "bad_id.txt", &(ids.join("\n") + "\n"));
+    run(
+        &["--init-map", &bad_map, "--config", &fast, "-k", "30"],
+        "bad_id.txt:8: target vertex 7000",
+    );
+    let good_lm = repo("fixtures/pair/landmarks.txt");
+
+    // k above the basis size (dirichlet goes up to k = 60), or above the mesh.
+    run(
+        &["--landmarks", &good_lm, "-k", "30"],
+        "k=60 exceeds the basis size K=30",
+    );
+    run(&["--landmarks", &good_lm, "-k", "3000"], "K=3000");
+
+    // Configuration errors.
+    let typo = write(d, "typo.toml", "preset = 'dirichlet'\nnitt = 3\n");
+    run(&["--landmarks", &good_lm, "--config", &typo], "nitt");
+    run(&["--landmarks", &good_lm, "--preset", "zoomin"], "zoomin");
+    run(
+        &[
+            "--landmarks",
+            &good_lm,
+            "--preset",
+            "rhm",
+            "--config",
+            &fast,
+        ],
+        "conflicts",
+    );
+    // Inconsistent initialization options.
+    run(
+        &["--init", "map", "--config", &fast, "-k", "30"],
+        "--init-map",
+    );
+    run(
+        &[
+            "--init",
+            "wks",
+            "--landmarks",
+            &good_lm,
+            "--config",
+            &fast,
+            "-k",
+            "30",
+        ],
+        "--landmarks",
+    );
+    // A mesh that does not exist.
+    assert_fails_without_output(
+        &[
+            "match",
+            "/nonexistent/a.off",
+            tgt.as_str(),
+            "-o",
+            out.as_str(),
+            "--landmarks",
+            &good_lm,
+        ],
+        &out_dir,
+        "nonexistent",
+    );
+}
+
+#[test]
+fn help_has_an_example() {
+    let out = fm(&["match", "--help"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("Examples:") && text.contains("fm match"),
+        "{text}"
+    );
+    assert!(
+        text.contains("--landmarks")
+            && text.contains("--init-map-back")
+            && text.contains("--n-eigen")
+    );
+}
