@@ -24,6 +24,8 @@ enum Command {
     Info(cmd::info::InfoArgs),
     /// Laplace-Beltrami eigenvalues of a mesh (after centering and unit-area scaling).
     Spectrum(cmd::spectrum::SpectrumArgs),
+    /// Dense correspondence between two meshes (ZoomOut, Discrete Optimization or the smooth method).
+    Match(cmd::match_cmd::MatchArgs),
     /// Metrics of a pointwise map against ground truth (accuracy, bijectivity, coverage, smoothness, conformal).
     Eval(cmd::eval::EvalArgs),
     /// Picture of a correspondence: source coloured by position, colours carried to the target, side by side (PNG).
@@ -39,6 +41,7 @@ fn main() {
     let result = match &cli.command {
         Command::Info(args) => cmd::info::run(args),
         Command::Spectrum(args) => cmd::spectrum::run(args),
+        Command::Match(args) => cmd::match_cmd::run(args),
         Command::Eval(args) => cmd::eval::run(args),
         Command::Render(args) => cmd::render::run(args),
         Command::Transfer(args) => cmd::transfer::run(args),

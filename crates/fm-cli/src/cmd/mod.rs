@@ -6,3 +6,4 @@ pub mod spectrum;
 pub mod render;
 pub mod transfer;
 pub mod demo;
+pub mod match_cmd;
