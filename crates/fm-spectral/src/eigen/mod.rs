@@ -90,20 +90,24 @@ pub fn eigen_basis(
     let n = check_input(laplacian, k)?;
     check_options(opts)?;
     let b = std::env::var("FM_B").ok().and_then(|x| x.parse().ok()).unwrap_or(opts.block_size);
-    let mfac: f64 = std::env::var("FM_MFAC").ok().and_then(|x| x.parse().ok()).unwrap_or(2.0);
-    let nev = (k + opts.guard_pairs).min(n);
-    let max_dim = ((mfac * nev as f64) as usize).max(nev + 4 * b).div_ceil(b) * b;
-    let max_dim = max_dim.min(n.saturating_sub(b));
-    if nev + 2 * b > max_dim || n < 8 * b {
+    let mfac: f64 = std::env::var("FM_MFAC").ok().and_then(|x| x.parse().ok()).unwrap_or(1.5);
+    let nev = k + opts.guard_pairs;
+    let max_dim = lanczos_basis_size(nev, b, mfac);
+    // The Krylov basis (n x max_dim) must stay well below n x n, and Lanczos
+    // needs room to grow beyond the wanted pairs.
+    if max_dim + b > n / 2 {
         if n <= DENSE_FALLBACK_MAX_VERTICES {
             return dense_eigen(laplacian, k);
         }
+        let largest_k = (0..k)
+            .rev()
+            .find(|&kk| lanczos_basis_size(kk + opts.guard_pairs, b, mfac) + b <= n / 2)
+            .unwrap_or(0);
         return Err(SpectralError::InvalidSize(format!(
-            "asked for k = {k} eigenpairs of a mesh with n = {n} vertices: the Lanczos solver \
-             needs about 2 (k + {}) + {b} <= n; use k <= {} (or the dense solver on meshes of at \
-             most {DENSE_FALLBACK_MAX_VERTICES} vertices)",
-            opts.guard_pairs,
-            (n.saturating_sub(3 * b)) / 2 - opts.guard_pairs.min(n / 2)
+            "asked for k = {k} eigenpairs of a mesh with n = {n} vertices: too close to n for the \
+             Lanczos solver, whose basis would need {max_dim} of the n vectors; use k <= \
+             {largest_k} (meshes of at most {DENSE_FALLBACK_MAX_VERTICES} vertices fall back to \
+             the dense solver instead)"
         )));
     }
     let t0 = std::time::Instant::now();
@@ -135,6 +139,15 @@ pub fn eigen_basis(
         Array2::from_shape_fn((n, k), |(i, j)| pairs.vectors[(i, j)] * inv_sqrt_mass[i]);
     normalize_signs(&mut vectors);
     Basis::new(eigenvalues, vectors)
+}
+
+/// The Lanczos basis size for `nev` wanted pairs: `BASIS_FACTOR * nev`,
+/// at least 4 blocks beyond `nev`, in whole blocks.
+fn lanczos_basis_size(nev: usize, b: usize, factor: f64) -> usize {
+    ((factor * nev as f64).ceil() as usize)
+        .max(nev + 4 * b)
+        .div_ceil(b)
+        * b
 }
 
 /// Meshes up to this size fall back to [`dense_eigen`] when `k` is too close
