@@ -41,8 +41,9 @@ pub enum DescriptorKind {
 
 /// The descriptor-based functional-map fit (pyFM `FunctionalMapping`:
 /// `preprocess` then `fit`). The energy, for C (k x k), is
-/// `w_descr/2 ||C D1 - D2||^2 + w_lap/2 sum_ij C_ij^2 (mu1_j - mu2_i)^2 / Z
-///  + w_dcomm/2 sum_d ||C O1_d - O2_d C||^2`,
+///
+/// `w_descr/2 ||C D1 - D2||^2 + w_lap/2 sum_ij C_ij^2 (mu1_j - mu2_i)^2 / Z + w_dcomm/2 sum_d ||C O1_d - O2_d C||^2`,
+///
 /// with D the projected descriptors (k x p), mu the eigenvalues, Z the sum of
 /// the squared eigenvalue differences, O_d the multiplication operator of
 /// descriptor d in the basis.
