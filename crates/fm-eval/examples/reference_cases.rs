@@ -81,9 +81,7 @@ fn run_case(case: &Value) {
     for ((method, m), (_, _, seconds)) in METHODS.iter().zip(&metrics).zip(&results) {
         let r = &case["ref"][*method];
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-        let quiet = r["seconds_rerun_quiet"]
-            .as_f64()
-            .unwrap_or(f(&"seconds".to_string()));
+        let quiet = r["seconds_rerun_quiet"].as_f64().unwrap_or(f("seconds"));
         println!(
             "| {name} | {method} | {:.2} / {:.2} | {:.2} / {:.2} | {:.1} / {:.1} | {:.2} / {:.2} | {:.2} / {:.2} | {:.1} / {:.1} |",
             m.accuracy,

@@ -325,3 +325,44 @@ fn conformal_distortion_of_similarities_is_one_and_of_a_stretch_its_ratio() {
     assert_eq!(collapsed.collapsed_area_fraction, 1.0);
     assert!(collapsed.mean.is_nan());
 }
+
+#[test]
+fn maps_and_ground_truth_in_original_ids_survive_dropped_vertices() {
+    // Vertex 0 of each file is used by no face: preprocessing drops it, and
+    // the original ids of the others shift by one in the processed mesh.
+    let with_stray = |mesh: &TriMesh, stray: [f64; 3]| {
+        let mut vertices = vec![stray];
+        vertices.extend_from_slice(mesh.vertices());
+        let faces = mesh.faces().iter().map(|f| f.map(|v| v + 1)).collect();
+        TriMesh::new(vertices, faces).unwrap()
+    };
+    let base = uv_sphere(16, 8, 1.0);
+    let a = with_stray(&base, [0.0, 0.0, 1.01]);
+    let perm = shuffle(base.n_vertices(), 3);
+    let (b_inner, old_to_new) = permuted(&base, &perm);
+    let b = with_stray(&b_inner, [0.0, 0.0, 1.01]);
+    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&b).unwrap());
+    assert_eq!(src.n_vertices() + 1, src.n_original());
+    // In original ids: the stray vertex maps to the stray vertex, vertex
+    // i + 1 to old_to_new[i] + 1.
+    let map_12: Vec<usize> = std::iter::once(0)
+        .chain(old_to_new.iter().map(|&j| j + 1))
+        .collect();
+    let gt = GroundTruth::from_map(&map_12, a.n_vertices(), b.n_vertices()).unwrap();
+    let opts = MetricOptions {
+        geodesics: GeodesicMethod::Dijkstra,
+        ..MetricOptions::default()
+    };
+    let m = report::evaluate(&src, &tgt, &map_12, None, &gt, &opts).unwrap();
+    assert_eq!(m.accuracy, 0.0);
+    assert_eq!(m.n_gt_points, a.n_vertices());
+    assert!((m.coverage - 100.0).abs() < 1e-9);
+    // Off by one in original ids is wrong almost everywhere.
+    let shifted: Vec<usize> = map_12.iter().map(|&j| (j + 1) % b.n_vertices()).collect();
+    assert!(
+        report::evaluate(&src, &tgt, &shifted, None, &gt, &opts)
+            .unwrap()
+            .accuracy
+            > 1.0
+    );
+}

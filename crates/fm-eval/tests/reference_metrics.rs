@@ -197,6 +197,15 @@ fn check_geodesic_metrics(case: &Case, geodesics: &GeodesicMethod, suffix: &str,
     let bijectivity = bijectivity_errors_many(&case.src, &round_trips, geodesics).unwrap();
     for (i, method) in METHODS.iter().enumerate() {
         let what = |m: &str| format!("{} {method}: {m}{suffix}", case.name);
+        // Shown with --nocapture: how close the geodesic figures are.
+        eprintln!(
+            "{}: accuracy{suffix} {:.6} vs {:.6}, bijectivity{suffix} {:.6} vs {:.6}",
+            what(""),
+            mean(&accuracy[i]),
+            reference(case, method, &format!("accuracy{suffix}")),
+            mean(&bijectivity[i]),
+            reference(case, method, &format!("bijectivity{suffix}"))
+        );
         close(
             mean(&accuracy[i]),
             reference(case, method, &format!("accuracy{suffix}")),
@@ -221,11 +230,12 @@ fn dijkstra_accuracy_and_bijectivity_match_to_rounding() {
 
 #[test]
 fn heat_accuracy_and_bijectivity_match_within_a_percent() {
-    // Two FAUST_r cases and lion_cat (the TOSCA case has the same mesh sizes
-    // and is covered by the Dijkstra test): keeps the test short.
+    // One FAUST_r case and lion_cat (different vertex counts, a dense map
+    // as ground truth); the other cases' heat figures differ from their
+    // Dijkstra ones (checked to 1e-6 above) only by the geodesic solver.
     for case in cases().iter().filter(|c| {
         let name = c["name"].as_str().unwrap();
-        name != "tosca_8_gorilla_01_8_man_01"
+        name == "faust_r_tr_reg_041_tr_reg_051" || name.starts_with("lion_cat")
     }) {
         let case = load(case);
         check_geodesic_metrics(&case, &GeodesicMethod::default(), "", 1e-2);

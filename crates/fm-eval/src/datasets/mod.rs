@@ -263,8 +263,11 @@ impl Dataset {
     }
 }
 
+/// One line of a pairs file: its 1-based number and the two shape names.
+pub type PairLine = (usize, (String, String));
+
 /// `(1-based line, (A, B))` for each pair line of a pairs file.
-pub fn read_pairs_file(path: &Path) -> Result<Vec<(usize, (String, String))>, EvalError> {
+pub fn read_pairs_file(path: &Path) -> Result<Vec<PairLine>, EvalError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         if e.kind() == std::io::ErrorKind::NotFound {
             EvalError::MissingFile {
