@@ -168,6 +168,43 @@ fn a_map_of_the_wrong_length_or_with_bad_ids_exits_1_naming_file_and_line() {
 }
 
 #[test]
+fn one_based_ground_truth_files_are_read_with_gt_one_based() {
+    let dir = tempfile::tempdir().unwrap();
+    let gt = gt_map();
+    let one_based: Vec<usize> = gt.iter().map(|i| i + 1).collect();
+    let path = write_tmp(&dir, "gt1.txt", &lines(&one_based));
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "eval".to_string(),
+            repo("fixtures/pair/creature_a.off"),
+            repo("fixtures/pair/creature_b.off"),
+            "--map".into(),
+            repo("fixtures/pair/gt_a_to_b.txt"),
+            "--gt-map".into(),
+            path.to_str().unwrap().into(),
+            "--geodesics".into(),
+            "dijkstra".into(),
+            "--json".into(),
+        ];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        Command::new(env!("CARGO_BIN_EXE_fm"))
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+    let v = json(&run(&["--gt-one-based"]));
+    assert_eq!(v["accuracy"].as_f64().unwrap(), 0.0);
+    // Read as 0-based, the last vertex's id equals the vertex count.
+    let out = run(&[]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("gt1.txt") && err.contains("--gt-one-based"),
+        "{err}"
+    );
+}
+
+#[test]
 fn ground_truth_is_required_and_exclusive_and_help_has_an_example() {
     let args = [
         "eval",

@@ -527,11 +527,11 @@ fn check_id(
     }
     let hint = match base {
         IdBase::Zero if id as u64 == n_vertices as u64 => {
-            "; an id equal to the vertex count suggests a 1-based file (use --one-based)"
+            "; an id equal to the vertex count suggests a 1-based file (use --gt-one-based)"
                 .to_string()
         }
         IdBase::One if id == 0 => {
-            "; an id 0 suggests a 0-based file (drop --one-based)".to_string()
+            "; an id 0 suggests a 0-based file (drop --gt-one-based)".to_string()
         }
         _ => String::new(),
     };
@@ -623,7 +623,7 @@ mod tests {
         let msg = GroundTruth::read_map(&path, IdBase::Zero, 3, 3)
             .unwrap_err()
             .to_string();
-        assert!(msg.contains("--one-based"), "{msg}");
+        assert!(msg.contains("--gt-one-based"), "{msg}");
         let zero = write(dir.path(), "z.txt", "0\n1\n2\n");
         let msg = GroundTruth::read_map(&zero, IdBase::One, 3, 3)
             .unwrap_err()
