@@ -3,10 +3,10 @@
 //! with the figures of the authors' Python harness.
 //!
 //! Tolerances: Dijkstra accuracy and bijectivity 1e-6 relative (the same
-//! shortest paths), heat ones 1% (a different heat-method implementation),
-//! coverage 1e-9, smoothness 1e-8, conformal 1e-6 (relative; the conformal
-//! mean of lion_cat `bijective_zoomout` is dominated by one nearly collapsed
-//! face, so it gets 1e-5).
+//! shortest paths), heat ones 0.5% (another implementation of the same heat
+//! method; 0.03% observed), coverage 1e-9, smoothness 1e-8, conformal 1e-6
+//! (relative; the conformal mean of lion_cat `bijective_zoomout` is
+//! dominated by one nearly collapsed face, so it gets 1e-5).
 
 use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::metrics::{
@@ -238,7 +238,7 @@ fn heat_accuracy_and_bijectivity_match_within_a_percent() {
         name == "faust_r_tr_reg_041_tr_reg_051" || name.starts_with("lion_cat")
     }) {
         let case = load(case);
-        check_geodesic_metrics(&case, &GeodesicMethod::default(), "", 1e-2);
+        check_geodesic_metrics(&case, &GeodesicMethod::default(), "", 5e-3);
     }
 }
 
