@@ -1,0 +1,103 @@
+//! `fm_eval::metrics_json`, the object `fm match` writes into its
+//! `summary.json`: keys, and the values of a perfect map on a permuted copy.
+
+use fm_eval::{metrics_json, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_match::{Shape, ShapeOptions};
+use fm_mesh::TriMesh;
+
+/// An octahedron refined twice (66 vertices), projected to a sphere and
+/// squashed so it has no symmetry a map could hide behind.
+fn blob() -> TriMesh {
+    let mut vertices = vec![
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ];
+    let mut faces: Vec<[usize; 3]> = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    for _ in 0..2 {
+        let mut mids = std::collections::HashMap::new();
+        let mut next = Vec::new();
+        for [a, b, c] in faces {
+            let mut mid = |i: usize, j: usize| {
+                *mids.entry((i.min(j), i.max(j))).or_insert_with(|| {
+                    let p: [f64; 3] =
+                        std::array::from_fn(|d| 0.5 * (vertices[i][d] + vertices[j][d]));
+                    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                    vertices.push(p.map(|x| x / n));
+                    vertices.len() - 1
+                })
+            };
+            let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        faces = next;
+    }
+    let squashed = vertices
+        .iter()
+        .map(|p| [1.3 * p[0] + 0.2 * p[1] * p[1], 0.9 * p[1], 0.7 * p[2]])
+        .collect();
+    TriMesh::new(squashed, faces).unwrap()
+}
+
+#[test]
+fn metrics_json_has_the_documented_keys_and_scores_the_truth_perfectly() {
+    let a = blob();
+    let n = a.n_vertices();
+    // B: A's vertices in reverse order.
+    let perm: Vec<usize> = (0..n).rev().collect();
+    let b = TriMesh::new(
+        perm.iter().map(|&old| a.vertices()[old]).collect(),
+        a.faces().iter().map(|f| f.map(|v| n - 1 - v)).collect(),
+    )
+    .unwrap();
+    let opts = ShapeOptions {
+        n_eigen: 10,
+        ..ShapeOptions::default()
+    };
+    let s1 = Shape::new(a, &opts).unwrap();
+    let s2 = Shape::new(b, &opts).unwrap();
+    // Nothing is dropped, so processed ids are original ids.
+    let p2p_12: Vec<usize> = (0..n).map(|v| n - 1 - v).collect();
+    let p2p_21 = p2p_12.clone();
+    let gt = GroundTruth::from_map(&p2p_12, n, n).unwrap();
+    let opts = MetricOptions {
+        geodesics: GeodesicMethod::Dijkstra,
+        ..MetricOptions::default()
+    };
+    let v = metrics_json(&s1, &s2, &p2p_12, &p2p_21, &gt, &opts).unwrap();
+    for key in [
+        "accuracy",
+        "bijectivity",
+        "coverage",
+        "smoothness",
+        "smoothness_ratio",
+        "conformal",
+        "n_gt_points",
+        "conformal_collapsed_fraction",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert!(v.get("curve").is_none());
+    assert_eq!(v["accuracy"], 0.0);
+    assert_eq!(v["bijectivity"], 0.0);
+    assert!((v["coverage"].as_f64().unwrap() - 100.0).abs() < 1e-9);
+    assert!((v["smoothness_ratio"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert!((v["conformal"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert_eq!(v["n_gt_points"], n);
+    // The identity ids are wrong on the reversed copy.
+    let ids: Vec<usize> = (0..n).collect();
+    let wrong = metrics_json(&s1, &s2, &ids, &ids, &gt, &opts).unwrap();
+    assert!(wrong["accuracy"].as_f64().unwrap() > 1.0);
+}
