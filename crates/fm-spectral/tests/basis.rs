@@ -8,7 +8,11 @@ use fm_spectral::eigen::{eigen_basis, EigenOptions};
 use fm_spectral::SpectralError;
 use ndarray::{Array2, Axis};
 
-fn sphere_basis() -> (fm_mesh::TriMesh, fm_mesh::Laplacian, fm_spectral::basis::Basis) {
+fn sphere_basis() -> (
+    fm_mesh::TriMesh,
+    fm_mesh::Laplacian,
+    fm_spectral::basis::Basis,
+) {
     let mesh = icosphere(3, [0.0; 3]);
     let lap = cotan_laplacian(&mesh);
     let basis = eigen_basis(&lap, 30, &EigenOptions::default()).unwrap();
@@ -61,10 +65,15 @@ fn sphere_coordinates_live_in_the_first_four_eigenfunctions() {
     let xyz = mesh.vertex_view().to_owned();
     let coeffs = basis.project(xyz.view(), &lap.mass, 4).unwrap();
     let back = basis.reconstruct(coeffs.view()).unwrap();
-    let err = (&back - &xyz).map(|x| x.abs()).fold(0.0f64, |m, &x| m.max(x));
+    let err = (&back - &xyz)
+        .map(|x| x.abs())
+        .fold(0.0f64, |m, &x| m.max(x));
     assert!(err < 0.01, "max reconstruction error {err}");
     // The constant coefficient of a centered shape is zero.
-    assert!(coeffs.index_axis(Axis(0), 0).iter().all(|x| x.abs() < 1e-10));
+    assert!(coeffs
+        .index_axis(Axis(0), 0)
+        .iter()
+        .all(|x| x.abs() < 1e-10));
 }
 
 #[test]
@@ -73,8 +82,14 @@ fn truncated_gives_the_first_columns_and_refuses_k_above_the_basis() {
     let t = basis.truncated(5).unwrap();
     assert_eq!(t.dim(), (basis.n(), 5));
     assert_eq!(t.column(4), basis.vectors.column(4));
-    assert_eq!(basis.eigenvalues_truncated(5).unwrap(), &basis.eigenvalues[..5]);
-    assert!(matches!(basis.truncated(31), Err(SpectralError::InvalidSize(_))));
+    assert_eq!(
+        basis.eigenvalues_truncated(5).unwrap(),
+        &basis.eigenvalues[..5]
+    );
+    assert!(matches!(
+        basis.truncated(31),
+        Err(SpectralError::InvalidSize(_))
+    ));
     assert!(basis.eigenvalues_truncated(31).is_err());
 }
 

@@ -35,7 +35,10 @@ fn unit_sphere_has_groups_of_2l_plus_1_at_l_l_plus_1() {
             (lo - exact).abs() < 0.015 * exact && (hi - exact).abs() < 0.015 * exact,
             "group l = {l}: [{lo}, {hi}] vs {exact}"
         );
-        assert!((hi - lo) < 0.01 * exact, "group l = {l} spread [{lo}, {hi}]");
+        assert!(
+            (hi - lo) < 0.01 * exact,
+            "group l = {l} spread [{lo}, {hi}]"
+        );
         let next = ev[start + 2 * l + 1];
         let next_exact = ((l + 1) * (l + 2)) as f64;
         assert!(
@@ -63,8 +66,7 @@ fn neumann_rectangle_matches_separable_spectrum() {
     let k = 12;
     let basis = eigen_basis(&lap, k, &EigenOptions::default()).unwrap();
     assert!(basis.eigenvalues[0].abs() < 1e-8);
-    for j in 1..k {
-        let (got, want) = (basis.eigenvalues[j], exact[j]);
+    for (j, (&got, &want)) in basis.eigenvalues.iter().zip(&exact).enumerate().skip(1) {
         assert!(
             (got - want).abs() < 0.02 * want,
             "eigenvalue {j}: {got} vs pi^2 (m^2/a^2 + n^2/b^2) = {want}"
@@ -94,7 +96,10 @@ fn two_disjoint_spheres_have_two_zero_eigenvalues() {
         for range in [0..n1, n1..2 * n1] {
             let first = phi[range.start];
             for i in range {
-                assert!((phi[i] - first).abs() < 1e-8, "mode {j} varies inside a component");
+                assert!(
+                    (phi[i] - first).abs() < 1e-8,
+                    "mode {j} varies inside a component"
+                );
             }
         }
     }

@@ -128,12 +128,22 @@ fn lanczos_equals_dense_vector_by_vector_on_a_bumpy_sphere() {
     let lanczos = eigen_basis(&lap, k, &EigenOptions::default()).unwrap();
     assert_same_eigenvalues(&lanczos.eigenvalues, &dense.eigenvalues);
     let groups = clusters(&dense.eigenvalues, 1e-4);
-    assert_eq!(groups.len(), k, "the bumpy sphere should have a simple spectrum");
+    assert_eq!(
+        groups.len(),
+        k,
+        "the bumpy sphere should have a simple spectrum"
+    );
     for j in 0..k {
         let (a, b) = (lanczos.vectors.column(j), dense.vectors.column(j));
         let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        assert!(diff < 1e-6 * scale, "eigenvector {j} differs by {diff} (scale {scale})");
+        let diff = a
+            .iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(
+            diff < 1e-6 * scale,
+            "eigenvector {j} differs by {diff} (scale {scale})"
+        );
     }
 }
 
@@ -150,7 +160,10 @@ fn lanczos_resolves_more_zero_modes_than_its_block_size() {
             .iter()
             .map(|p| [r * p[0] + 4.0 * c as f64, r * p[1], r * p[2]])
             .collect();
-        mesh = union(&mesh, &fm_mesh::TriMesh::new(v, s.faces().to_vec()).unwrap());
+        mesh = union(
+            &mesh,
+            &fm_mesh::TriMesh::new(v, s.faces().to_vec()).unwrap(),
+        );
     }
     let lap = cotan_laplacian(&mesh);
     let k = 25;
@@ -161,7 +174,11 @@ fn lanczos_resolves_more_zero_modes_than_its_block_size() {
     let dense = dense_eigen(&lap, k).unwrap();
     let lanczos = eigen_basis(&lap, k, &opts).unwrap();
     for j in 0..10 {
-        assert!(lanczos.eigenvalues[j].abs() < 1e-8, "{:?}", lanczos.eigenvalues);
+        assert!(
+            lanczos.eigenvalues[j].abs() < 1e-8,
+            "{:?}",
+            lanczos.eigenvalues
+        );
     }
     // The largest sphere (r = 2.35) has the smallest nonzero value, 2 / r^2 = 0.36.
     assert!(lanczos.eigenvalues[10] > 0.3, "{:?}", lanczos.eigenvalues);

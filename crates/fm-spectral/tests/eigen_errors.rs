@@ -31,11 +31,15 @@ fn eigenvectors_follow_the_sign_convention() {
         dense_eigen(&lap, 30).unwrap(),
     ] {
         for (j, column) in basis.vectors.columns().into_iter().enumerate() {
-            let largest = column
-                .iter()
-                .copied()
-                .fold(0.0f64, |m, x| if x.abs() > m.abs() { x } else { m });
-            assert!(largest > 0.0, "eigenvector {j}: largest entry {largest} is negative");
+            let largest =
+                column
+                    .iter()
+                    .copied()
+                    .fold(0.0f64, |m, x| if x.abs() > m.abs() { x } else { m });
+            assert!(
+                largest > 0.0,
+                "eigenvector {j}: largest entry {largest} is negative"
+            );
         }
     }
 }
@@ -67,11 +71,17 @@ fn k_close_to_n_on_a_large_mesh_is_refused() {
     let k = n - 100;
     match eigen_basis(&lap, k, &EigenOptions::default()) {
         Err(SpectralError::InvalidSize(msg)) => {
-            assert!(msg.contains(&format!("k = {k}")) && msg.contains(&format!("n = {n}")), "{msg}")
+            assert!(
+                msg.contains(&format!("k = {k}")) && msg.contains(&format!("n = {n}")),
+                "{msg}"
+            )
         }
         other => panic!("expected InvalidSize, got {:?}", other.map(|b| b.k())),
     }
-    assert!(matches!(dense_eigen(&lap, 10), Err(SpectralError::InvalidSize(_))));
+    assert!(matches!(
+        dense_eigen(&lap, 10),
+        Err(SpectralError::InvalidSize(_))
+    ));
 }
 
 #[test]
@@ -84,7 +94,10 @@ fn non_negative_or_non_finite_shift_is_refused_with_advice() {
         };
         match eigen_basis(&lap, 10, &opts) {
             Err(SpectralError::Numerical(msg)) => assert!(msg.contains("-0.01"), "{msg}"),
-            other => panic!("shift {shift}: expected Numerical, got {:?}", other.map(|b| b.k())),
+            other => panic!(
+                "shift {shift}: expected Numerical, got {:?}",
+                other.map(|b| b.k())
+            ),
         }
     }
 }
@@ -127,7 +140,10 @@ fn mismatched_stiffness_and_mass_is_a_shape_mismatch() {
         eigen_basis(&lap, 10, &EigenOptions::default()),
         Err(SpectralError::ShapeMismatch(_))
     ));
-    assert!(matches!(dense_eigen(&lap, 10), Err(SpectralError::ShapeMismatch(_))));
+    assert!(matches!(
+        dense_eigen(&lap, 10),
+        Err(SpectralError::ShapeMismatch(_))
+    ));
 }
 
 #[test]

@@ -24,6 +24,10 @@ use crate::SpectralError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
+/// Applications of the operator to the random start block (see
+/// [`largest_eigenpairs`]).
+const START_SMOOTHING_STEPS: usize = 2;
+
 /// Sizes and stopping rule of [`largest_eigenpairs`].
 pub(crate) struct LanczosParams {
     /// Number of wanted eigenpairs.
@@ -51,8 +55,6 @@ pub(crate) struct Eigenpairs {
     pub values: Vec<f64>,
     /// n x nev orthonormal eigenvectors, column j for `values[j]`.
     pub vectors: Mat<f64>,
-    /// Restarts used (0 = converged in the first cycle).
-    pub restarts: usize,
 }
 
 /// The `nev` largest eigenpairs of the symmetric positive definite n x n
@@ -85,11 +87,28 @@ pub(crate) fn largest_eigenpairs(
     let mut coeffs = Mat::<f64>::zeros(m_max + b, b);
     let mut r = Mat::<f64>::zeros(b, b);
 
+    // The start block is S applied to random vectors (twice), not random
+    // vectors: a random vector is dominated by the top of the spectrum of
+    // S^{-1} (the unbounded original operator), and every Lanczos vector
+    // inherits that content, which inflates the residuals measured for
+    // S^{-1} above what the Ritz vectors can reach. Each application damps
+    // a frequency mu by 1 / (mu - shift).
+    let mut random = Mat::<f64>::zeros(n, b);
     for j in 0..b {
         for i in 0..n {
-            block[(i, j)] = rng.next_symmetric();
+            random[(i, j)] = rng.next_symmetric();
         }
     }
+    for _ in 0..START_SMOOTHING_STEPS {
+        apply(random.as_ref(), block.as_mut());
+        let scale = 1.0 / block.norm_l2();
+        for j in 0..b {
+            for i in 0..n {
+                random[(i, j)] = block[(i, j)] * scale;
+            }
+        }
+    }
+    block.copy_from(&random);
     orthonormalize_block(
         v.as_ref().subcols(0, 0),
         block.as_mut(),
@@ -107,15 +126,9 @@ pub(crate) fn largest_eigenpairs(
     let mut nlock = 0usize;
     let mut cur = 0usize;
 
-    let trace = std::env::var_os("FM_EIGEN_TRACE").is_some();
-    let (mut t_apply, mut t_orth, mut t_rr, mut t_restart, mut napply) = (0.0, 0.0, 0.0, 0.0, 0usize);
     for restart in 0..=params.max_restarts {
         while cur + b <= m_max {
-            let t0 = std::time::Instant::now();
             apply(v.as_ref().subcols(cur, b), block.as_mut());
-            t_apply += t0.elapsed().as_secs_f64();
-            napply += b;
-            let t0 = std::time::Instant::now();
             let known = cur + b;
             orthonormalize_block(
                 v.as_ref().subcols(0, known),
@@ -131,9 +144,7 @@ pub(crate) fn largest_eigenpairs(
             h.as_mut().submatrix_mut(known, cur, b, b).copy_from(&r);
             v.as_mut().subcols_mut(known, b).copy_from(&block);
             cur += b;
-            t_orth += t0.elapsed().as_secs_f64();
         }
-        let t0 = std::time::Instant::now();
 
         // Rayleigh-Ritz on the active part. The computed H is symmetric up
         // to rounding; use its symmetric part.
@@ -202,20 +213,16 @@ pub(crate) fn largest_eigenpairs(
             .take_while(|&t| ritz_value(t) >= threshold)
             .count()
             .min(nev);
-        let (to_lock, rest): (Vec<usize>, Vec<usize>) = (0..nact).partition(|&t| {
-            t < want && converged(t)
-        });
+        let (to_lock, rest): (Vec<usize>, Vec<usize>) =
+            (0..nact).partition(|&t| t < want && converged(t));
 
-        t_rr += t0.elapsed().as_secs_f64();
-        if trace {
-            eprintln!("restart {restart}: nlock {nlock} nact {nact} want {want} converged {} apply {t_apply:.3} orth {t_orth:.3} rr {t_rr:.3} restart {t_restart:.3} napply {napply} skipped {}", to_lock.len(), SKIPPED.with(|c| c.get()));
-        }
-        let t0 = std::time::Instant::now();
         if to_lock.len() == want {
             // Done: append the newly converged Ritz vectors to the locked ones.
             let mut selection = Mat::<f64>::zeros(nact, want);
             for (s, &t) in to_lock.iter().enumerate() {
-                selection.col_mut(s).copy_from(ritz_vectors.col(nact - 1 - t));
+                selection
+                    .col_mut(s)
+                    .copy_from(ritz_vectors.col(nact - 1 - t));
             }
             let mut fresh = Mat::<f64>::zeros(n, want);
             matmul(
@@ -230,7 +237,12 @@ pub(crate) fn largest_eigenpairs(
                 .iter()
                 .enumerate()
                 .map(|(j, &x)| (x, j))
-                .chain(to_lock.iter().enumerate().map(|(s, &t)| (ritz_value(t), nlock + s)))
+                .chain(
+                    to_lock
+                        .iter()
+                        .enumerate()
+                        .map(|(s, &t)| (ritz_value(t), nlock + s)),
+                )
                 .collect();
             pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
             pairs.truncate(nev);
@@ -242,10 +254,10 @@ pub(crate) fn largest_eigenpairs(
                     vectors.col_mut(j).copy_from(fresh.col(source - nlock));
                 }
             }
+            check_orthonormal(vectors.as_ref(), par)?;
             return Ok(Eigenpairs {
                 values: pairs.iter().map(|p| p.0).collect(),
                 vectors,
-                restarts: restart,
             });
         }
         if restart == params.max_restarts {
@@ -274,7 +286,9 @@ pub(crate) fn largest_eigenpairs(
         let nkept = kept.len();
         let mut selection = Mat::<f64>::zeros(nact, nkept);
         for (s, &t) in kept.iter().enumerate() {
-            selection.col_mut(s).copy_from(ritz_vectors.col(nact - 1 - t));
+            selection
+                .col_mut(s)
+                .copy_from(ritz_vectors.col(nact - 1 - t));
         }
         let mut kept_vectors = Mat::<f64>::zeros(n, nkept);
         matmul(
@@ -286,7 +300,9 @@ pub(crate) fn largest_eigenpairs(
             par,
         );
         block.copy_from(v.as_ref().subcols(cur, b));
-        v.as_mut().subcols_mut(nlock, nkept).copy_from(&kept_vectors);
+        v.as_mut()
+            .subcols_mut(nlock, nkept)
+            .copy_from(&kept_vectors);
         let new_cur = nlock + nkept;
         v.as_mut().subcols_mut(new_cur, b).copy_from(&block);
 
@@ -304,13 +320,42 @@ pub(crate) fn largest_eigenpairs(
         locked_values.extend(to_lock.iter().map(|&t| ritz_value(t)));
         nlock = nlock_new;
         cur = new_cur;
-        t_restart += t0.elapsed().as_secs_f64();
     }
     Err(SpectralError::Numerical(format!(
         "block Lanczos did not converge: {nlock} of {nev} eigenpairs after {} restarts; \
          raise EigenOptions::max_restarts or loosen the tolerance ({:e})",
         params.max_restarts, params.tolerance
     )))
+}
+
+/// The final guard against duplicates: a converged eigenvector that came
+/// back through lost orthogonality would show up as a pair of columns with
+/// overlap near 1.
+fn check_orthonormal(vectors: MatRef<'_, f64>, par: Par) -> Result<(), SpectralError> {
+    let k = vectors.ncols();
+    let mut gram = Mat::<f64>::zeros(k, k);
+    matmul(
+        gram.as_mut(),
+        Accum::Replace,
+        vectors.transpose(),
+        vectors,
+        1.0,
+        par,
+    );
+    for j in 0..k {
+        for i in 0..k {
+            let target = if i == j { 1.0 } else { 0.0 };
+            let error = (gram[(i, j)] - target).abs();
+            if error > 1e-8 {
+                return Err(SpectralError::Numerical(format!(
+                    "block Lanczos lost orthogonality (eigenvectors {i} and {j}: overlap error \
+                     {error:e}); this is a bug or an extremely ill-conditioned Laplacian: try \
+                     another EigenOptions::seed or block_size"
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Make `block` (n x b) orthonormal and orthogonal to the orthonormal
@@ -340,18 +385,19 @@ fn orthonormalize_block(
         // than for the tall-and-skinny basis^T block.
         let mut pass = Mat::<f64>::zeros(b, m);
         for round in 0..2 {
+            let sub = basis;
             matmul(
                 pass.as_mut(),
                 Accum::Replace,
                 block.as_ref().transpose(),
-                basis,
+                sub,
                 1.0,
                 par,
             );
             matmul(
                 block.as_mut(),
                 Accum::Add,
-                basis,
+                sub,
                 pass.as_ref().transpose(),
                 -1.0,
                 par,
@@ -364,11 +410,12 @@ fn orthonormalize_block(
             // The second pass is needed only where the first cancelled much
             // of the vector (Daniel-Gragg-Kaufman-Stewart criterion): then
             // its rounding error is large relative to what is left.
-            let eta = dgks_eta();
             if round == 0
-                && (0..b).all(|j| block.as_ref().col(j).norm_l2() >= eta * original_norms[j])
+                && (0..b).all(|j| {
+                    block.as_ref().col(j).norm_l2()
+                        >= std::f64::consts::FRAC_1_SQRT_2 * original_norms[j]
+                })
             {
-                SKIPPED.with(|c| c.set(c.get() + 1));
                 break;
             }
         }
@@ -466,5 +513,72 @@ fn column_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
         .as_slice_mut()
 }
 
-thread_local! { pub(crate) static SKIPPED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) }; }
-fn dgks_eta() -> f64 { std::env::var("FM_ETA").ok().and_then(|x| x.parse().ok()).unwrap_or(0.7071) }
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A diagonal operator with a 5-fold eigenvalue, a tight cluster and a
+    /// 7-fold eigenvalue straddling the number of wanted pairs (more copies
+    /// than the block size): every copy must be found, none twice.
+    #[test]
+    fn finds_all_copies_of_repeated_eigenvalues_of_a_diagonal_operator() {
+        let n = 400;
+        let mut diagonal: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        for d in diagonal.iter_mut().skip(3).take(5) {
+            *d = 0.2;
+        }
+        for (j, d) in diagonal.iter_mut().skip(10).take(4).enumerate() {
+            *d = 0.08 + 1e-9 * j as f64;
+        }
+        for d in diagonal.iter_mut().skip(20).take(7) {
+            *d = 0.045;
+        }
+        let apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    y[(i, j)] = diagonal[i] * x[(i, j)];
+                }
+            }
+        };
+        let apply_inverse = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    y[(i, j)] = x[(i, j)] / diagonal[i];
+                }
+            }
+        };
+        let params = LanczosParams {
+            nev: 24,
+            block_size: 4,
+            max_dim: 48,
+            tolerance: 1e-10,
+            max_restarts: 200,
+            seed: 7,
+        };
+        let pairs = largest_eigenpairs(n, apply, apply_inverse, &params).unwrap();
+        let mut expected = diagonal.clone();
+        expected.sort_by(|a, b| b.total_cmp(a));
+        for (j, (&got, &want)) in pairs.values.iter().zip(&expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-12,
+                "eigenvalue {j}: {got} vs {want}"
+            );
+        }
+        // Orthonormal vectors: no eigenvector returned twice.
+        let mut gram = Mat::<f64>::zeros(24, 24);
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            pairs.vectors.transpose(),
+            pairs.vectors.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        for i in 0..24 {
+            for j in 0..24 {
+                let target = if i == j { 1.0 } else { 0.0 };
+                assert!((gram[(i, j)] - target).abs() < 1e-12);
+            }
+        }
+    }
+}

@@ -89,10 +89,9 @@ pub fn eigen_basis(
 ) -> Result<Basis, SpectralError> {
     let n = check_input(laplacian, k)?;
     check_options(opts)?;
-    let b = std::env::var("FM_B").ok().and_then(|x| x.parse().ok()).unwrap_or(opts.block_size);
-    let mfac: f64 = std::env::var("FM_MFAC").ok().and_then(|x| x.parse().ok()).unwrap_or(1.5);
+    let b = opts.block_size;
     let nev = k + opts.guard_pairs;
-    let max_dim = lanczos_basis_size(nev, b, mfac);
+    let max_dim = lanczos_basis_size(nev, b);
     // The Krylov basis (n x max_dim) must stay well below n x n, and Lanczos
     // needs room to grow beyond the wanted pairs.
     if max_dim + b > n / 2 {
@@ -101,7 +100,7 @@ pub fn eigen_basis(
         }
         let largest_k = (0..k)
             .rev()
-            .find(|&kk| lanczos_basis_size(kk + opts.guard_pairs, b, mfac) + b <= n / 2)
+            .find(|&kk| lanczos_basis_size(kk + opts.guard_pairs, b) + b <= n / 2)
             .unwrap_or(0);
         return Err(SpectralError::InvalidSize(format!(
             "asked for k = {k} eigenpairs of a mesh with n = {n} vertices: too close to n for the \
@@ -110,15 +109,10 @@ pub fn eigen_basis(
              the dense solver instead)"
         )));
     }
-    let t0 = std::time::Instant::now();
     let operator = shift_invert::ShiftInvert::new(laplacian, opts.shift)?;
-    if std::env::var_os("FM_EIGEN_TRACE").is_some() {
-        eprintln!("factorization {:.3}", t0.elapsed().as_secs_f64());
-    }
     let params = lanczos::LanczosParams {
         nev,
         block_size: b,
-        // tuning
         max_dim,
         tolerance: opts.tolerance,
         max_restarts: opts.max_restarts,
@@ -141,13 +135,12 @@ pub fn eigen_basis(
     Basis::new(eigenvalues, vectors)
 }
 
-/// The Lanczos basis size for `nev` wanted pairs: `BASIS_FACTOR * nev`,
-/// at least 4 blocks beyond `nev`, in whole blocks.
-fn lanczos_basis_size(nev: usize, b: usize, factor: f64) -> usize {
-    ((factor * nev as f64).ceil() as usize)
-        .max(nev + 4 * b)
-        .div_ceil(b)
-        * b
+/// The Lanczos basis size for `nev` wanted pairs: 1.5 nev (measured on
+/// FAUST with K = 200: 2 nev converges in fewer restarts but costs more,
+/// as reorthogonalization grows with the square of the basis), at least 4
+/// blocks beyond `nev`, in whole blocks.
+fn lanczos_basis_size(nev: usize, b: usize) -> usize {
+    (nev + nev.div_ceil(2)).max(nev + 4 * b).div_ceil(b) * b
 }
 
 /// Meshes up to this size fall back to [`dense_eigen`] when `k` is too close

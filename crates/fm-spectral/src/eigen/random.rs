@@ -9,9 +9,7 @@ pub(crate) struct XorShift64 {
 impl XorShift64 {
     pub(crate) fn new(seed: u64) -> Self {
         // The all-zero state is a fixed point of xorshift.
-        XorShift64 {
-            state: seed.max(1),
-        }
+        XorShift64 { state: seed.max(1) }
     }
 
     /// A uniform value in [-1, 1).

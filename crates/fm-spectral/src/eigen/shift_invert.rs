@@ -88,8 +88,7 @@ impl ShiftInvert {
                 out[(i, j)] = input[(i, j)] * s;
             }
         }
-        self.llt
-            .solve_in_place_with_conj(Conj::No, out.as_mut());
+        self.llt.solve_in_place_with_conj(Conj::No, out.as_mut());
         for j in 0..out.ncols() {
             for (i, &s) in sqrt_mass.iter().enumerate() {
                 out[(i, j)] *= s;

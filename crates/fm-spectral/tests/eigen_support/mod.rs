@@ -96,7 +96,7 @@ pub fn grid(a: f64, b: f64, nx: usize, ny: usize) -> TriMesh {
     for j in 0..ny {
         for i in 0..nx {
             let (p, q, r, s) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            if (i + j) % 2 == 0 {
+            if (i + j).is_multiple_of(2) {
                 f.extend([[p, q, r], [p, r, s]]);
             } else {
                 f.extend([[p, q, s], [q, r, s]]);
@@ -132,7 +132,11 @@ pub fn orthonormality_error(vectors: ArrayView2<f64>, mass: &[f64]) -> f64 {
 }
 
 /// Relative residual of each pair (see [`max_relative_residual`]).
-pub fn relative_residuals(lap: &Laplacian, eigenvalues: &[f64], vectors: ArrayView2<f64>) -> Vec<f64> {
+pub fn relative_residuals(
+    lap: &Laplacian,
+    eigenvalues: &[f64],
+    vectors: ArrayView2<f64>,
+) -> Vec<f64> {
     (0..eigenvalues.len())
         .map(|j| {
             max_relative_residual(
