@@ -10,6 +10,18 @@
 //! largest magnitude is positive** (the lowest vertex id wins a tie). Within a
 //! repeated eigenvalue the basis of the eigenspace is whatever the solver
 //! produced (deterministic for a given input, but not canonical).
+//!
+//! Reproducibility: the Lanczos start block comes from a fixed-seed
+//! generator, so the same input gives the same basis bit for bit under the
+//! same faer parallelism setting. Different thread counts change the
+//! summation order inside faer's kernels: the results then agree to
+//! rounding (about 1e-11 on FAUST), and a basis inside a numerically
+//! degenerate eigenspace may rotate.
+//!
+//! Guarantees checked on every call of [`eigen_basis`]: every returned pair
+//! meets the residual tolerance, and the vectors are orthonormal to 1e-8
+//! (a duplicated eigenvector would fail this); `guard_pairs` extra pairs are
+//! converged so that none below the K-th is missing.
 
 mod dense;
 mod lanczos;
@@ -74,9 +86,15 @@ impl Default for EigenOptions {
 /// symmetrized shift-inverted operator (see `shift_invert.rs`,
 /// `lanczos.rs`). Memory: O(n k) dense plus the Cholesky factor.
 ///
-/// When `k` is too close to `n` for a Krylov method (the basis needs about
-/// `2 (k + guard_pairs)` vectors), meshes of at most 3000 vertices fall back
-/// to [`dense_eigen`]; larger ones get [`SpectralError::InvalidSize`].
+/// When `k` is too close to `n` for a Krylov method (its basis of about
+/// `1.5 (k + guard_pairs)` vectors must stay below n / 2), meshes of at most
+/// [`DENSE_FALLBACK_MAX_VERTICES`] vertices fall back to [`dense_eigen`];
+/// larger ones get [`SpectralError::InvalidSize`] naming the largest
+/// feasible k.
+///
+/// Cost (one core, K = 200): about 0.5 s on a 5000-vertex mesh and 0.65 s
+/// on a 6890-vertex one (see `benches/eigenbasis.rs`), most of it in the
+/// reorthogonalization.
 ///
 /// Errors: [`SpectralError::InvalidSize`] for `k == 0`, `k > n` or the case
 /// above; [`SpectralError::ShapeMismatch`] when W and the mass disagree;
