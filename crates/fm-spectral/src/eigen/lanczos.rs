@@ -114,6 +114,7 @@ pub(crate) fn largest_eigenpairs(
         block.as_mut(),
         coeffs.as_mut().subrows_mut(0, 0),
         r.as_mut(),
+        &apply,
         &mut rng,
         par,
     );
@@ -135,6 +136,7 @@ pub(crate) fn largest_eigenpairs(
                 block.as_mut(),
                 coeffs.as_mut().subrows_mut(0, known),
                 r.as_mut(),
+                &apply,
                 &mut rng,
                 par,
             );
@@ -361,14 +363,15 @@ fn check_orthonormal(vectors: MatRef<'_, f64>, par: Par) -> Result<(), SpectralE
 /// Make `block` (n x b) orthonormal and orthogonal to the orthonormal
 /// `basis` (n x m): on return `block_in = basis coeffs + block_out r`, with
 /// `coeffs` m x b and `r` b x b upper triangular. A direction that vanishes
-/// (the Krylov space became invariant) is replaced by a random unit vector
-/// orthogonal to everything, with a zero diagonal entry in `r`, which keeps
-/// the relation exact.
+/// (the Krylov space became invariant) is replaced by a smoothed random unit
+/// vector (`apply` is the operator) orthogonal to everything, with a zero
+/// diagonal entry in `r`, which keeps the relation exact.
 fn orthonormalize_block(
     basis: MatRef<'_, f64>,
     mut block: MatMut<'_, f64>,
     mut coeffs: MatMut<'_, f64>,
     mut r: MatMut<'_, f64>,
+    apply: &dyn Fn(MatRef<'_, f64>, MatMut<'_, f64>),
     rng: &mut XorShift64,
     par: Par,
 ) {
@@ -385,19 +388,18 @@ fn orthonormalize_block(
         // than for the tall-and-skinny basis^T block.
         let mut pass = Mat::<f64>::zeros(b, m);
         for round in 0..2 {
-            let sub = basis;
             matmul(
                 pass.as_mut(),
                 Accum::Replace,
                 block.as_ref().transpose(),
-                sub,
+                basis,
                 1.0,
                 par,
             );
             matmul(
                 block.as_mut(),
                 Accum::Add,
-                sub,
+                basis,
                 pass.as_ref().transpose(),
                 -1.0,
                 par,
@@ -437,11 +439,26 @@ fn orthonormalize_block(
             continue;
         }
         // Invariant subspace: continue the Krylov space with a fresh
-        // direction; its coefficient in the relation is 0.
+        // direction (its coefficient in the relation is 0), smoothed like
+        // the start block. Lanczos runs only with a basis below n / 2, so a
+        // random direction keeps a large part outside it; if it did not,
+        // the column is zeroed, which decouples it (a zero Ritz value,
+        // never wanted).
+        let mut fresh = Mat::<f64>::zeros(n, 1);
+        let mut smoothed = Mat::<f64>::zeros(n, 1);
+        let mut found = false;
         for _attempt in 0..4 {
             for i in 0..n {
-                block[(i, j)] = rng.next_symmetric();
+                fresh[(i, 0)] = rng.next_symmetric();
             }
+            for _ in 0..START_SMOOTHING_STEPS {
+                apply(fresh.as_ref(), smoothed.as_mut());
+                let norm = smoothed.norm_l2();
+                for i in 0..n {
+                    fresh[(i, 0)] = smoothed[(i, 0)] / norm;
+                }
+            }
+            block.as_mut().subcols_mut(j, 1).copy_from(&fresh);
             for _ in 0..2 {
                 if m > 0 {
                     let mut pass = Mat::<f64>::zeros(m, 1);
@@ -470,8 +487,12 @@ fn orthonormalize_block(
             let norm = block.as_ref().col(j).norm_l2();
             if norm > 1e-3 {
                 scale(block.as_mut(), 1.0 / norm, j);
+                found = true;
                 break;
             }
+        }
+        if !found {
+            block.as_mut().col_mut(j).fill(0.0);
         }
     }
 }
@@ -576,6 +597,66 @@ mod tests {
         );
         for i in 0..24 {
             for j in 0..24 {
+                let target = if i == j { 1.0 } else { 0.0 };
+                assert!((gram[(i, j)] - target).abs() < 1e-12);
+            }
+        }
+    }
+
+    /// Three distinct eigenvalues: the block Krylov space becomes invariant
+    /// after three steps, and the 5-fold top eigenvalue has more copies than
+    /// the block size, so the solver must continue with fresh directions.
+    #[test]
+    fn continues_past_an_invariant_krylov_space() {
+        let n = 300;
+        let diagonal: Vec<f64> = (0..n)
+            .map(|i| match i % 60 {
+                0..=4 if i < 60 => 1.0,
+                5..=9 if i < 60 => 0.5,
+                _ => 0.25,
+            })
+            .collect();
+        let apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    y[(i, j)] = diagonal[i] * x[(i, j)];
+                }
+            }
+        };
+        let apply_inverse = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    y[(i, j)] = x[(i, j)] / diagonal[i];
+                }
+            }
+        };
+        let params = LanczosParams {
+            nev: 10,
+            block_size: 4,
+            max_dim: 40,
+            tolerance: 1e-10,
+            max_restarts: 50,
+            seed: 3,
+        };
+        let pairs = largest_eigenpairs(n, apply, apply_inverse, &params).unwrap();
+        let expected = [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.5];
+        for (j, (&got, &want)) in pairs.values.iter().zip(&expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-12,
+                "eigenvalue {j}: {got} vs {want}"
+            );
+        }
+        let mut gram = Mat::<f64>::zeros(10, 10);
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            pairs.vectors.transpose(),
+            pairs.vectors.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        for i in 0..10 {
+            for j in 0..10 {
                 let target = if i == j { 1.0 } else { 0.0 };
                 assert!((gram[(i, j)] - target).abs() < 1e-12);
             }
