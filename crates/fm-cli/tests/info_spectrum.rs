@@ -82,7 +82,10 @@ fn info_fails_cleanly_on_bad_input() {
         let out = fm(&["info", p.to_str().unwrap()]);
         assert_eq!(out.status.code(), Some(1), "{name}");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(name), "{name}: error should name the file: {err}");
+        assert!(
+            err.contains(name),
+            "{name}: error should name the file: {err}"
+        );
         assert!(!err.contains("panicked"), "{name}: {err}");
     }
     let missing = fm(&["info", "does/not/exist.off"]);
@@ -147,7 +150,12 @@ fn spectrum_matches_scipy_on_faust_reg_intrinsic() {
 
 #[test]
 fn spectrum_rejects_k_larger_than_the_mesh() {
-    let out = fm(&["spectrum", &repo("fixtures/pair/creature_a.off"), "-k", "100000"]);
+    let out = fm(&[
+        "spectrum",
+        &repo("fixtures/pair/creature_a.off"),
+        "-k",
+        "100000",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("100000"), "{err}");
