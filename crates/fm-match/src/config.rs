@@ -83,6 +83,14 @@ pub struct KnnConfig {
     /// Approximate distances with an f32 GEMM and re-rank the candidates in
     /// f64 (faster); false uses an f64 GEMM. Both give the exact answer.
     pub f32_gemm: bool,
+    /// Pass the previous map to the nearest-neighbour search as a hint
+    /// (same exact answer; the pruned search starts from tighter bounds).
+    #[serde(default = "yes")]
+    pub warm_start: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for KnnConfig {
@@ -90,6 +98,7 @@ impl Default for KnnConfig {
         KnnConfig {
             parallel_directions: true,
             f32_gemm: true,
+            warm_start: true,
         }
     }
 }

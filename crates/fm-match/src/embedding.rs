@@ -1,34 +1,40 @@
-//! A narrower embedding with the same nearest neighbours as the stacked
-//! blocks of a pointwise update.
+//! The nearest-neighbour embedding of a pointwise update, built from the
+//! spectral blocks' coefficients instead of the blocks themselves.
 //!
 //! Every spectral block of ALGORITHM.md section 2 is a basis times a small
-//! matrix: `emb_b = Phi_b M_b`, `emb_a = Phi_a M_a` (Phi n x k, M k x D,
-//! D up to 3k with coupling + orthogonal coupling + bijectivity). The
-//! nearest-neighbour query for row j of `emb_a` minimizes over i
-//! `|emb_b[i]|^2 - 2 <emb_a[j], emb_b[i]>`, and the inner product is
-//! `phi_a[j] K phi_b[i]^T` with `K = M_a M_b^T` (k x k). Factor
-//! `K = (U S^1/2)(V S^1/2)^T` (SVD) and write
+//! matrix: `emb_b = Phi_b M_b`, `emb_a = Phi_a M_a` (Phi n x k, M k x w).
+//! `fm_energies::spectral::spectral_blocks_21` is linear in the bases, so
+//! calling it with identity "bases" (k x k) returns exactly the coefficient
+//! matrices M with their weights ([`coefficient_blocks`]); nothing n-sized is
+//! materialized per block.
+//!
+//! With `M_b`, `M_a` the weighted stack (k x D; D up to 3k with coupling +
+//! orthogonal coupling + bijectivity), the query for row j of `emb_a`
+//! minimizes over i `|emb_b[i]|^2 - 2 <emb_a[j], emb_b[i]>`, and the inner
+//! product is `phi_a[j] K phi_b[i]^T` with `K = M_a M_b^T` (k x k). Factor
+//! `K = (U S^1/2)(V S^1/2)^T` (SVD) and query with
 //!
 //! - `v_i = [phi_b[i] V S^1/2, primal_b[i], t_i]`,
 //! - `u_j = [phi_a[j] U S^1/2, primal_a[j], 0]`,
 //!
-//! with `t_i = sqrt(|emb_b[i]|^2 - |phi_b[i] V S^1/2|^2 + r)` (r >= 0 makes
-//! every radicand nonnegative). Then `|u_j - v_i|^2` equals the original
-//! squared distance plus a constant of j, so the nearest neighbours agree,
-//! with k + 1 + (primal width) columns instead of D + (primal width): the
-//! query, which dominates the run time, gets up to 3x cheaper. The argmin is
-//! the same in exact arithmetic; rounding can only matter for rows whose two
-//! best candidates tie to ~1e-13 relative.
+//! `t_i = sqrt(|phi_b[i] M_b|^2 - |phi_b[i] V S^1/2|^2 + r)` (r >= 0 makes
+//! every radicand nonnegative). Then `|u_j - v_i|^2` is the original squared
+//! distance plus a constant of j: the same nearest neighbours with k + 1 +
+//! (primal width) columns instead of D + (primal width), so the query, which
+//! dominates the run time, gets up to 3x cheaper. The argmin is the same in
+//! exact arithmetic; rounding can only matter for rows whose two best
+//! candidates tie to ~1e-13 relative. When D <= k + 1 (ZoomOut) the
+//! embedding is `[Phi_b M_b, primal]` itself.
 //!
-//! Not used for the precise (vertex-to-point) projection: `t` is not linear
-//! on triangles.
+//! The per-block energies for the logs come from k x k Gram matrices
+//! ([`block_energies`]), again without materializing the blocks.
 
 use crate::MatchError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
-use fm_energies::spectral::{stack_blocks, EmbeddingBlock};
+use fm_energies::spectral::{spectral_blocks_21, stack_blocks, EmbeddingBlock, SpectralTerms};
 use fm_mesh::linalg::{faer_view, to_ndarray};
-use ndarray::{concatenate, s, Array2, ArrayView2, Axis};
+use ndarray::{concatenate, Array2, ArrayView2, Axis};
 
 fn matmul_nn(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> Array2<f64> {
     let mut out = faer::Mat::<f64>::zeros(a.nrows(), b.ncols());
@@ -43,48 +49,102 @@ fn matmul_nn(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> Array2<f64> {
     to_ndarray(out.as_ref())
 }
 
-/// `Phi^T A E` (k x D): the coefficients of E's columns in the basis.
-fn coefficients(phi: ArrayView2<'_, f64>, mass: &[f64], e: ArrayView2<'_, f64>) -> Array2<f64> {
-    let mut weighted = e.to_owned();
-    for (mut row, &a) in weighted.rows_mut().into_iter().zip(mass) {
-        row *= a;
-    }
-    let mut out = faer::Mat::<f64>::zeros(phi.ncols(), e.ncols());
+fn matmul_tn(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> Array2<f64> {
+    let mut out = faer::Mat::<f64>::zeros(a.ncols(), b.ncols());
     matmul(
         out.as_mut(),
         Accum::Replace,
-        faer_view(&phi).transpose(),
-        faer_view(&weighted.view()),
+        faer_view(&a).transpose(),
+        faer_view(&b),
         1.0,
         Par::Seq,
     );
     to_ndarray(out.as_ref())
 }
 
-/// The embeddings `(emb_b, emb_a)` (n_b and n_a rows) for updating
-/// `p2p_ab` (n_a entries, a vertex of b for each vertex of a) whose nearest
-/// neighbours are those of `stack_blocks(spectral ++ primal)`.
+/// The spectral blocks of the update of `p2p_ab` as coefficient matrices:
+/// each block's `emb_1` is `M_b` (k x w) and `emb_2` is `M_a` (k x w) such
+/// that the real block is `(Phi_b M_b, Phi_a M_a)` with the same weight.
 ///
-/// `spectral`: blocks whose `emb_1` (n_b rows) lies in the span of `phi_b`
-/// (n_b x k, A_b-orthonormal, `mass_b`) and whose `emb_2` (n_a rows) lies in
-/// the span of `phi_a` (n_a x k, `mass_a`); `primal`: any other blocks.
+/// Arguments as `spectral_blocks_21` with S1 := b and S2 := a: `c_ba`
+/// (k x k, from `p2p_ab`), `c_ab`, eigenvalues (k each).
+pub(crate) fn coefficient_blocks(
+    terms: &SpectralTerms,
+    k: usize,
+    evals_b: &[f64],
+    evals_a: &[f64],
+    c_ba: ArrayView2<'_, f64>,
+    c_ab: ArrayView2<'_, f64>,
+) -> Result<Vec<EmbeddingBlock>, MatchError> {
+    let identity = Array2::<f64>::eye(k);
+    Ok(spectral_blocks_21(
+        terms,
+        identity.view(),
+        identity.view(),
+        evals_b,
+        evals_a,
+        c_ba,
+        c_ab,
+        None,
+    )?)
+}
+
+fn check_rows(
+    primal_b: &Array2<f64>,
+    primal_a: &Array2<f64>,
+    n_b: usize,
+    n_a: usize,
+) -> Result<(), MatchError> {
+    if primal_b.nrows() != n_b || primal_a.nrows() != n_a {
+        return Err(MatchError::InvalidArgument(format!(
+            "the primal blocks have {} and {} rows but the bases {n_b} and {n_a}",
+            primal_b.nrows(),
+            primal_a.nrows()
+        )));
+    }
+    Ok(())
+}
+
+/// The embeddings `(emb_b, emb_a)` (n_b and n_a rows) for updating `p2p_ab`
+/// (n_a entries, a vertex of b for each vertex of a) whose nearest
+/// neighbours are those of the stacked real blocks.
+///
+/// `coefficients`: from [`coefficient_blocks`]; `primal`: blocks with n_b /
+/// n_a rows (used as they are); `phi_b` n_b x k, `phi_a` n_a x k.
 pub(crate) fn reduced_embeddings(
-    spectral: &[EmbeddingBlock],
+    coefficients: &[EmbeddingBlock],
     primal: &[EmbeddingBlock],
     phi_b: ArrayView2<'_, f64>,
-    mass_b: &[f64],
     phi_a: ArrayView2<'_, f64>,
-    mass_a: &[f64],
 ) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
-    let k = phi_b.ncols().min(phi_a.ncols());
-    let width: usize = spectral.iter().map(|b| b.emb_1.ncols()).sum();
-    if spectral.is_empty() || width <= k + 1 {
-        let all: Vec<EmbeddingBlock> = spectral.iter().chain(primal).cloned().collect();
-        return Ok(stack_blocks(&all)?);
+    let k = phi_b.ncols();
+    let (n_b, n_a) = (phi_b.nrows(), phi_a.nrows());
+    let (p_b, p_a) = if primal.is_empty() {
+        (Array2::zeros((n_b, 0)), Array2::zeros((n_a, 0)))
+    } else {
+        stack_blocks(primal)?
+    };
+    check_rows(&p_b, &p_a, n_b, n_a)?;
+    if coefficients.is_empty() {
+        return Ok((p_b, p_a));
     }
-    let (e_b, e_a) = stack_blocks(spectral)?;
-    let m_b = coefficients(phi_b, mass_b, e_b.view());
-    let m_a = coefficients(phi_a, mass_a, e_a.view());
+    let (m_b, m_a) = stack_blocks(coefficients)?;
+    if m_b.nrows() != k || phi_a.ncols() != k {
+        return Err(MatchError::InvalidArgument(format!(
+            "coefficient blocks have {} rows but the bases {k} and {} columns",
+            m_b.nrows(),
+            phi_a.ncols()
+        )));
+    }
+    let width = m_b.ncols();
+    if width <= k + 1 {
+        let e_b = matmul_nn(phi_b, m_b.view());
+        let e_a = matmul_nn(phi_a, m_a.view());
+        return Ok((
+            concatenate(Axis(1), &[e_b.view(), p_b.view()]).expect("equal rows"),
+            concatenate(Axis(1), &[e_a.view(), p_a.view()]).expect("equal rows"),
+        ));
+    }
     let cross = matmul_nn(m_a.view(), m_b.t());
     let svd = faer_view(&cross.view()).thin_svd().map_err(|e| {
         MatchError::Spectral(fm_spectral::SpectralError::Numerical(format!(
@@ -94,43 +154,72 @@ pub(crate) fn reduced_embeddings(
     let sqrt_s: Vec<f64> = (0..k).map(|i| svd.S()[i].max(0.0).sqrt()).collect();
     let left = Array2::from_shape_fn((k, k), |(i, j)| svd.U()[(i, j)] * sqrt_s[j]);
     let right = Array2::from_shape_fn((k, k), |(i, j)| svd.V()[(i, j)] * sqrt_s[j]);
-    let u = matmul_nn(phi_a.slice(s![.., ..k]), left.view());
-    let v = matmul_nn(phi_b.slice(s![.., ..k]), right.view());
-    let sq = |m: &Array2<f64>| -> Vec<f64> { m.rows().into_iter().map(|r| r.dot(&r)).collect() };
-    let (full_sq, v_sq) = (sq(&e_b), sq(&v));
+    let u = matmul_nn(phi_a, left.view());
+    let v = matmul_nn(phi_b, right.view());
+    // |phi_b[i] M_b|^2 = phi_b[i] (M_b M_b^T) phi_b[i]^T.
+    let gram_b = matmul_nn(m_b.view(), m_b.t());
+    let projected = matmul_nn(phi_b, gram_b.view());
+    let full_sq: Vec<f64> = projected
+        .rows()
+        .into_iter()
+        .zip(phi_b.rows())
+        .map(|(p, f)| p.dot(&f))
+        .collect();
+    let v_sq: Vec<f64> = v.rows().into_iter().map(|r| r.dot(&r)).collect();
     let shift = full_sq
         .iter()
         .zip(&v_sq)
         .map(|(f, v)| v - f)
         .fold(0.0f64, f64::max);
-    let t = Array2::from_shape_fn((v.nrows(), 1), |(i, _)| {
+    let t = Array2::from_shape_fn((n_b, 1), |(i, _)| {
         (full_sq[i] - v_sq[i] + shift).max(0.0).sqrt()
     });
-    let zero = Array2::<f64>::zeros((u.nrows(), 1));
-    let (p_b, p_a) = if primal.is_empty() {
-        (Array2::zeros((v.nrows(), 0)), Array2::zeros((u.nrows(), 0)))
-    } else {
-        stack_blocks(primal)?
-    };
-    if p_b.nrows() != v.nrows() || p_a.nrows() != u.nrows() {
-        return Err(MatchError::InvalidArgument(format!(
-            "the primal blocks have {} and {} rows but the spectral ones {} and {}",
-            p_b.nrows(),
-            p_a.nrows(),
-            v.nrows(),
-            u.nrows()
-        )));
-    }
-    let emb_b =
-        concatenate(Axis(1), &[v.view(), p_b.view(), t.view()]).expect("equal row counts checked");
-    let emb_a = concatenate(Axis(1), &[u.view(), p_a.view(), zero.view()])
-        .expect("equal row counts checked");
+    let zero = Array2::<f64>::zeros((n_a, 1));
+    let emb_b = concatenate(Axis(1), &[v.view(), p_b.view(), t.view()]).expect("equal row counts");
+    let emb_a =
+        concatenate(Axis(1), &[u.view(), p_a.view(), zero.view()]).expect("equal row counts");
     Ok((emb_b, emb_a))
+}
+
+/// The energy `weight * sum_j ||Phi_a[j] M_a - Phi_b[p2p_ab[j]] M_b||^2` of
+/// each coefficient block, by name, from the k x k Gram matrices of
+/// `[Phi_a, Phi_b[p2p_ab]]` (as `fm_energies::spectral::block_energy` of the
+/// real block, up to rounding). `p2p_ab` has n_a entries below n_b.
+pub(crate) fn block_energies(
+    coefficients: &[EmbeddingBlock],
+    phi_b: ArrayView2<'_, f64>,
+    phi_a: ArrayView2<'_, f64>,
+    p2p_ab: &[usize],
+) -> Vec<(&'static str, f64)> {
+    if coefficients.is_empty() {
+        return Vec::new();
+    }
+    let pulled = phi_b.select(Axis(0), p2p_ab);
+    let both = concatenate(Axis(1), &[phi_a, pulled.view()]).expect("n_a rows each");
+    let gram = matmul_tn(both.view(), both.view());
+    let k = phi_a.ncols();
+    let (s_aa, s_ab, s_bb) = (
+        gram.slice(ndarray::s![..k, ..k]),
+        gram.slice(ndarray::s![..k, k..]),
+        gram.slice(ndarray::s![k.., k..]),
+    );
+    let inner = |x: &Array2<f64>, s: ArrayView2<'_, f64>| (x * &s).sum();
+    coefficients
+        .iter()
+        .map(|b| {
+            let (m_b, m_a) = (&b.emb_1, &b.emb_2);
+            let aa = inner(&m_a.dot(&m_a.t()), s_aa);
+            let bb = inner(&m_b.dot(&m_b.t()), s_bb);
+            let ab = inner(&m_a.dot(&m_b.t()), s_ab);
+            (b.name, (b.weight * (aa + bb - 2.0 * ab)).max(0.0))
+        })
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fm_energies::spectral::block_energy;
     use fm_spectral::knn::nearest_neighbors;
 
     struct Lcg(u64);
@@ -147,117 +236,144 @@ mod tests {
         }
     }
 
-    /// An A-orthonormal basis (n x k) for a random positive mass.
-    fn basis(rng: &mut Lcg, n: usize, k: usize) -> (Array2<f64>, Vec<f64>) {
-        let mass: Vec<f64> = (0..n)
-            .map(|_| 0.5 + rng.next())
-            .map(|m| m / n as f64)
-            .collect();
-        let raw = rng.matrix(n, k);
-        // Orthonormalize sqrt(A) raw, then undo the scaling.
-        let mut scaled = raw.clone();
-        for (mut row, &a) in scaled.rows_mut().into_iter().zip(&mass) {
-            row *= a.sqrt();
+    fn terms() -> SpectralTerms {
+        SpectralTerms {
+            couple: 0.7,
+            orth_couple: 0.3,
+            bijective: 1.1,
+            conformal: 0.2,
+            descriptor: 0.0,
+            normalize_terms: true,
+            global_reweight: 0.5,
         }
-        let qr = faer_view(&scaled.view()).qr();
-        let q = to_ndarray(qr.compute_thin_Q().as_ref());
-        let mut phi = q;
-        for (mut row, &a) in phi.rows_mut().into_iter().zip(&mass) {
-            row /= a.sqrt();
+    }
+
+    #[test]
+    fn coefficients_reproduce_the_real_blocks() {
+        let mut rng = Lcg(3);
+        let (n_b, n_a, k) = (60, 50, 6);
+        let (phi_b, phi_a) = (rng.matrix(n_b, k), rng.matrix(n_a, k));
+        let (c_ba, c_ab) = (rng.matrix(k, k), rng.matrix(k, k));
+        let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
+        let real = spectral_blocks_21(
+            &terms(),
+            phi_b.view(),
+            phi_a.view(),
+            &evals,
+            &evals,
+            c_ba.view(),
+            c_ab.view(),
+            None,
+        )
+        .unwrap();
+        let coeffs =
+            coefficient_blocks(&terms(), k, &evals, &evals, c_ba.view(), c_ab.view()).unwrap();
+        assert_eq!(real.len(), 4);
+        assert_eq!(real.len(), coeffs.len());
+        let p2p: Vec<usize> = (0..n_a).map(|j| (j * 7) % n_b).collect();
+        let energies = block_energies(&coeffs, phi_b.view(), phi_a.view(), &p2p);
+        for ((r, c), (name, e)) in real.iter().zip(&coeffs).zip(&energies) {
+            assert_eq!((r.name, r.weight), (c.name, c.weight));
+            assert_eq!(r.name, *name);
+            let d1 = &r.emb_1 - &phi_b.dot(&c.emb_1);
+            let d2 = &r.emb_2 - &phi_a.dot(&c.emb_2);
+            assert!(
+                d1.iter().chain(d2.iter()).all(|v| v.abs() < 1e-12),
+                "{}",
+                r.name
+            );
+            let direct = block_energy(r, &p2p);
+            assert!(
+                (direct - e).abs() <= 1e-9 * direct.max(1.0),
+                "{name}: {direct} vs {e}"
+            );
         }
-        (phi, mass)
     }
 
     #[test]
     fn the_reduced_embedding_has_the_same_nearest_neighbours() {
         let mut rng = Lcg(42);
         let (n_b, n_a, k) = (400, 350, 12);
-        let (phi_b, mass_b) = basis(&mut rng, n_b, k);
-        let (phi_a, mass_a) = basis(&mut rng, n_a, k);
-        let c_ba = rng.matrix(k, k);
-        let c_ab = rng.matrix(k, k);
-        let block = |name, emb_1: Array2<f64>, emb_2: Array2<f64>, weight| EmbeddingBlock {
-            name,
-            emb_1,
-            emb_2,
-            weight,
-        };
-        let spectral = vec![
-            block("orth_coupling", phi_b.dot(&c_ba.t()), phi_a.clone(), 0.3),
-            block("coupling", phi_b.clone(), phi_a.dot(&c_ba), 0.7),
-            block("bijectivity", phi_b.dot(&c_ab), phi_a.clone(), 1.1),
-        ];
-        let primal = vec![block(
-            "primal_coupling",
-            rng.matrix(n_b, 3),
-            rng.matrix(n_a, 3),
-            0.4,
-        )];
-        let all: Vec<EmbeddingBlock> = spectral.iter().chain(&primal).cloned().collect();
-        let (full_b, full_a) = stack_blocks(&all).unwrap();
-        let expected = nearest_neighbors(full_b.view(), full_a.view()).unwrap();
-        for primal in [&primal[..], &[][..]] {
-            let (red_b, red_a) = reduced_embeddings(
-                &spectral,
-                primal,
-                phi_b.view(),
-                &mass_b,
-                phi_a.view(),
-                &mass_a,
-            )
-            .unwrap();
-            assert_eq!(red_b.ncols(), k + 1 + 3 * primal.len());
-            let got = nearest_neighbors(red_b.view(), red_a.view()).unwrap();
-            if primal.is_empty() {
-                let spec_only = stack_blocks(&spectral).unwrap();
-                let want = nearest_neighbors(spec_only.0.view(), spec_only.1.view()).unwrap();
-                assert_eq!(got, want);
-            } else {
-                assert_eq!(got, expected);
-            }
-        }
-        // Distances differ from the originals by a constant per query row.
-        let (red_b, red_a) = reduced_embeddings(
-            &spectral,
-            &primal,
+        let (phi_b, phi_a) = (rng.matrix(n_b, k), rng.matrix(n_a, k));
+        let (c_ba, c_ab) = (rng.matrix(k, k), rng.matrix(k, k));
+        let evals: Vec<f64> = (0..k).map(|i| 0.5 * i as f64).collect();
+        let real = spectral_blocks_21(
+            &terms(),
             phi_b.view(),
-            &mass_b,
             phi_a.view(),
-            &mass_a,
+            &evals,
+            &evals,
+            c_ba.view(),
+            c_ab.view(),
+            None,
         )
         .unwrap();
-        for j in [0, 17, 200] {
-            let d = |eb: &Array2<f64>, ea: &Array2<f64>, i: usize| {
-                let diff = &ea.row(j) - &eb.row(i);
-                diff.dot(&diff)
-            };
-            let offset = d(&red_b, &red_a, 0) - d(&full_b, &full_a, 0);
-            for i in [1, 50, 399] {
-                let o = d(&red_b, &red_a, i) - d(&full_b, &full_a, i);
-                assert!(
-                    (o - offset).abs() < 1e-9 * offset.abs().max(1.0),
-                    "{o} vs {offset}"
-                );
+        let coeffs =
+            coefficient_blocks(&terms(), k, &evals, &evals, c_ba.view(), c_ab.view()).unwrap();
+        let primal = [EmbeddingBlock {
+            name: "primal_coupling",
+            emb_1: rng.matrix(n_b, 3),
+            emb_2: rng.matrix(n_a, 3),
+            weight: 0.05,
+        }];
+        for primal in [&primal[..], &[][..]] {
+            let all: Vec<EmbeddingBlock> = real.iter().chain(primal).cloned().collect();
+            let (full_b, full_a) = stack_blocks(&all).unwrap();
+            let expected = nearest_neighbors(full_b.view(), full_a.view()).unwrap();
+            let (red_b, red_a) =
+                reduced_embeddings(&coeffs, primal, phi_b.view(), phi_a.view()).unwrap();
+            assert_eq!(red_b.ncols(), k + 1 + 3 * primal.len());
+            assert_eq!(
+                nearest_neighbors(red_b.view(), red_a.view()).unwrap(),
+                expected
+            );
+            // Distances differ from the originals by a constant per query row.
+            for j in [0, 17, 200] {
+                let d = |eb: &Array2<f64>, ea: &Array2<f64>, i: usize| {
+                    let diff = &ea.row(j) - &eb.row(i);
+                    diff.dot(&diff)
+                };
+                let offset = d(&red_b, &red_a, 0) - d(&full_b, &full_a, 0);
+                for i in [1, 50, 399] {
+                    let o = d(&red_b, &red_a, i) - d(&full_b, &full_a, i);
+                    assert!((o - offset).abs() < 1e-9 * offset.abs().max(1.0));
+                }
             }
         }
     }
 
     #[test]
-    fn narrow_spectral_blocks_are_stacked_as_they_are() {
+    fn narrow_spectral_blocks_are_used_as_they_are() {
         let mut rng = Lcg(7);
-        let (phi_b, mass_b) = basis(&mut rng, 50, 5);
-        let (phi_a, mass_a) = basis(&mut rng, 40, 5);
+        let (phi_b, phi_a) = (rng.matrix(50, 5), rng.matrix(40, 5));
         let c = rng.matrix(5, 5);
-        let spectral = vec![EmbeddingBlock {
-            name: "orth_coupling",
-            emb_1: phi_b.dot(&c.t()),
-            emb_2: phi_a.clone(),
-            weight: 2.0,
-        }];
-        let (b, a) =
-            reduced_embeddings(&spectral, &[], phi_b.view(), &mass_b, phi_a.view(), &mass_a)
-                .unwrap();
-        let (sb, sa) = stack_blocks(&spectral).unwrap();
-        assert_eq!((b, a), (sb, sa));
+        let zoomout = SpectralTerms {
+            couple: 0.0,
+            orth_couple: 1.0,
+            bijective: 0.0,
+            conformal: 0.0,
+            descriptor: 0.0,
+            normalize_terms: false,
+            global_reweight: 1.0,
+        };
+        let evals = [0.0; 5];
+        let coeffs = coefficient_blocks(&zoomout, 5, &evals, &evals, c.view(), c.view()).unwrap();
+        let (b, a) = reduced_embeddings(&coeffs, &[], phi_b.view(), phi_a.view()).unwrap();
+        let real = spectral_blocks_21(
+            &zoomout,
+            phi_b.view(),
+            phi_a.view(),
+            &evals,
+            &evals,
+            c.view(),
+            c.view(),
+            None,
+        )
+        .unwrap();
+        let (sb, sa) = stack_blocks(&real).unwrap();
+        assert!((&b - &sb)
+            .iter()
+            .chain((&a - &sa).iter())
+            .all(|v| v.abs() < 1e-12));
     }
 }

@@ -15,7 +15,7 @@
 //! (`config.knn.parallel_directions`); the result does not depend on it.
 
 use crate::config::{FmapConfig, FmapUpdateKind, SolverConfig};
-use crate::embedding::reduced_embeddings;
+use crate::embedding::{block_energies, coefficient_blocks, reduced_embeddings};
 use crate::shape::{check_map, Shape};
 use crate::{InitialMaps, MatchError};
 use fm_energies::fmap_update::{fmap_bijective, fmap_single, try_orthogonalize};
@@ -23,7 +23,7 @@ use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
 use fm_energies::spectral::{
     block_energy, primal_block, spectral_blocks_21, stack_blocks, EmbeddingBlock,
 };
-use fm_spectral::knn::nearest_neighbors_with;
+use fm_spectral::knn::nearest_neighbors_with_hint;
 use fm_spectral::maps::PrecisePointMap;
 use fm_spectral::projection::{precise_map_from_embeddings, PreciseOptions};
 use ndarray::{Array2, ArrayView2};
@@ -130,31 +130,16 @@ struct Side<'a> {
     evals_b: &'a [f64],
     points_b: ArrayView2<'a, f64>,
     mass_a: &'a [f64],
-    mass_b: &'a [f64],
 }
 
-/// The embedding blocks of the update of `p2p_ab` (n_a entries), from
-/// `c_ba` (k x k, from `p2p_ab`), `c_ab` and the primal `y_ab` (n_a x 3):
-/// (spectral blocks, primal blocks).
-fn blocks_for(
+/// The primal block of the update of `p2p_ab`: `[X_b ; y_ab]` times
+/// `gamma_t` (empty without a smoothness energy).
+fn primal_blocks(
     config: &SolverConfig,
     side: &Side<'_>,
-    c_ba: ArrayView2<'_, f64>,
-    c_ab: ArrayView2<'_, f64>,
     y_ab: Option<ArrayView2<'_, f64>>,
     gamma: Option<f64>,
-) -> Result<(Vec<EmbeddingBlock>, Vec<EmbeddingBlock>), MatchError> {
-    // spectral_blocks_21 updates p2p_21 (domain S2): here S2 := a, S1 := b.
-    let spectral = spectral_blocks_21(
-        &config.spectral,
-        side.phi_b,
-        side.phi_a,
-        side.evals_b,
-        side.evals_a,
-        c_ba,
-        c_ab,
-        None,
-    )?;
+) -> Result<Vec<EmbeddingBlock>, MatchError> {
     let mut primal = Vec::new();
     if let (Some(sm), Some(y), Some(gamma)) = (&config.smooth, y_ab, gamma) {
         primal.push(primal_block(
@@ -166,29 +151,63 @@ fn blocks_for(
             gamma,
         )?);
     }
-    Ok((spectral, primal))
+    Ok(primal)
 }
 
-/// `p2p_ab` (n_a entries): exact nearest neighbours of the stacked blocks,
-/// queried in the narrower equivalent embedding of [`crate::embedding`].
-fn nearest_from_blocks(
+/// Every embedding block of the update of `p2p_ab`, materialized (n_b and
+/// n_a rows): for the precise projection, which needs the real embedding.
+fn full_blocks(
     config: &SolverConfig,
     side: &Side<'_>,
-    blocks: &(Vec<EmbeddingBlock>, Vec<EmbeddingBlock>),
-) -> Result<Vec<usize>, MatchError> {
-    let (emb_b, emb_a) = reduced_embeddings(
-        &blocks.0,
-        &blocks.1,
+    c_ba: ArrayView2<'_, f64>,
+    c_ab: ArrayView2<'_, f64>,
+    y_ab: Option<ArrayView2<'_, f64>>,
+    gamma: Option<f64>,
+) -> Result<Vec<EmbeddingBlock>, MatchError> {
+    // spectral_blocks_21 updates p2p_21 (domain S2): here S2 := a, S1 := b.
+    let mut blocks = spectral_blocks_21(
+        &config.spectral,
         side.phi_b,
-        side.mass_b,
         side.phi_a,
-        side.mass_a,
+        side.evals_b,
+        side.evals_a,
+        c_ba,
+        c_ab,
+        None,
     )?;
-    Ok(nearest_neighbors_with(
-        emb_b.view(),
-        emb_a.view(),
-        &config.knn.options(),
-    )?)
+    blocks.extend(primal_blocks(config, side, y_ab, gamma)?);
+    Ok(blocks)
+}
+
+/// Energies by block name.
+type NamedEnergies = Vec<(&'static str, f64)>;
+
+/// The update of `p2p_ab` (n_a entries): exact nearest neighbours of the
+/// spectral blocks (`c_ba` k x k from `p2p_ab`, `c_ab`) and the primal block
+/// of `y_ab` (n_a x 3), queried in the narrower equivalent embedding of
+/// [`crate::embedding`] with the `previous` map as the search's hint (same
+/// answer, tighter pruning from the start). Also returns each block's
+/// energy at the new map.
+#[allow(clippy::too_many_arguments)]
+fn update_direction(
+    config: &SolverConfig,
+    side: &Side<'_>,
+    c_ba: ArrayView2<'_, f64>,
+    c_ab: ArrayView2<'_, f64>,
+    y_ab: Option<ArrayView2<'_, f64>>,
+    gamma: Option<f64>,
+    previous: &[usize],
+) -> Result<(Vec<usize>, NamedEnergies), MatchError> {
+    let k = side.phi_a.ncols();
+    let coefficients =
+        coefficient_blocks(&config.spectral, k, side.evals_b, side.evals_a, c_ba, c_ab)?;
+    let primal = primal_blocks(config, side, y_ab, gamma)?;
+    let (emb_b, emb_a) = reduced_embeddings(&coefficients, &primal, side.phi_b, side.phi_a)?;
+    let hint = config.knn.warm_start.then_some(previous);
+    let p2p = nearest_neighbors_with_hint(emb_b.view(), emb_a.view(), hint, &config.knn.options())?;
+    let mut energies = block_energies(&coefficients, side.phi_b, side.phi_a, &p2p);
+    energies.extend(primal.iter().map(|b| (b.name, block_energy(b, &p2p))));
+    Ok((p2p, energies))
 }
 
 /// The vertex-to-point map of `p2p_ab`: each vertex of a projected onto
@@ -196,11 +215,10 @@ fn nearest_from_blocks(
 fn precise_from_blocks(
     config: &SolverConfig,
     faces_b: &[[usize; 3]],
-    blocks: &(Vec<EmbeddingBlock>, Vec<EmbeddingBlock>),
+    blocks: &[EmbeddingBlock],
     p2p_ab: &[usize],
 ) -> Result<PrecisePointMap, MatchError> {
-    let all: Vec<EmbeddingBlock> = blocks.0.iter().chain(&blocks.1).cloned().collect();
-    let (emb_b, emb_a) = stack_blocks(&all)?;
+    let (emb_b, emb_a) = stack_blocks(blocks)?;
     let options = PreciseOptions {
         knn: config.knn.options(),
         ..PreciseOptions::default()
@@ -342,7 +360,6 @@ pub fn solve(
                 evals_b: evals_2,
                 points_b: x_2,
                 mass_a: mass_1,
-                mass_b: mass_2,
             };
             let side_21 = Side {
                 phi_a: phi_2,
@@ -351,41 +368,53 @@ pub fn solve(
                 evals_b: evals_1,
                 points_b: x_1,
                 mass_a: mass_2,
-                mass_b: mass_1,
             };
-            let (blocks_12, blocks_21) = (
-                blocks_for(
-                    config,
-                    &side_12,
-                    c_21.view(),
-                    c_12.view(),
-                    y_12.as_ref().map(|y| y.view()),
-                    gamma,
-                )?,
-                blocks_for(
-                    config,
-                    &side_21,
-                    c_12.view(),
-                    c_21.view(),
-                    y_21.as_ref().map(|y| y.view()),
-                    gamma,
-                )?,
+            let (y_12_view, y_21_view) = (
+                y_12.as_ref().map(|y| y.view()),
+                y_21.as_ref().map(|y| y.view()),
             );
+            if config.precise_final && outer + 1 == ks.len() && inner + 1 == config.n_inner {
+                // The final maps are projected in the embedding that produced them.
+                last_blocks = Some((
+                    full_blocks(config, &side_12, c_21.view(), c_12.view(), y_12_view, gamma)?,
+                    full_blocks(config, &side_21, c_12.view(), c_21.view(), y_21_view, gamma)?,
+                ));
+            }
             let (res_12, res_21) = both(
                 parallel,
-                || nearest_from_blocks(config, &side_12, &blocks_12),
-                || nearest_from_blocks(config, &side_21, &blocks_21),
+                || {
+                    update_direction(
+                        config,
+                        &side_12,
+                        c_21.view(),
+                        c_12.view(),
+                        y_12_view,
+                        gamma,
+                        &p2p_12,
+                    )
+                },
+                || {
+                    update_direction(
+                        config,
+                        &side_21,
+                        c_12.view(),
+                        c_21.view(),
+                        y_21_view,
+                        gamma,
+                        &p2p_21,
+                    )
+                },
             );
-            p2p_12 = res_12?;
-            p2p_21 = res_21?;
-            for (blocks, p2p, suffix) in [(&blocks_12, &p2p_12, "12"), (&blocks_21, &p2p_21, "21")]
-            {
-                for b in blocks.0.iter().chain(&blocks.1) {
-                    record_energies.push((format!("{}_{suffix}", b.name), block_energy(b, p2p)));
-                }
-            }
-            if config.precise_final {
-                last_blocks = Some((blocks_12, blocks_21));
+            let (new_12, energies_12) = res_12?;
+            let (new_21, energies_21) = res_21?;
+            p2p_12 = new_12;
+            p2p_21 = new_21;
+            for (energies, suffix) in [(energies_12, "12"), (energies_21, "21")] {
+                record_energies.extend(
+                    energies
+                        .into_iter()
+                        .map(|(name, e)| (format!("{name}_{suffix}"), e)),
+                );
             }
             let record = IterationRecord {
                 k,
