@@ -282,6 +282,9 @@ fn to_byte(x: f64) -> u8 {
     (255.0 * x.clamp(0.0, 1.0)).round() as u8
 }
 
+/// Per-vertex colours of a source (n1) and a target (n2) mesh.
+pub type PairColors = (Vec<[u8; 3]>, Vec<[u8; 3]>);
+
 /// The colours of a correspondence picture: the position colouring of
 /// `src` (n1 entries) and its transfer to `tgt` (n2 entries), pulled back
 /// along `p2p_21` (n2 entries, the source vertex of each target vertex)
@@ -294,7 +297,7 @@ pub fn pair_colors(
     tgt: &TriMesh,
     p2p_12: &[usize],
     p2p_21: Option<&[usize]>,
-) -> Result<(Vec<[u8; 3]>, Vec<[u8; 3]>), VizError> {
+) -> Result<PairColors, VizError> {
     let src_colors = source_colors(src);
     check_len(
         p2p_12.len(),
