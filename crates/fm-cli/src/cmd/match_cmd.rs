@@ -111,6 +111,19 @@ pub struct MatchArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Also write DIR/src_colored.ply and DIR/tgt_colored.ply: the source
+    /// coloured by its coordinates and the colours pulled back onto the target.
+    #[arg(long, requires = "out")]
+    pub colors: bool,
+    /// Also draw source and target side by side, coloured by the map, as a PNG.
+    #[arg(long, value_name = "OUT.png")]
+    pub render: Option<PathBuf>,
+    /// Views of --render (front, back, left, right, top, bottom, or AZ:EL), comma-separated.
+    #[arg(long, default_value = "front", requires = "render")]
+    pub views: String,
+    /// Ground truth: with it the metrics of fm eval go into summary.json.
+    #[command(flatten)]
+    pub gt: crate::cmd::eval::GroundTruthArgs,
 }
 
 fn input(message: impl Into<String>) -> CliError {
@@ -562,6 +575,13 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let load_seconds = t.elapsed().as_secs_f64();
     let (n_src, n_tgt) = (src.n_vertices(), tgt.n_vertices());
     let (init_kind, init_request) = resolve_init(args, n_src, n_tgt)?;
+    let ground_truth = args.gt.load(n_src, n_tgt)?;
+    let views = match &args.render {
+        Some(_) => {
+            fm_eval::viz::View::parse_list(&args.views).map_err(crate::cmd::render::viz_error)?
+        }
+        None => Vec::new(),
+    };
 
     // 3. Compute.
     let bar = progress_bar(args, (config.nit + 1) * config.n_inner);
@@ -649,7 +669,55 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             )?);
         }
     }
+    if args.colors || args.render.is_some() {
+        let (src_colors, tgt_colors) = fm_eval::viz::colors::pair_colors(
+            &shape_1.original,
+            &shape_2.original,
+            &src_to_tgt,
+            Some(&tgt_to_src),
+        )
+        .map_err(crate::cmd::render::viz_error)?;
+        if let (true, Some(dir)) = (args.colors, &args.out) {
+            let (a, b) = fm_eval::viz::write_colored_pair(
+                dir,
+                &shape_1.original,
+                &src_colors,
+                &shape_2.original,
+                &tgt_colors,
+            )
+            .map_err(crate::cmd::render::viz_error)?;
+            outputs.extend([a, b]);
+        }
+        if let Some(png) = &args.render {
+            let image = fm_eval::viz::render_pair(
+                &shape_1.original,
+                &src_colors,
+                &shape_2.original,
+                &tgt_colors,
+                &views,
+                1200,
+                600 * views.len() as u32,
+            )
+            .map_err(crate::cmd::render::viz_error)?;
+            fm_eval::viz::write_png(png, &image).map_err(crate::cmd::render::viz_error)?;
+            outputs.push(png.clone());
+        }
+    }
     let write_seconds = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let metrics = match &ground_truth {
+        Some(gt) => fm_eval::metrics_json(
+            &shape_1,
+            &shape_2,
+            &result.p2p_12,
+            &result.p2p_21,
+            gt,
+            &fm_eval::MetricOptions::default(),
+        )
+        .map_err(|e| CliError::Input(e.to_string()))?,
+        None => Value::Null,
+    };
+    let eval_seconds = t.elapsed().as_secs_f64();
     let summary = json!({
         "command": "match",
         "source": args.src.display().to_string(),
@@ -685,8 +753,10 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             "init": init_seconds,
             "solve": result.seconds,
             "write": write_seconds,
+            "eval": eval_seconds,
             "total": start.elapsed().as_secs_f64(),
         },
+        "metrics": metrics,
         "iterations": result.iterations.iter().map(iteration_json).collect::<Vec<_>>(),
         "outputs": outputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
     });
