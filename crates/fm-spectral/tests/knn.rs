@@ -2,7 +2,7 @@
 
 use fm_spectral::knn::{
     nearest_neighbors, nearest_neighbors_3d, nearest_neighbors_with,
-    nearest_neighbors_with_distances, squared_distance, KnnOptions, Precision,
+    nearest_neighbors_with_distances, squared_distance, KnnOptions, Precision, Strategy,
 };
 use fm_spectral::SpectralError;
 use ndarray::Array2;
@@ -87,11 +87,32 @@ fn check_against_naive(d: usize, n1: usize, n2: usize, seed: u64) {
             let options = KnnOptions {
                 precision,
                 tile_rows,
+                strategy: Strategy::BruteForce,
+                ..KnnOptions::default()
             };
             let got = nearest_neighbors_with(emb_1.view(), emb_2.view(), &options).unwrap();
             assert_eq!(
                 got, expected,
                 "d = {d}, {precision:?}, tile_rows = {tile_rows}"
+            );
+        }
+        // Cluster-pruned: default ball sizes, tiny balls (many of them), and
+        // the automatic choice.
+        for (strategy, cluster_rows) in [
+            (Strategy::Pruned, 0),
+            (Strategy::Pruned, 5),
+            (Strategy::Auto, 0),
+        ] {
+            let options = KnnOptions {
+                precision,
+                strategy,
+                cluster_rows,
+                ..KnnOptions::default()
+            };
+            let got = nearest_neighbors_with(emb_1.view(), emb_2.view(), &options).unwrap();
+            assert_eq!(
+                got, expected,
+                "d = {d}, {precision:?}, {strategy:?}, cluster_rows = {cluster_rows}"
             );
         }
     }
@@ -148,6 +169,7 @@ fn f32_rerank_separates_what_f32_cannot() {
     let options = KnnOptions {
         precision: Precision::F32Rerank,
         tile_rows: 16,
+        ..KnnOptions::default()
     };
     let got = nearest_neighbors_with(emb_1.view(), emb_2.view(), &options).unwrap();
     assert_eq!(got, expected);
