@@ -176,7 +176,10 @@ fn split(guide: &Guide, idx: &mut [u32], leaf_rows: usize) -> Vec<usize> {
             || split(guide, right, leaf_rows),
         )
     } else {
-        (split(guide, left, leaf_rows), split(guide, right, leaf_rows))
+        (
+            split(guide, left, leaf_rows),
+            split(guide, right, leaf_rows),
+        )
     };
     a.extend(b);
     a

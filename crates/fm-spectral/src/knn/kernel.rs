@@ -47,11 +47,7 @@ impl<T: GemmScalar> Default for QueryTile<T> {
 impl<T: GemmScalar> QueryTile<T> {
     /// Load `rows` (at most [`LANES`], each of length d) with squared norms
     /// `norms`; bounds start at infinity.
-    pub(super) fn load<'a>(
-        &mut self,
-        d: usize,
-        rows: impl Iterator<Item = (&'a [f64], f64)>,
-    ) {
+    pub(super) fn load<'a>(&mut self, d: usize, rows: impl Iterator<Item = (&'a [f64], f64)>) {
         self.transposed.clear();
         self.transposed.resize(d * LANES, T::from_f64(0.0));
         self.norms = [0.0; LANES];

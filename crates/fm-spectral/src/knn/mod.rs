@@ -21,11 +21,11 @@
 //! Memory is `O((n1 + n2) d)` plus `O(tile * block)` per thread, never
 //! `O(n1 * n2)`.
 
-mod simd;
 mod brute;
 mod cluster;
 mod kernel;
 mod pruned;
+mod simd;
 
 pub(crate) use brute::within_reach;
 
@@ -371,4 +371,3 @@ impl RowMatrix {
         self.data.iter().fold(0.0f64, |m, v| m.max(v.abs()))
     }
 }
-

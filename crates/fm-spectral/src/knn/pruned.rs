@@ -82,9 +82,14 @@ pub(super) fn pruned_nearest(
         Precision::F64 => {
             pruned_typed::<f64>(rows_1, rows_2, hint, options, fallback, Precision::F64)
         }
-        Precision::F32Rerank => {
-            pruned_typed::<f32>(rows_1, rows_2, hint, options, fallback, Precision::F32Rerank)
-        }
+        Precision::F32Rerank => pruned_typed::<f32>(
+            rows_1,
+            rows_2,
+            hint,
+            options,
+            fallback,
+            Precision::F32Rerank,
+        ),
     }
 }
 
@@ -476,12 +481,8 @@ impl<T: GemmScalar> Context<'_, T> {
             ) {
                 continue;
             }
-            scanned_rows += self.scan_data_ball::<FUSED>(
-                p,
-                tile,
-                &mut scratch.dots,
-                &mut scratch.candidates,
-            );
+            scanned_rows +=
+                self.scan_data_ball::<FUSED>(p, tile, &mut scratch.dots, &mut scratch.candidates);
             reach = self.reach(tile.worst_upper());
             lane_reach = self.lane_reach(tile);
         }
@@ -500,12 +501,8 @@ impl<T: GemmScalar> Context<'_, T> {
                 *b = (f, x);
             }
         }
-        out.answers.extend(
-            queries_ids
-                .iter()
-                .zip(&best)
-                .map(|(&j, &(f, x))| (j, x, f)),
-        );
+        out.answers
+            .extend(queries_ids.iter().zip(&best).map(|(&j, &(f, x))| (j, x, f)));
     }
 
     /// [`scan_ball`] on data ball `p`; returns its (padded) row count.
