@@ -280,6 +280,9 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     ))
 }
 
+// The report reads every stage's result once; bundling them into a struct
+// would only rename the arguments.
+#[allow(clippy::too_many_arguments)]
 fn text_report(
     args: &DemoArgs,
     init: &report::Metrics,

@@ -203,7 +203,7 @@ pub fn run(args: &TransferArgs) -> Result<(), CliError> {
 fn field_colors(
     field: &Field,
     out: &Transferred,
-) -> Result<(Vec<[u8; 3]>, Vec<[u8; 3]>), CliError> {
+) -> Result<fm_eval::viz::colors::PairColors, CliError> {
     Ok(match (field, out) {
         (Field::Labels(src), Transferred::Labels(tgt)) => {
             let src: Vec<Option<i64>> = src.iter().map(|&l| Some(l)).collect();
