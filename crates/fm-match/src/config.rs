@@ -224,9 +224,13 @@ impl SolverConfig {
             knn: KnnConfig::default(),
         };
         let config = match name {
+            // ALGORITHM.md's `zoomout` row (the reference's Discrete-Optimization
+            // preset): coupling plus orthogonal coupling. It reproduces the
+            // reference maps exactly from the same init; classic pyFM ZoomOut
+            // (orthogonal coupling only) is this preset with `[spectral] couple = 0`.
             "zoomout" => zoomout_schedule(
                 name,
-                spectral_terms(0.0, 1.0, 0.0, false, 1.0),
+                spectral_terms(1.0, 1.0, 0.0, false, 1.0),
                 FmapConfig {
                     update: FmapUpdateKind::Single,
                     bij_weight: 0.0,
@@ -587,7 +591,7 @@ mod tests {
     fn preset_values_match_the_reference_table() {
         let z = SolverConfig::preset("zoomout").unwrap();
         assert_eq!((z.k_init, z.step, z.nit, z.n_inner), (20, 5, 16, 1));
-        assert_eq!(z.spectral.couple, 0.0);
+        assert_eq!(z.spectral.couple, 1.0);
         assert_eq!(z.spectral.orth_couple, 1.0);
         assert_eq!(z.fmap.update, FmapUpdateKind::Single);
         assert!(z.smooth.is_none());
@@ -670,10 +674,10 @@ mod tests {
 
         let z = SolverConfig::preset("dirichlet")
             .unwrap()
-            .with_toml("preset = 'zoomout'\n[spectral]\ncouple = 1\n")
+            .with_toml("preset = 'zoomout'\n[spectral]\ncouple = 0\n")
             .unwrap();
         assert_eq!(z.preset, "zoomout");
-        assert_eq!(z.spectral.couple, 1.0);
+        assert_eq!(z.spectral.couple, 0.0);
         assert!(z.smooth.is_none());
     }
 
