@@ -70,14 +70,14 @@ fn permutation_map_permutes_the_field() {
     let perm = permutation(n, 7);
     // Pull-back: target j takes source perm[j].
     let pulled = transfer_field(f.view(), &perm).unwrap();
-    for j in 0..n {
-        assert_eq!(pulled.row(j), f.row(perm[j]));
+    for (j, &i) in perm.iter().enumerate() {
+        assert_eq!(pulled.row(j), f.row(i));
     }
     // Push-forward along p2p_12 = perm: source i lands on target perm[i].
     let mesh = grid(7);
     let pushed = push_field(f.view(), &perm, &mesh, Unhit::NearestHit).unwrap();
-    for i in 0..n {
-        assert_eq!(pushed.row(perm[i]), f.row(i));
+    for (i, &j) in perm.iter().enumerate() {
+        assert_eq!(pushed.row(j), f.row(i));
     }
     // Pushing along a bijection is pulling along its inverse.
     let mut inverse = vec![0; n];
