@@ -17,8 +17,8 @@ use faer::{Accum, MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 /// Rows of `emb_1` per GEMM block: a `BLOCK_ROWS x tile_rows` block of dot
-/// products stays within a few MB.
-const BLOCK_ROWS: usize = 2048;
+/// products (512 KB in f32) stays in the L2 cache for the two scans.
+const BLOCK_ROWS: usize = 512;
 
 /// Rounding model of the GEMM expansion: with `G = nx + nq - 2 dot` computed
 /// in this precision, `|G - F| <= kappa (nx + nq) + gamma_direct |G| + eta`

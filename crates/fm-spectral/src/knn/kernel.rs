@@ -9,7 +9,9 @@
 //! ([`ScanBounds`]) then run across the queries of a row.
 //!
 //! Every function here is `#[inline(always)]`: they are compiled into the
-//! vector-extension variants of their caller (see [`super::simd`]).
+//! AVX-512 / AVX2 + FMA variants of their caller (`Context::search_ball` in
+//! [`super::pruned`]), which uses FMA there (`FUSED`); the dot products stay
+//! within the same rounding bound either way.
 
 use super::brute::{GemmScalar, ScanBounds};
 

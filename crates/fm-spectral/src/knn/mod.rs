@@ -13,10 +13,17 @@
 //!   or f32 with a rigorous rounding bound per distance, then exact f64
 //!   re-ranking of the few rows the bound cannot separate.
 //! - cluster-pruned (`pruned`, the default for large inputs): both point
-//!   sets are split into small balls (`cluster`); a query ball only
-//!   scans, with the same GEMM and re-ranking, the data balls that the
-//!   triangle inequality cannot exclude. Embeddings of surface meshes have
-//!   intrinsic dimension 2 whatever d is, so few balls survive.
+//!   sets are split into balls of 16 rows (`cluster`); each query ball
+//!   scans, with the same rounding bounds and re-ranking, only the data
+//!   balls that the triangle inequality cannot exclude, through a register
+//!   kernel on the rows in place (`kernel`). Embeddings of surface meshes
+//!   have intrinsic dimension 2 whatever d is, so few balls survive; on
+//!   data where pruning cannot pay (uniform noise, embeddings that do not
+//!   match), [`Strategy::Auto`] notices early and uses brute force.
+//!
+//! The f32 paths and the scalar loops are compiled for AVX-512 / AVX2 with
+//! run-time detection (`simd`); no variant changes a computed bit that a
+//! bound relies on.
 //!
 //! Memory is `O((n1 + n2) d)` plus `O(tile * block)` per thread, never
 //! `O(n1 * n2)`.

@@ -34,8 +34,10 @@ use rayon::prelude::*;
 pub(super) enum Fallback {
     /// Always prune (tests, explicit [`super::Strategy::Pruned`]).
     Never,
-    /// Switch the remaining queries to brute force after a sample of query
-    /// balls scanned more than [`MAX_SCANNED_FRACTION`] of the rows.
+    /// Use brute force when the data balls overlap too much
+    /// ([`MAX_OVERLAP`]), or, for the
+    /// remaining queries, after a sample of query balls scanned more than
+    /// [`MAX_SCANNED_FRACTION`] of the rows.
     WhenUnprofitable,
 }
 
@@ -43,6 +45,15 @@ pub(super) enum Fallback {
 /// a row of the brute force, and the balls must be built) brute force is
 /// faster.
 const MAX_SCANNED_FRACTION: f64 = 0.5;
+
+/// Data balls whose overlaps estimate how spread out the data is.
+const OVERLAP_SAMPLE: usize = 32;
+
+/// Above this mean fraction of overlapping data balls, every query ball
+/// would scan most of them: brute force without building the query balls
+/// (uniform random data: ~1; samples of a surface: 0.04 to 0.2, the raw
+/// k = 60 eigenbasis of a 5K-vertex mesh: 0.45).
+const MAX_OVERLAP: f64 = 0.4;
 
 /// With [`Fallback::WhenUnprofitable`], one group of query balls in this
 /// many is searched first, as a sample.
@@ -109,6 +120,29 @@ impl Balls {
             clusters,
             center_norms,
         }
+    }
+}
+
+impl Balls {
+    /// The mean, over up to [`OVERLAP_SAMPLE`] evenly spread balls, of the
+    /// fraction of balls that intersect it (by the computed center distances
+    /// and radii; an estimate, not a bound).
+    fn overlap(&self) -> f64 {
+        let clusters = &self.clusters;
+        let n = clusters.len();
+        let sample = n.min(OVERLAP_SAMPLE);
+        let hits: usize = (0..sample)
+            .map(|k| k * n / sample)
+            .map(|p| {
+                (0..n)
+                    .filter(|&q| {
+                        let reach = clusters.radius(p) + clusters.radius(q);
+                        cluster::dist2(clusters.center(p), clusters.center(q)) <= reach * reach
+                    })
+                    .count()
+            })
+            .sum();
+        hits as f64 / (sample * n) as f64
     }
 }
 
@@ -200,10 +234,13 @@ fn pruned_typed<T: GemmScalar>(
     let d = rows_1.ncols;
     let (n1, n2) = (rows_1.nrows, rows_2.nrows);
     let (data_rows, query_rows) = cluster_sizes(options);
-    let (data_balls, query_balls) = rayon::join(
-        || Balls::new(rows_1, data_rows),
-        || Balls::new(rows_2, query_rows),
-    );
+    let data_balls = Balls::new(rows_1, data_rows);
+    if fallback == Fallback::WhenUnprofitable && data_balls.overlap() > MAX_OVERLAP {
+        // Balls that overlap each other are scanned together whatever the
+        // queries: the data is too spread out (high intrinsic dimension).
+        return gemm_nearest(rows_1, rows_2, options);
+    }
+    let query_balls = Balls::new(rows_2, query_rows);
     let scan = ScanBounds::new(&ErrorModel::new(d, precision));
     let norms_2 = rows_2.sq_norms();
     let index = DataIndex::<T>::new(rows_1, data_balls, &scan);
