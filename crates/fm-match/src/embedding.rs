@@ -105,9 +105,36 @@ fn check_rows(
     Ok(())
 }
 
-/// The embeddings `(emb_b, emb_a)` (n_b and n_a rows) for updating `p2p_ab`
-/// (n_a entries, a vertex of b for each vertex of a) whose nearest
-/// neighbours are those of the stacked real blocks.
+/// The query embedding of one pointwise update.
+pub(crate) struct QueryEmbedding {
+    /// n_b rows (the searched shape).
+    pub emb_b: Array2<f64>,
+    /// n_a rows (the queries).
+    pub emb_a: Array2<f64>,
+    /// True when the columns are the stacked real blocks themselves (in
+    /// order, each scaled by the square root of its weight), false for the
+    /// reduced form.
+    pub stacked: bool,
+}
+
+/// `phi m`, without the product when `m` is a multiple of the identity
+/// (the blocks whose S2 side is the basis itself).
+fn basis_times(phi: ArrayView2<'_, f64>, m: ArrayView2<'_, f64>) -> Array2<f64> {
+    let (r, c) = m.dim();
+    let scale = m[[0, 0]];
+    let scaled_identity = r == c
+        && m.indexed_iter()
+            .all(|((i, j), &v)| v == if i == j { scale } else { 0.0 });
+    if scaled_identity {
+        phi.mapv(|v| v * scale)
+    } else {
+        matmul_nn(phi, m)
+    }
+}
+
+/// The embeddings (n_b and n_a rows) for updating `p2p_ab` (n_a entries, a
+/// vertex of b for each vertex of a) whose nearest neighbours are those of
+/// the stacked real blocks.
 ///
 /// `coefficients`: from [`coefficient_blocks`]; `primal`: blocks with n_b /
 /// n_a rows (used as they are); `phi_b` n_b x k, `phi_a` n_a x k.
@@ -116,7 +143,7 @@ pub(crate) fn reduced_embeddings(
     primal: &[EmbeddingBlock],
     phi_b: ArrayView2<'_, f64>,
     phi_a: ArrayView2<'_, f64>,
-) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+) -> Result<QueryEmbedding, MatchError> {
     let k = phi_b.ncols();
     let (n_b, n_a) = (phi_b.nrows(), phi_a.nrows());
     let (p_b, p_a) = if primal.is_empty() {
@@ -126,7 +153,11 @@ pub(crate) fn reduced_embeddings(
     };
     check_rows(&p_b, &p_a, n_b, n_a)?;
     if coefficients.is_empty() {
-        return Ok((p_b, p_a));
+        return Ok(QueryEmbedding {
+            emb_b: p_b,
+            emb_a: p_a,
+            stacked: true,
+        });
     }
     let (m_b, m_a) = stack_blocks(coefficients)?;
     if m_b.nrows() != k || phi_a.ncols() != k {
@@ -138,12 +169,13 @@ pub(crate) fn reduced_embeddings(
     }
     let width = m_b.ncols();
     if width <= k + 1 {
-        let e_b = matmul_nn(phi_b, m_b.view());
-        let e_a = matmul_nn(phi_a, m_a.view());
-        return Ok((
-            concatenate(Axis(1), &[e_b.view(), p_b.view()]).expect("equal rows"),
-            concatenate(Axis(1), &[e_a.view(), p_a.view()]).expect("equal rows"),
-        ));
+        let e_b = basis_times(phi_b, m_b.view());
+        let e_a = basis_times(phi_a, m_a.view());
+        return Ok(QueryEmbedding {
+            emb_b: concatenate(Axis(1), &[e_b.view(), p_b.view()]).expect("equal rows"),
+            emb_a: concatenate(Axis(1), &[e_a.view(), p_a.view()]).expect("equal rows"),
+            stacked: true,
+        });
     }
     let cross = matmul_nn(m_a.view(), m_b.t());
     let svd = faer_view(&cross.view()).thin_svd().map_err(|e| {
@@ -175,10 +207,43 @@ pub(crate) fn reduced_embeddings(
         (full_sq[i] - v_sq[i] + shift).max(0.0).sqrt()
     });
     let zero = Array2::<f64>::zeros((n_a, 1));
-    let emb_b = concatenate(Axis(1), &[v.view(), p_b.view(), t.view()]).expect("equal row counts");
-    let emb_a =
-        concatenate(Axis(1), &[u.view(), p_a.view(), zero.view()]).expect("equal row counts");
-    Ok((emb_b, emb_a))
+    Ok(QueryEmbedding {
+        emb_b: concatenate(Axis(1), &[v.view(), p_b.view(), t.view()]).expect("equal rows"),
+        emb_a: concatenate(Axis(1), &[u.view(), p_a.view(), zero.view()]).expect("equal rows"),
+        stacked: false,
+    })
+}
+
+/// The energy of each coefficient block at `p2p_ab` (n_a entries) read from
+/// a stacked [`QueryEmbedding`] (its first columns are the blocks, weights
+/// applied), by name. Same values as [`block_energies`].
+pub(crate) fn stacked_block_energies(
+    coefficients: &[EmbeddingBlock],
+    embedding: &QueryEmbedding,
+    p2p_ab: &[usize],
+) -> Vec<(&'static str, f64)> {
+    let mut start = 0;
+    coefficients
+        .iter()
+        .map(|b| {
+            let cols = start..start + b.emb_1.ncols();
+            start = cols.end;
+            let e_b = embedding.emb_b.slice(ndarray::s![.., cols.clone()]);
+            let e_a = embedding.emb_a.slice(ndarray::s![.., cols]);
+            let energy = e_a
+                .rows()
+                .into_iter()
+                .zip(p2p_ab)
+                .map(|(q, &i)| {
+                    q.iter()
+                        .zip(e_b.row(i).iter())
+                        .map(|(x, y)| (x - y) * (x - y))
+                        .sum::<f64>()
+                })
+                .sum();
+            (b.name, energy)
+        })
+        .collect()
 }
 
 /// The energy `weight * sum_j ||Phi_a[j] M_a - Phi_b[p2p_ab[j]] M_b||^2` of
@@ -320,8 +385,9 @@ mod tests {
             let all: Vec<EmbeddingBlock> = real.iter().chain(primal).cloned().collect();
             let (full_b, full_a) = stack_blocks(&all).unwrap();
             let expected = nearest_neighbors(full_b.view(), full_a.view()).unwrap();
-            let (red_b, red_a) =
-                reduced_embeddings(&coeffs, primal, phi_b.view(), phi_a.view()).unwrap();
+            let reduced = reduced_embeddings(&coeffs, primal, phi_b.view(), phi_a.view()).unwrap();
+            assert!(!reduced.stacked);
+            let (red_b, red_a) = (reduced.emb_b, reduced.emb_a);
             assert_eq!(red_b.ncols(), k + 1 + 3 * primal.len());
             assert_eq!(
                 nearest_neighbors(red_b.view(), red_a.view()).unwrap(),
@@ -358,7 +424,13 @@ mod tests {
         };
         let evals = [0.0; 5];
         let coeffs = coefficient_blocks(&zoomout, 5, &evals, &evals, c.view(), c.view()).unwrap();
-        let (b, a) = reduced_embeddings(&coeffs, &[], phi_b.view(), phi_a.view()).unwrap();
+        let e = reduced_embeddings(&coeffs, &[], phi_b.view(), phi_a.view()).unwrap();
+        assert!(e.stacked);
+        let p2p: Vec<usize> = (0..40).map(|j| (j * 3) % 50).collect();
+        let direct = stacked_block_energies(&coeffs, &e, &p2p);
+        let gram = block_energies(&coeffs, phi_b.view(), phi_a.view(), &p2p);
+        assert!((direct[0].1 - gram[0].1).abs() <= 1e-9 * gram[0].1);
+        let (b, a) = (e.emb_b, e.emb_a);
         let real = spectral_blocks_21(
             &zoomout,
             phi_b.view(),

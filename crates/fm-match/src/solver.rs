@@ -15,7 +15,9 @@
 //! (`config.knn.parallel_directions`); the result does not depend on it.
 
 use crate::config::{FmapConfig, FmapUpdateKind, SolverConfig};
-use crate::embedding::{block_energies, coefficient_blocks, reduced_embeddings};
+use crate::embedding::{
+    block_energies, coefficient_blocks, reduced_embeddings, stacked_block_energies,
+};
 use crate::shape::{check_map, Shape};
 use crate::{InitialMaps, MatchError};
 use fm_energies::fmap_update::{fmap_bijective, fmap_single, try_orthogonalize};
@@ -202,10 +204,19 @@ fn update_direction(
     let coefficients =
         coefficient_blocks(&config.spectral, k, side.evals_b, side.evals_a, c_ba, c_ab)?;
     let primal = primal_blocks(config, side, y_ab, gamma)?;
-    let (emb_b, emb_a) = reduced_embeddings(&coefficients, &primal, side.phi_b, side.phi_a)?;
+    let embedding = reduced_embeddings(&coefficients, &primal, side.phi_b, side.phi_a)?;
     let hint = config.knn.warm_start.then_some(previous);
-    let p2p = nearest_neighbors_with_hint(emb_b.view(), emb_a.view(), hint, &config.knn.options())?;
-    let mut energies = block_energies(&coefficients, side.phi_b, side.phi_a, &p2p);
+    let p2p = nearest_neighbors_with_hint(
+        embedding.emb_b.view(),
+        embedding.emb_a.view(),
+        hint,
+        &config.knn.options(),
+    )?;
+    let mut energies = if embedding.stacked {
+        stacked_block_energies(&coefficients, &embedding, &p2p)
+    } else {
+        block_energies(&coefficients, side.phi_b, side.phi_a, &p2p)
+    };
     energies.extend(primal.iter().map(|b| (b.name, block_energy(b, &p2p))));
     Ok((p2p, energies))
 }
