@@ -374,7 +374,15 @@ impl RowMatrix {
         cluster::squared_norms(self)
     }
 
+    /// The largest magnitude of the (finite) values: for those the bits
+    /// without the sign order like the magnitudes, and an integer maximum
+    /// vectorizes where `f64::max` does not.
     pub(crate) fn max_abs(&self) -> f64 {
-        self.data.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        let largest = self
+            .data
+            .iter()
+            .map(|v| v.to_bits() & !(1u64 << 63))
+            .fold(0u64, u64::max);
+        f64::from_bits(largest)
     }
 }
