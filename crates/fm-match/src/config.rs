@@ -178,8 +178,9 @@ impl SolverConfig {
     /// The named preset (ALGORITHM.md section 5; `shells` from the seed's
     /// section 5). Error listing the valid names for an unknown one.
     ///
-    /// - `zoomout`: classic ZoomOut: single C, orthogonal coupling only,
-    ///   k = 20, 25, ..., 100, one inner iteration.
+    /// - `zoomout`: ALGORITHM.md's row (the reference's Discrete-Optimization
+    ///   `zoomout`): single C, coupling + orthogonal coupling, k = 20, 25, ...,
+    ///   100, one inner iteration. Classic ZoomOut is `[spectral] couple = 0`.
     /// - `bijective_zoomout`: Discrete Optimization: coupling + orthogonal
     ///   coupling + bijectivity, weighted bijective C, same schedule.
     /// - `dirichlet`, `rhm`, `arap`, `nicp`, `shells`: the smooth method with
