@@ -10,6 +10,8 @@
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
 //! - [`laplacian`]: cotangent and intrinsic-Delaunay Laplacians;
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
+//! - [`primitives`]: generated spheres, torus, grids and lattices with known
+//!   geometry, for tests, examples and benches;
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
 //!   to faer, which computes inside.
 
@@ -22,6 +24,7 @@ pub mod laplacian;
 pub mod linalg;
 mod mesh;
 pub mod preprocess;
+pub mod primitives;
 pub mod report;
 pub mod topology;
 
