@@ -2,95 +2,13 @@
 //! known (a plane, a sphere), and the properties of a distance.
 
 use fm_mesh::geodesic::{dijkstra, dijkstra_pairs, HeatGeodesics, HeatOptions};
+use fm_mesh::primitives::{self, icosphere, triangular_lattice, Diagonals};
 use fm_mesh::{MeshError, TriMesh};
-use std::collections::HashMap;
 
 /// `n x n` vertices on `[-1, 1]^2` (z = 0), each square split along the
 /// same diagonal direction (from its lower-left to its upper-right corner).
 fn grid(n: usize) -> TriMesh {
-    let coord = |i: usize| -1.0 + 2.0 * i as f64 / (n - 1) as f64;
-    let mut v = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            v.push([coord(i), coord(j), 0.0]);
-        }
-    }
-    let id = |i: usize, j: usize| j * n + i;
-    let mut f = Vec::new();
-    for j in 0..n - 1 {
-        for i in 0..n - 1 {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriMesh::new(v, f).unwrap()
-}
-
-/// The icosahedron subdivided `levels` times, projected on the unit sphere.
-fn icosphere(levels: usize) -> TriMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    let unit = |p: [f64; 3]| {
-        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        [p[0] / l, p[1] / l, p[2] / l]
-    };
-    for p in v.iter_mut() {
-        *p = unit(*p);
-    }
-    for _ in 0..levels {
-        let mut midpoint: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut mid = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
-            *midpoint.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let (p, q) = (v[a], v[b]);
-                v.push(unit([p[0] + q[0], p[1] + q[1], p[2] + q[2]]));
-                v.len() - 1
-            })
-        };
-        let mut next = Vec::with_capacity(4 * f.len());
-        for &[a, b, c] in &f {
-            let ab = mid(a, b, &mut v);
-            let bc = mid(b, c, &mut v);
-            let ca = mid(c, a, &mut v);
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = next;
-    }
-    TriMesh::new(v, f).unwrap()
+    primitives::grid(n, n, [-1.0; 2], [1.0; 2], Diagonals::Uniform).unwrap()
 }
 
 fn euclid(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -121,28 +39,8 @@ fn on_mesh(robust: bool) -> HeatOptions {
 fn lattice(n: usize) -> (TriMesh, [f64; 4]) {
     let h = 2.0 / (n - 1) as f64;
     let row = h * 0.75f64.sqrt();
-    let mut v = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let shift = 0.5 * (j % 2) as f64;
-            v.push([h * (i as f64 + shift), row * j as f64, 0.0]);
-        }
-    }
-    let id = |i: usize, j: usize| j * n + i;
-    let mut f = Vec::new();
-    for j in 0..n - 1 {
-        for i in 0..n - 1 {
-            if j % 2 == 0 {
-                f.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
-                f.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-            } else {
-                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-    }
     let bounds = [0.5 * h, 2.0, 0.0, row * (n - 1) as f64];
-    (TriMesh::new(v, f).unwrap(), bounds)
+    (triangular_lattice(n, n, h, row).unwrap(), bounds)
 }
 
 /// Worst and mean relative error of `d` against the Euclidean distance to
@@ -230,7 +128,7 @@ fn plane_dijkstra_is_never_shorter_and_exact_along_the_axes() {
 
 #[test]
 fn sphere_heat_matches_great_circles_and_dijkstra_is_longer() {
-    let mesh = icosphere(4);
+    let mesh = icosphere(4).unwrap();
     let v = mesh.vertices();
     // Edge paths lie on the inscribed polyhedron, whose radial projection
     // onto the sphere stretches lengths by at most 1 / r_min (r_min: the
@@ -296,7 +194,7 @@ fn sphere_heat_matches_great_circles_and_dijkstra_is_longer() {
 
 #[test]
 fn heat_distances_are_nearly_symmetric_and_metric() {
-    let mesh = icosphere(3);
+    let mesh = icosphere(3).unwrap();
     let heat = HeatGeodesics::new(&mesh, &on_mesh(true)).unwrap();
     let picks: Vec<usize> = (0..mesh.n_vertices()).step_by(37).collect();
     let fields = heat.distances_from_each(&picks).unwrap();
@@ -325,7 +223,7 @@ fn heat_distances_are_nearly_symmetric_and_metric() {
 
 #[test]
 fn multi_source_distance_is_the_nearest_source_distance() {
-    let mesh = icosphere(4);
+    let mesh = icosphere(4).unwrap();
     let heat = HeatGeodesics::new(&mesh, &on_mesh(true)).unwrap();
     // Original icosahedron vertices: 0 and 3 antipodal, 5 at 1.1 rad from 0.
     for sources in [vec![0, 3], vec![0, 5], vec![0, 3, 5]] {
@@ -364,7 +262,7 @@ fn multi_source_distance_is_the_nearest_source_distance() {
 
 #[test]
 fn distances_at_equals_the_entries_of_the_full_fields() {
-    let mesh = icosphere(3);
+    let mesh = icosphere(3).unwrap();
     let heat = HeatGeodesics::new(&mesh, &on_mesh(false)).unwrap();
     // Repeated sources, more than one block of them, in scrambled order.
     let n = mesh.n_vertices();

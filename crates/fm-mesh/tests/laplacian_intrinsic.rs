@@ -8,77 +8,11 @@ use fm_mesh::laplacian::intrinsic::{
     DELAUNAY_TOLERANCE,
 };
 use fm_mesh::laplacian::{cotan_laplacian, laplacian};
+use fm_mesh::primitives::{icosphere_flat_subdivided, triangular_lattice};
 use fm_mesh::{Laplacian, LaplacianKind, MeshError, TriMesh};
 use sprs::CsMat;
 
 // ---------------------------------------------------------------- meshes
-
-/// Icosahedron subdivided `levels` times, projected to the unit sphere: all
-/// triangles nearly equilateral, hence Delaunay.
-fn icosphere(levels: usize) -> TriMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut midpoint = std::collections::HashMap::new();
-        let mut mid = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
-            *midpoint.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let p = [
-                    (v[a][0] + v[b][0]) / 2.0,
-                    (v[a][1] + v[b][1]) / 2.0,
-                    (v[a][2] + v[b][2]) / 2.0,
-                ];
-                v.push(p);
-                v.len() - 1
-            })
-        };
-        let mut next = Vec::with_capacity(4 * f.len());
-        for &[a, b, c] in &f {
-            let (ab, bc, ca) = (mid(a, b, &mut v), mid(b, c, &mut v), mid(c, a, &mut v));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = next;
-    }
-    for p in &mut v {
-        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        *p = [p[0] / r, p[1] / r, p[2] / r];
-    }
-    TriMesh::new(v, f).unwrap()
-}
 
 /// Flat grid of equilateral triangles (acute, Delaunay, even across the
 /// boundary of the tufted cover).
@@ -91,27 +25,7 @@ fn equilateral_grid(nx: usize, ny: usize) -> TriMesh {
 /// between rows split into triangles of base 1 and height `h`. With `h =
 /// 0.1` every triangle has a 157 degree angle.
 fn offset_rows_grid(nx: usize, ny: usize, h: f64) -> TriMesh {
-    let id = |i: usize, j: usize| j * nx + i;
-    let mut v = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            let shift = if j % 2 == 1 { 0.5 } else { 0.0 };
-            v.push([i as f64 + shift, j as f64 * h, 0.0]);
-        }
-    }
-    let mut f = Vec::new();
-    for j in 0..ny - 1 {
-        for i in 0..nx - 1 {
-            if j % 2 == 0 {
-                f.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
-                f.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-            } else {
-                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-    }
-    TriMesh::new(v, f).unwrap()
+    triangular_lattice(nx, ny, 1.0, h).unwrap()
 }
 
 /// Three triangles sharing the edge 0-1 (a "book" of three pages).
@@ -134,7 +48,7 @@ fn three_pages() -> TriMesh {
 /// components) and a zero-area face made of three collinear vertices.
 fn hard_mesh() -> (TriMesh, f64) {
     let grid = offset_rows_grid(6, 5, 0.2);
-    let sphere = icosphere(1);
+    let sphere = icosphere_flat_subdivided(1).unwrap();
     let (mut v, mut f) = grid.clone().into_parts();
     // Interior edge of the grid: between rows 1 and 2.
     let (a, b) = (f[12][0], f[12][1]);
@@ -293,7 +207,10 @@ fn max_off_diagonal(w: &CsMat<f64>) -> f64 {
 
 #[test]
 fn delaunay_meshes_give_the_cotan_laplacian() {
-    for mesh in [icosphere(3), equilateral_grid(9, 8)] {
+    for mesh in [
+        icosphere_flat_subdivided(3).unwrap(),
+        equilateral_grid(9, 8),
+    ] {
         let cotan = cotan_laplacian(&mesh);
         let intrinsic = intrinsic_laplacian(&mesh, DEFAULT_MOLLIFY_FACTOR).unwrap();
         check_intrinsic_properties(&intrinsic, mesh.n_vertices(), total_area(&mesh), 1e-12);

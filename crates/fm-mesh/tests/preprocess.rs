@@ -3,54 +3,36 @@
 
 use fm_mesh::geometry::{area_weighted_centroid, total_area};
 use fm_mesh::preprocess::{preprocess, PreprocessOptions, Preprocessed, Step};
+use fm_mesh::primitives::{tetrahedron, uv_sphere};
 use fm_mesh::{MeshError, TriMesh};
 use std::f64::consts::TAU;
 
 /// A bumpy, off-centre closed surface (a sphere of `n` x `m` latitude-longitude
 /// quads with a radial bump), so nothing comes out right by symmetry.
 fn bumpy_sphere(n: usize, m: usize, offset: [f64; 3]) -> TriMesh {
-    let mut v = vec![[0.0, 0.0, 1.0]];
-    for i in 1..n {
-        let theta = std::f64::consts::PI * i as f64 / n as f64;
-        for j in 0..m {
-            let phi = TAU * j as f64 / m as f64;
-            let r = 1.0 + 0.3 * (3.0 * phi).sin() * theta.sin() + 0.2 * theta.cos();
-            v.push([
-                r * theta.sin() * phi.cos(),
-                1.7 * r * theta.sin() * phi.sin(),
-                r * theta.cos(),
-            ]);
-        }
-    }
-    v.push([0.0, 0.0, -1.0]);
+    let (mut v, f) = uv_sphere(m, n).unwrap().into_parts();
     let south = v.len() - 1;
-    let id = |i: usize, j: usize| 1 + (i - 1) * m + (j % m);
-    let mut f = Vec::new();
-    for j in 0..m {
-        f.push([0, id(1, j), id(1, j + 1)]);
-        f.push([south, id(n - 1, j + 1), id(n - 1, j)]);
-    }
-    for i in 1..n - 1 {
-        for j in 0..m {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+    for (k, p) in v.iter_mut().enumerate() {
+        // The poles stay on the unit sphere; ring vertices get the bump of
+        // their colatitude and longitude.
+        if k != 0 && k != south {
+            let theta = std::f64::consts::PI * (1 + (k - 1) / m) as f64 / n as f64;
+            let phi = TAU * ((k - 1) % m) as f64 / m as f64;
+            let r = 1.0 + 0.3 * (3.0 * phi).sin() * theta.sin() + 0.2 * theta.cos();
+            *p = [r * p[0], 1.7 * r * p[1], r * p[2]];
         }
-    }
-    for p in &mut v {
         *p = std::array::from_fn(|d| p[d] + offset[d]);
     }
     TriMesh::new(v, f).unwrap()
 }
 
 fn tetrahedron_at(c: [f64; 3], s: f64) -> TriMesh {
-    let v = [
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-    ]
-    .map(|p| std::array::from_fn(|d| c[d] + s * p[d]));
-    TriMesh::new(v.to_vec(), vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]]).unwrap()
+    let (v, f) = tetrahedron().into_parts();
+    let v = v
+        .into_iter()
+        .map(|p| std::array::from_fn(|d| c[d] + s * p[d]))
+        .collect();
+    TriMesh::new(v, f).unwrap()
 }
 
 /// Interleave a big surface, a small far-away tetrahedron, and unused

@@ -4,30 +4,14 @@ use fm_mesh::geometry::{
     area_weighted_centroid, bounding_box, corner_angles, face_areas, total_area, vertex_areas,
     zero_area_faces, DEFAULT_ZERO_AREA_REL_TOL,
 };
+use fm_mesh::primitives;
 use fm_mesh::report::MeshReport;
 use fm_mesh::TriMesh;
 use std::f64::consts::{PI, TAU};
 
 /// A torus of revolution, `n` x `m` quads split in two: closed, genus 1.
 fn torus(n: usize, m: usize) -> TriMesh {
-    let (big, small) = (2.0, 0.7);
-    let mut v = Vec::new();
-    for i in 0..n {
-        for j in 0..m {
-            let (u, w) = (TAU * i as f64 / n as f64, TAU * j as f64 / m as f64);
-            let r = big + small * w.cos();
-            v.push([r * u.cos(), r * u.sin(), small * w.sin()]);
-        }
-    }
-    let id = |i: usize, j: usize| (i % n) * m + (j % m);
-    let mut f = Vec::new();
-    for i in 0..n {
-        for j in 0..m {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriMesh::new(v, f).unwrap()
+    primitives::torus(n, m, 2.0, 0.7).unwrap()
 }
 
 /// A triangulated open cylinder (two boundary loops).

@@ -1,25 +1,13 @@
 //! Properties of edges, boundaries, manifoldness, components and adjacency.
 
+use fm_mesh::primitives::{self, icosphere_flat_subdivided, tetrahedron, Diagonals};
 use fm_mesh::topology::{
     boundary_curves, boundary_edges, boundary_loops, connected_components, duplicate_faces,
     edge_lengths, edges, euler_characteristic, mean_edge_length, non_manifold_edges,
     non_manifold_vertices, unreferenced_vertices, vertex_adjacency,
 };
 use fm_mesh::TriMesh;
-use std::collections::{HashMap, HashSet};
-
-fn tetrahedron() -> TriMesh {
-    TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ],
-        vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
-    )
-    .unwrap()
-}
+use std::collections::HashSet;
 
 fn cube() -> TriMesh {
     let v: Vec<[f64; 3]> = (0..8)
@@ -41,87 +29,11 @@ fn cube() -> TriMesh {
     TriMesh::new(v, f).unwrap()
 }
 
-/// Icosahedron subdivided `levels` times (4 triangles per triangle, shared
-/// midpoints), projected to the unit sphere.
-fn icosphere(levels: usize) -> TriMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut midpoint = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                v.push(std::array::from_fn(|d| 0.5 * (v[a][d] + v[b][d])));
-                v.len() - 1
-            })
-        };
-        let mut next = Vec::with_capacity(4 * f.len());
-        for &[a, b, c] in &f {
-            let ab = midpoint(a, b, &mut v);
-            let bc = midpoint(b, c, &mut v);
-            let ca = midpoint(c, a, &mut v);
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = next;
-    }
-    for p in &mut v {
-        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        *p = p.map(|x| x / l);
-    }
-    TriMesh::new(v, f).unwrap()
-}
-
-/// An n x n grid of vertices on the unit square, counter-clockwise faces.
+/// An n x n grid of vertices spaced 1 apart on `[0, n - 1]^2`, vertex
+/// `i + n j` at `(i, j, 0)`, counter-clockwise faces.
 fn grid(n: usize) -> TriMesh {
-    let id = |i: usize, j: usize| i * n + j;
-    let mut v = Vec::new();
-    for i in 0..n {
-        for j in 0..n {
-            v.push([j as f64, i as f64, 0.0]);
-        }
-    }
-    let mut f = Vec::new();
-    for i in 0..n - 1 {
-        for j in 0..n - 1 {
-            f.push([id(i, j), id(i, j + 1), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i + 1, j)]);
-        }
-    }
-    TriMesh::new(v, f).unwrap()
+    let side = (n - 1) as f64;
+    primitives::grid(n, n, [0.0; 2], [side; 2], Diagonals::Uniform).unwrap()
 }
 
 fn directed_face_edges(mesh: &TriMesh) -> HashSet<(usize, usize)> {
@@ -150,9 +62,9 @@ fn closed_surfaces_have_euler_characteristic_two_and_two_faces_per_edge() {
     let meshes = [
         tetrahedron(),
         cube(),
-        icosphere(0),
-        icosphere(1),
-        icosphere(3),
+        icosphere_flat_subdivided(0).unwrap(),
+        icosphere_flat_subdivided(1).unwrap(),
+        icosphere_flat_subdivided(3).unwrap(),
     ];
     for mesh in &meshes {
         let e = edges(mesh);
@@ -170,7 +82,7 @@ fn closed_surfaces_have_euler_characteristic_two_and_two_faces_per_edge() {
 
 #[test]
 fn edges_are_sorted_unique_and_name_their_faces_and_opposite_vertices() {
-    for mesh in [cube(), icosphere(2), grid(5)] {
+    for mesh in [cube(), icosphere_flat_subdivided(2).unwrap(), grid(5)] {
         let e = edges(&mesh);
         for w in e.windows(2) {
             assert!(w[0].vertices < w[1].vertices, "edges not strictly sorted");
@@ -390,7 +302,7 @@ fn duplicate_face_is_detected_whatever_its_orientation() {
 
 #[test]
 fn adjacency_is_sorted_symmetric_and_matches_the_edges() {
-    for mesh in [icosphere(2), grid(6), cube()] {
+    for mesh in [icosphere_flat_subdivided(2).unwrap(), grid(6), cube()] {
         let adj = vertex_adjacency(&mesh);
         assert_eq!(adj.len(), mesh.n_vertices());
         let e = edges(&mesh);
@@ -407,7 +319,7 @@ fn adjacency_is_sorted_symmetric_and_matches_the_edges() {
         }
     }
     // The 12 original icosahedron vertices keep valence 5, the rest have 6.
-    let adj = vertex_adjacency(&icosphere(2));
+    let adj = vertex_adjacency(&icosphere_flat_subdivided(2).unwrap());
     assert!(adj[..12].iter().all(|l| l.len() == 5));
     assert!(adj[12..].iter().all(|l| l.len() == 6));
 }

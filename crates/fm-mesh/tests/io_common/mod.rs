@@ -2,6 +2,7 @@
 //! bitwise mesh comparison, paths to the shared data.
 #![allow(dead_code)]
 
+use fm_mesh::primitives;
 use fm_mesh::TriMesh;
 use std::path::PathBuf;
 
@@ -35,33 +36,21 @@ impl Lcg {
 /// is awkward (subnormal, huge, negative zero).
 pub fn torus(n: usize, m: usize) -> TriMesh {
     let mut rng = Lcg(7);
-    let mut vertices = Vec::with_capacity(n * m);
-    for i in 0..n {
-        for j in 0..m {
-            let (u, v) = (
-                i as f64 / n as f64 * std::f64::consts::TAU,
-                j as f64 / m as f64 * std::f64::consts::TAU,
-            );
-            let r = 1.0 + 0.3 * v.cos() + 1e-3 * rng.next_f64();
-            vertices.push([
-                r * u.cos(),
-                r * u.sin(),
-                0.3 * v.sin() + 1e-3 * rng.next_f64(),
-            ]);
-        }
+    let (mut vertices, faces) = primitives::torus(n, m, 1.0, 0.3).unwrap().into_parts();
+    for (k, p) in vertices.iter_mut().enumerate() {
+        // Jitter the tube radius (along the ring direction) and the height.
+        let u = (k / m) as f64 / n as f64 * std::f64::consts::TAU;
+        let radial = 1e-3 * rng.next_f64();
+        *p = [
+            p[0] + radial * u.cos(),
+            p[1] + radial * u.sin(),
+            p[2] + 1e-3 * rng.next_f64(),
+        ];
     }
     vertices[0][2] = -0.0;
     vertices[1][0] = 4.9e-320; // subnormal
     vertices[2][1] = 1.2345678901234567e25;
     vertices[3][2] = -1e-7;
-    let id = |i: usize, j: usize| (i % n) * m + (j % m);
-    let mut faces = Vec::new();
-    for i in 0..n {
-        for j in 0..m {
-            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
     TriMesh::new(vertices, faces).unwrap()
 }
 
