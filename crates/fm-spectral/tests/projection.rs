@@ -1,5 +1,6 @@
 //! Projection onto triangles, against geometry and brute force.
 
+use fm_mesh::primitives::{grid, Diagonals};
 use fm_mesh::TriMesh;
 use fm_spectral::knn::squared_distance;
 use fm_spectral::maps::PrecisePointMap;
@@ -31,20 +32,10 @@ impl Rng {
 /// A bumpy height-field grid of (m+1)^2 vertices over [0,1]^2, plus one
 /// unreferenced vertex floating above it.
 fn bumpy_grid(rng: &mut Rng, m: usize, with_loose_vertex: bool) -> TriMesh {
-    let mut vertices = Vec::new();
-    for i in 0..=m {
-        for j in 0..=m {
-            let (x, y) = (i as f64 / m as f64, j as f64 / m as f64);
-            vertices.push([x, y, 0.15 * (rng.uniform() - 0.5)]);
-        }
-    }
-    let id = |i: usize, j: usize| i * (m + 1) + j;
-    let mut faces = Vec::new();
-    for i in 0..m {
-        for j in 0..m {
-            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
+    let flat = grid(m + 1, m + 1, [0.0; 2], [1.0; 2], Diagonals::Uniform).unwrap();
+    let (mut vertices, faces) = flat.into_parts();
+    for p in &mut vertices {
+        p[2] = 0.15 * (rng.uniform() - 0.5);
     }
     if with_loose_vertex {
         vertices.push([0.5, 0.5, 0.3]);

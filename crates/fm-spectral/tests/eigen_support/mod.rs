@@ -1,80 +1,14 @@
 //! Meshes and checks shared by the eigensolver tests.
 #![allow(dead_code)]
 
+use fm_mesh::primitives::{self, Diagonals};
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
-use std::collections::HashMap;
 
 /// The icosahedron subdivided `levels` times, projected on the unit sphere
 /// (10 * 4^levels + 2 vertices), shifted by `offset`.
 pub fn icosphere(levels: usize, offset: [f64; 3]) -> TriMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    let project = |p: [f64; 3]| {
-        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        [p[0] / r, p[1] / r, p[2] / r]
-    };
-    for p in v.iter_mut() {
-        *p = project(*p);
-    }
-    for _ in 0..levels {
-        let mut midpoints: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut mid = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
-            let key = (a.min(b), a.max(b));
-            *midpoints.entry(key).or_insert_with(|| {
-                let (p, q) = (v[a], v[b]);
-                v.push(project([
-                    0.5 * (p[0] + q[0]),
-                    0.5 * (p[1] + q[1]),
-                    0.5 * (p[2] + q[2]),
-                ]));
-                v.len() - 1
-            })
-        };
-        let mut next = Vec::with_capacity(4 * f.len());
-        for &[a, b, c] in &f {
-            let ab = mid(a, b, &mut v);
-            let bc = mid(b, c, &mut v);
-            let ca = mid(c, a, &mut v);
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = next;
-    }
+    let (v, f) = primitives::icosphere(levels).unwrap().into_parts();
     let v = v
         .into_iter()
         .map(|p| [p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]])
@@ -85,25 +19,7 @@ pub fn icosphere(levels: usize, offset: [f64; 3]) -> TriMesh {
 /// A regular grid over `[0, a] x [0, b]` with `nx x ny` cells, each cell
 /// split along alternating diagonals (so the mesh has no preferred direction).
 pub fn grid(a: f64, b: f64, nx: usize, ny: usize) -> TriMesh {
-    let mut v = Vec::new();
-    for j in 0..=ny {
-        for i in 0..=nx {
-            v.push([a * i as f64 / nx as f64, b * j as f64 / ny as f64, 0.0]);
-        }
-    }
-    let id = |i: usize, j: usize| j * (nx + 1) + i;
-    let mut f = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            let (p, q, r, s) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            if (i + j).is_multiple_of(2) {
-                f.extend([[p, q, r], [p, r, s]]);
-            } else {
-                f.extend([[p, q, s], [q, r, s]]);
-            }
-        }
-    }
-    TriMesh::new(v, f).unwrap()
+    primitives::grid(nx + 1, ny + 1, [0.0; 2], [a, b], Diagonals::Alternating).unwrap()
 }
 
 /// Disjoint union of two meshes.
