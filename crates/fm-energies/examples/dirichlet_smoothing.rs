@@ -11,67 +11,17 @@
 
 use fm_energies::smooth::{make_energy, SmoothInput, SmoothKind, SmoothParams};
 use fm_mesh::preprocess::{preprocess, PreprocessOptions};
+use fm_mesh::primitives::icosphere_flat_subdivided;
 use fm_mesh::{laplacian, LaplacianKind, TriMesh};
 use ndarray::Array2;
 
 fn bumpy_sphere(levels: usize) -> TriMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid = std::collections::HashMap::new();
-        let mut faces = Vec::new();
-        for &[a, b, c] in &f {
-            let mut m = |i: usize, j: usize| {
-                *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
-                    v.push(std::array::from_fn(|k| 0.5 * (v[i][k] + v[j][k])));
-                    v.len() - 1
-                })
-            };
-            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
-            faces.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = faces;
-    }
-    for p in &mut v {
-        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        let u = [p[0] / r, p[1] / r, p[2] / r];
+    let (mut v, f) = icosphere_flat_subdivided(levels)
+        .expect("a small subdivision level")
+        .into_parts();
+    for u in &mut v {
         let bump = 1.0 + 0.2 * (3.0 * u[0]).sin() * (2.0 * u[1]).cos();
-        *p = [bump * u[0], 1.3 * bump * u[1], 0.8 * bump * u[2]];
+        *u = [bump * u[0], 1.3 * bump * u[1], 0.8 * bump * u[2]];
     }
     TriMesh::new(v, f).expect("valid generated mesh")
 }

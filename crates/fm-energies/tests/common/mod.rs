@@ -2,9 +2,9 @@
 //! random A-orthonormal bases and dense references.
 #![allow(dead_code)]
 
+use fm_mesh::primitives::icosphere_flat_subdivided;
 use fm_mesh::{laplacian, Laplacian, LaplacianKind, TriMesh};
 use ndarray::Array2;
-use std::collections::HashMap;
 
 /// splitmix64: deterministic, dependency-free.
 pub struct Rng(u64);
@@ -48,66 +48,10 @@ impl Rng {
 /// (12, 42, 162, 642 vertices), then radially deformed by `bump`
 /// (`r = 1 + bump * f(p)`) so it is not a sphere.
 pub fn bumpy_sphere(levels: usize, bump: f64) -> TriMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut faces = Vec::new();
-        let mut midpoint = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
-            let key = (a.min(b), a.max(b));
-            *mid.entry(key).or_insert_with(|| {
-                v.push(std::array::from_fn(|k| 0.5 * (v[a][k] + v[b][k])));
-                v.len() - 1
-            })
-        };
-        for &[a, b, c] in &f {
-            let ab = midpoint(a, b, &mut v);
-            let bc = midpoint(b, c, &mut v);
-            let ca = midpoint(c, a, &mut v);
-            faces.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = faces;
-    }
-    for p in &mut v {
-        let norm = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        let u = [p[0] / norm, p[1] / norm, p[2] / norm];
+    let (mut v, f) = icosphere_flat_subdivided(levels).unwrap().into_parts();
+    for u in &mut v {
         let r = 1.0 + bump * ((3.0 * u[0]).sin() * (2.0 * u[1]).cos() + 0.5 * u[2] * u[2]);
-        *p = [r * u[0], r * 1.3 * u[1], r * 0.8 * u[2]];
+        *u = [r * u[0], r * 1.3 * u[1], r * 0.8 * u[2]];
     }
     TriMesh::new(v, f).unwrap()
 }
