@@ -8,57 +8,23 @@ use fm_eval::metrics::{
     smoothness_ratio,
 };
 use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_mesh::primitives::{self, Diagonals};
 use fm_mesh::TriMesh;
 use std::f64::consts::PI;
 
 /// An `n x n` vertex grid of spacing `h` in the xy plane, vertex `i + n j` at
 /// `(i h, j h, 0)`, each square split along its diagonal.
 fn grid(n: usize, h: f64) -> TriMesh {
-    let mut vertices = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            vertices.push([i as f64 * h, j as f64 * h, 0.0]);
-        }
-    }
-    let mut faces = Vec::new();
-    for j in 0..n - 1 {
-        for i in 0..n - 1 {
-            let v = i + n * j;
-            faces.push([v, v + 1, v + n + 1]);
-            faces.push([v, v + n + 1, v + n]);
-        }
-    }
-    TriMesh::new(vertices, faces).unwrap()
+    let side = (n - 1) as f64 * h;
+    primitives::grid(n, n, [0.0; 2], [side; 2], Diagonals::Uniform).unwrap()
 }
 
 /// A latitude-longitude sphere of radius `r`: `n_lon` vertices on each of
 /// `n_lat - 1` rings, plus the two poles. A rotation about z by `2 pi k /
 /// n_lon` maps it onto itself; [`rotate_ids`] gives that vertex map.
 fn uv_sphere(n_lon: usize, n_lat: usize, r: f64) -> TriMesh {
-    let mut vertices = vec![[0.0, 0.0, r]];
-    for ring in 1..n_lat {
-        let theta = PI * ring as f64 / n_lat as f64;
-        for k in 0..n_lon {
-            let phi = 2.0 * PI * k as f64 / n_lon as f64;
-            vertices.push([
-                r * theta.sin() * phi.cos(),
-                r * theta.sin() * phi.sin(),
-                r * theta.cos(),
-            ]);
-        }
-    }
-    let south = vertices.len();
-    vertices.push([0.0, 0.0, -r]);
-    let at = |ring: usize, k: usize| 1 + (ring - 1) * n_lon + k % n_lon;
-    let mut faces = Vec::new();
-    for k in 0..n_lon {
-        faces.push([0, at(1, k), at(1, k + 1)]);
-        for ring in 1..n_lat - 1 {
-            faces.push([at(ring, k), at(ring + 1, k), at(ring + 1, k + 1)]);
-            faces.push([at(ring, k), at(ring + 1, k + 1), at(ring, k + 1)]);
-        }
-        faces.push([south, at(n_lat - 1, k + 1), at(n_lat - 1, k)]);
-    }
+    let (vertices, faces) = primitives::uv_sphere(n_lon, n_lat).unwrap().into_parts();
+    let vertices = vertices.into_iter().map(|p| p.map(|x| r * x)).collect();
     TriMesh::new(vertices, faces).unwrap()
 }
 

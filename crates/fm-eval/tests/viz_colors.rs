@@ -6,25 +6,17 @@ use fm_eval::viz::colors::{
     source_colors, transfer_colors, viridis, UNMATCHED_GREY,
 };
 use fm_eval::viz::{write_colored_pair, VizError};
+use fm_mesh::primitives::{self, Diagonals};
 use fm_mesh::TriMesh;
 use ndarray::array;
 
 /// A bumpy n x n grid in the xy plane (z varies), 2 (n-1)^2 triangles.
 fn grid(n: usize) -> TriMesh {
-    let mut vertices = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let (x, y) = (i as f64, j as f64 * 0.5);
-            vertices.push([x, y, (0.7 * x).sin() + 0.3 * y]);
-        }
-    }
-    let mut faces = Vec::new();
-    for j in 0..n - 1 {
-        for i in 0..n - 1 {
-            let v = j * n + i;
-            faces.push([v, v + 1, v + n + 1]);
-            faces.push([v, v + n + 1, v + n]);
-        }
+    let side = (n - 1) as f64;
+    let flat = primitives::grid(n, n, [0.0; 2], [side, 0.5 * side], Diagonals::Uniform).unwrap();
+    let (mut vertices, faces) = flat.into_parts();
+    for p in &mut vertices {
+        p[2] = (0.7 * p[0]).sin() + 0.3 * p[1];
     }
     TriMesh::new(vertices, faces).unwrap()
 }

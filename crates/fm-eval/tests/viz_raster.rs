@@ -4,6 +4,7 @@
 
 use fm_eval::viz::raster::{render_grid, render_pair, render_view, Camera, RenderOptions, View};
 use fm_eval::viz::{read_png, write_png, RgbImage, VizError};
+use fm_mesh::primitives::uv_sphere;
 use fm_mesh::TriMesh;
 
 const WHITE: [u8; 3] = [255, 255, 255];
@@ -28,48 +29,11 @@ fn triangle(z: f64, scale: f64, offset: [f64; 2]) -> TriMesh {
     .unwrap()
 }
 
-/// A unit UV sphere (outward-oriented faces).
+/// A unit UV sphere with its poles on the y axis (outward-oriented faces).
 fn sphere(n_lat: usize, n_lon: usize) -> TriMesh {
-    use std::f64::consts::PI;
-    let mut vertices = vec![[0.0, 1.0, 0.0]];
-    for k in 1..n_lat {
-        let theta = PI * k as f64 / n_lat as f64;
-        for m in 0..n_lon {
-            let phi = 2.0 * PI * m as f64 / n_lon as f64;
-            vertices.push([
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            ]);
-        }
-    }
-    vertices.push([0.0, -1.0, 0.0]);
-    let south = vertices.len() - 1;
-    let ring = |k: usize, m: usize| 1 + (k - 1) * n_lon + m % n_lon;
-    let mut faces = Vec::new();
-    for m in 0..n_lon {
-        faces.push([0, ring(1, m), ring(1, m + 1)]);
-        faces.push([south, ring(n_lat - 1, m), ring(n_lat - 1, m + 1)]);
-        for k in 1..n_lat - 1 {
-            faces.push([ring(k, m), ring(k, m + 1), ring(k + 1, m)]);
-            faces.push([ring(k, m + 1), ring(k + 1, m + 1), ring(k + 1, m)]);
-        }
-    }
-    // Orient every face outwards (the normal along the centroid).
-    for f in &mut faces {
-        let [a, b, c] = f.map(|i| vertices[i]);
-        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let n = [
-            u[1] * w[2] - u[2] * w[1],
-            u[2] * w[0] - u[0] * w[2],
-            u[0] * w[1] - u[1] * w[0],
-        ];
-        let centroid: [f64; 3] = std::array::from_fn(|d| a[d] + b[d] + c[d]);
-        if n[0] * centroid[0] + n[1] * centroid[1] + n[2] * centroid[2] < 0.0 {
-            f.swap(1, 2);
-        }
-    }
+    let (vertices, faces) = uv_sphere(n_lon, n_lat).unwrap().into_parts();
+    // A rotation about x (z-poles to y-poles) keeps the faces outward.
+    let vertices = vertices.into_iter().map(|[x, y, z]| [x, z, -y]).collect();
     TriMesh::new(vertices, faces).unwrap()
 }
 

@@ -6,23 +6,15 @@ use fm_eval::viz::transfer::{
     transfer_labels, Unhit,
 };
 use fm_eval::viz::VizError;
+use fm_mesh::primitives::{self, Diagonals};
 use fm_mesh::TriMesh;
 use ndarray::{array, Array2};
 
-/// An n x n unit grid in the plane, 2 (n-1)^2 triangles.
+/// An n x n unit grid in the plane, vertex `i + n j` at `(i, j, 0)`,
+/// 2 (n-1)^2 triangles.
 fn grid(n: usize) -> TriMesh {
-    let vertices = (0..n * n)
-        .map(|v| [(v % n) as f64, (v / n) as f64, 0.0])
-        .collect();
-    let mut faces = Vec::new();
-    for j in 0..n - 1 {
-        for i in 0..n - 1 {
-            let v = j * n + i;
-            faces.push([v, v + 1, v + n + 1]);
-            faces.push([v, v + n + 1, v + n]);
-        }
-    }
-    TriMesh::new(vertices, faces).unwrap()
+    let side = (n - 1) as f64;
+    primitives::grid(n, n, [0.0; 2], [side; 2], Diagonals::Uniform).unwrap()
 }
 
 /// A deterministic permutation of 0..n (a multiplicative LCG shuffle).
