@@ -3,6 +3,7 @@
 //! read back, bad fields exit 1 naming file and line.
 
 use fm_eval::viz::colors::{label_colors, pair_colors, source_colors};
+use fm_mesh::primitives::{self, Diagonals};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -49,21 +50,19 @@ fn lines<T: std::fmt::Display>(values: &[T]) -> String {
 /// vertices renumbered by `perm` (new vertex perm[i] is old vertex i).
 fn grid_off(perm: Option<&[usize]>) -> String {
     let n = 4;
-    let mut vertices = vec![[0.0; 3]; n * n];
+    let side = (n - 1) as f64;
+    let grid = primitives::grid(n, n, [0.0; 2], [side; 2], Diagonals::Uniform).unwrap();
     let id = |v: usize| perm.map_or(v, |p| p[v]);
-    for v in 0..n * n {
-        vertices[id(v)] = [(v % n) as f64, (v / n) as f64, 0.1 * ((v * 7) % 5) as f64];
+    let mut vertices = vec![[0.0; 3]; n * n];
+    for (v, p) in grid.vertices().iter().enumerate() {
+        vertices[id(v)] = [p[0], p[1], 0.1 * ((v * 7) % 5) as f64];
     }
-    let mut text = format!("OFF\n{} {} 0\n", n * n, 2 * (n - 1) * (n - 1));
+    let mut text = format!("OFF\n{} {} 0\n", n * n, grid.n_faces());
     for p in &vertices {
         text.push_str(&format!("{} {} {}\n", p[0], p[1], p[2]));
     }
-    for j in 0..n - 1 {
-        for i in 0..n - 1 {
-            let v = j * n + i;
-            text.push_str(&format!("3 {} {} {}\n", id(v), id(v + 1), id(v + n + 1)));
-            text.push_str(&format!("3 {} {} {}\n", id(v), id(v + n + 1), id(v + n)));
-        }
+    for f in grid.faces() {
+        text.push_str(&format!("3 {} {} {}\n", id(f[0]), id(f[1]), id(f[2])));
     }
     text
 }
