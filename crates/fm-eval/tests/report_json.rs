@@ -3,47 +3,13 @@
 
 use fm_eval::{metrics_json, GeodesicMethod, GroundTruth, MetricOptions};
 use fm_match::{Shape, ShapeOptions};
+use fm_mesh::primitives::octasphere;
 use fm_mesh::TriMesh;
 
 /// An octahedron refined twice (66 vertices), projected to a sphere and
 /// squashed so it has no symmetry a map could hide behind.
 fn blob() -> TriMesh {
-    let mut vertices = vec![
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let mut faces: Vec<[usize; 3]> = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    for _ in 0..2 {
-        let mut mids = std::collections::HashMap::new();
-        let mut next = Vec::new();
-        for [a, b, c] in faces {
-            let mut mid = |i: usize, j: usize| {
-                *mids.entry((i.min(j), i.max(j))).or_insert_with(|| {
-                    let p: [f64; 3] =
-                        std::array::from_fn(|d| 0.5 * (vertices[i][d] + vertices[j][d]));
-                    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-                    vertices.push(p.map(|x| x / n));
-                    vertices.len() - 1
-                })
-            };
-            let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        faces = next;
-    }
+    let (vertices, faces) = octasphere(2).unwrap().into_parts();
     let squashed = vertices
         .iter()
         .map(|p| [1.3 * p[0] + 0.2 * p[1] * p[1], 0.9 * p[1], 0.7 * p[2]])

@@ -10,6 +10,7 @@
 //! | generator | vertices | faces | closed | Euler characteristic |
 //! | --- | --- | --- | --- | --- |
 //! | [`icosphere`], [`icosphere_flat_subdivided`] | `10 * 4^s + 2` | `20 * 4^s` | yes | 2 |
+//! | [`octasphere`] | `4^(s + 1) + 2` | `8 * 4^s` | yes | 2 |
 //! | [`uv_sphere`] | `n_lon * (n_lat - 1) + 2` | `2 * n_lon * (n_lat - 1)` | yes | 2 |
 //! | [`torus`] | `n_major * n_minor` | `2 * n_major * n_minor` | yes | 0 |
 //! | [`grid`], [`triangular_lattice`] | `nx * ny` | `2 * (nx - 1) * (ny - 1)` | no: one boundary loop of `2 (nx + ny) - 4` vertices | 1 |
@@ -23,9 +24,9 @@ use crate::{MeshError, TriMesh};
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
-/// The most subdivisions [`icosphere`] builds: 10 * 4^10 + 2 (about ten
-/// million) vertices.
-pub const MAX_ICOSPHERE_SUBDIVISIONS: usize = 10;
+/// The most subdivisions [`icosphere`] and [`octasphere`] build: 10 * 4^10 + 2
+/// (about ten million) vertices for the icosphere.
+pub const MAX_SUBDIVISIONS: usize = 10;
 
 /// The unit icosphere: the regular icosahedron inscribed in the unit sphere,
 /// each triangle split into four `subdivisions` times, every new (edge
@@ -57,13 +58,8 @@ fn subdivided_icosahedron(
     subdivisions: usize,
     project_each_level: bool,
 ) -> Result<TriMesh, MeshError> {
-    if subdivisions > MAX_ICOSPHERE_SUBDIVISIONS {
-        return Err(MeshError::InvalidArgument(format!(
-            "icosphere: {subdivisions} subdivisions asked for, at most {MAX_ICOSPHERE_SUBDIVISIONS} are built (10 * 4^s + 2 vertices)"
-        )));
-    }
     let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
+    let vertices = vec![
         [-1.0, t, 0.0],
         [1.0, t, 0.0],
         [-1.0, -t, 0.0],
@@ -77,7 +73,7 @@ fn subdivided_icosahedron(
         [-t, 0.0, -1.0],
         [-t, 0.0, 1.0],
     ];
-    let mut f: Vec<[usize; 3]> = vec![
+    let faces = vec![
         [0, 11, 5],
         [0, 5, 1],
         [0, 1, 7],
@@ -99,6 +95,62 @@ fn subdivided_icosahedron(
         [8, 6, 7],
         [9, 8, 1],
     ];
+    subdivided_on_sphere(
+        "icosphere",
+        vertices,
+        faces,
+        subdivisions,
+        project_each_level,
+    )
+}
+
+/// The regular octahedron with vertices `(+-1, 0, 0)`, `(0, +-1, 0)`,
+/// `(0, 0, +-1)` (in that order), each triangle split into four
+/// `subdivisions` times, every new (edge midpoint) vertex projected onto the
+/// unit sphere as it is made.
+///
+/// `4^(subdivisions + 1) + 2` vertices (6, 18, 66, 258, ...), all of norm 1,
+/// `8 * 4^subdivisions` faces, closed, genus 0, normals outward; the
+/// numbering follows [`icosphere`]'s rule. `octasphere(0)` is the octahedron.
+/// Its triangles are less uniform than the icosphere's (the 6 octahedron
+/// vertices have 4 neighbours, the others 6).
+pub fn octasphere(subdivisions: usize) -> Result<TriMesh, MeshError> {
+    let vertices = vec![
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ];
+    let faces = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    subdivided_on_sphere("octasphere", vertices, faces, subdivisions, true)
+}
+
+/// Midpoint (1-to-4) subdivision of a polyhedron inscribed in a sphere
+/// centred at the origin, projected onto the unit sphere at each level or
+/// once at the end.
+fn subdivided_on_sphere(
+    name: &str,
+    mut v: Vec<[f64; 3]>,
+    mut f: Vec<[usize; 3]>,
+    subdivisions: usize,
+    project_each_level: bool,
+) -> Result<TriMesh, MeshError> {
+    if subdivisions > MAX_SUBDIVISIONS {
+        return Err(MeshError::InvalidArgument(format!(
+            "{name}: {subdivisions} subdivisions asked for, at most {MAX_SUBDIVISIONS} are built (4^s times the base faces)"
+        )));
+    }
     let unit = |p: [f64; 3]| {
         let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
         [p[0] / r, p[1] / r, p[2] / r]
@@ -108,7 +160,8 @@ fn subdivided_icosahedron(
             *p = unit(*p);
         }
     }
-    v.reserve(10 * 4usize.pow(subdivisions as u32) + 2 - v.len());
+    // Euler: a closed genus-0 triangulation with F faces has F / 2 + 2 vertices.
+    v.reserve((f.len() << (2 * subdivisions)) / 2 + 2 - v.len());
     for _ in 0..subdivisions {
         let mut midpoints: HashMap<(usize, usize), usize> = HashMap::with_capacity(f.len() * 3 / 2);
         let mut midpoint = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
@@ -447,6 +500,11 @@ mod tests {
                 assert_eq!(mesh.n_faces(), 20 * 4usize.pow(s as u32));
             }
         }
+        for s in 0..4 {
+            let mesh = octasphere(s).unwrap();
+            assert_eq!(mesh.n_vertices(), 4usize.pow(s as u32 + 1) + 2);
+            assert_eq!(mesh.n_faces(), 8 * 4usize.pow(s as u32));
+        }
         let uv = uv_sphere(8, 5).unwrap();
         assert_eq!((uv.n_vertices(), uv.n_faces()), (8 * 4 + 2, 2 * 8 * 4));
         let t = torus(6, 4, 1.0, 0.25).unwrap();
@@ -496,6 +554,11 @@ mod tests {
             assert!(w[1] > 0.0 && w[1] < w[0] / 3.0, "{errors:?}");
         }
         assert!(errors[5] < 1e-3 * 4.0 * PI, "{errors:?}");
+        let octa_error = 4.0 * PI - total_area(&octasphere(5).unwrap());
+        assert!(
+            octa_error > 0.0 && octa_error < 1e-2 * 4.0 * PI,
+            "{octa_error}"
+        );
         let uv_error = 4.0 * PI - total_area(&uv_sphere(256, 128).unwrap());
         assert!(uv_error > 0.0 && uv_error < 1e-3 * 4.0 * PI, "{uv_error}");
         let torus_area = total_area(&torus(256, 128, 2.0, 0.5).unwrap());
@@ -584,7 +647,8 @@ mod tests {
     #[test]
     fn impossible_sizes_are_errors_not_panics() {
         let bad = [
-            icosphere(MAX_ICOSPHERE_SUBDIVISIONS + 1).err(),
+            icosphere(MAX_SUBDIVISIONS + 1).err(),
+            octasphere(MAX_SUBDIVISIONS + 1).err(),
             uv_sphere(2, 5).err(),
             uv_sphere(5, 1).err(),
             torus(2, 5, 1.0, 0.5).err(),

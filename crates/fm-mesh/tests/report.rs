@@ -4,7 +4,7 @@ use fm_mesh::geometry::{
     area_weighted_centroid, bounding_box, corner_angles, face_areas, total_area, vertex_areas,
     zero_area_faces, DEFAULT_ZERO_AREA_REL_TOL,
 };
-use fm_mesh::primitives;
+use fm_mesh::primitives::{self, octasphere};
 use fm_mesh::report::MeshReport;
 use fm_mesh::TriMesh;
 use std::f64::consts::{PI, TAU};
@@ -34,33 +34,9 @@ fn cylinder(n: usize, rows: usize) -> TriMesh {
     TriMesh::new(v, f).unwrap()
 }
 
-fn octahedron() -> TriMesh {
-    TriMesh::new(
-        vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-        ],
-        vec![
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ],
-    )
-    .unwrap()
-}
-
 #[test]
 fn clean_closed_surfaces_have_no_warnings_and_the_right_genus() {
-    let r = MeshReport::of(&octahedron());
+    let r = MeshReport::of(&octasphere(0).unwrap());
     assert!(r.warnings().is_empty(), "{:?}", r.warnings());
     assert!(r.is_closed && r.is_manifold);
     assert_eq!((r.n_vertices, r.n_faces, r.n_edges), (6, 8, 12));
@@ -95,9 +71,9 @@ fn open_cylinder_reports_two_boundary_loops() {
 fn unusual_properties_are_each_counted_and_explained() {
     // Three octahedra, an unused vertex, a duplicate face, and a zero-area
     // face on three collinear new vertices.
-    let (mut v, mut f) = octahedron().into_parts();
+    let (mut v, mut f) = octasphere(0).unwrap().into_parts();
     for copy in 1..3 {
-        let (v2, f2) = octahedron().into_parts();
+        let (v2, f2) = octasphere(0).unwrap().into_parts();
         let base = v.len();
         v.extend(v2.iter().map(|p| [p[0] + 4.0 * copy as f64, p[1], p[2]]));
         f.extend(f2.iter().map(|t| t.map(|i| i + base)));
@@ -153,7 +129,7 @@ fn zero_area_faces_are_found_at_any_scale() {
 
 #[test]
 fn corner_angles_sum_to_pi_and_match_known_triangles() {
-    for mesh in [torus(9, 7), cylinder(7, 3), octahedron()] {
+    for mesh in [torus(9, 7), cylinder(7, 3), octasphere(0).unwrap()] {
         for (f, a) in corner_angles(&mesh).iter().enumerate() {
             assert!((a.iter().sum::<f64>() - PI).abs() < 1e-12, "face {f}");
             assert!(a.iter().all(|&x| x > 0.0));
