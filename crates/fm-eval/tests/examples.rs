@@ -1,0 +1,153 @@
+//! The crate's examples run their own code here (each example file is
+//! compiled in as a module): on the bundled pair with no arguments, and on
+//! generated pairs whose answers are known (a permuted copy of a mesh).
+
+#[allow(dead_code)]
+#[path = "../examples/evaluate_map.rs"]
+mod evaluate_map;
+#[allow(dead_code)]
+#[path = "../examples/transfer_texture.rs"]
+mod transfer_texture;
+
+use fm_mesh::io::{read_mesh_with_colors, write_mesh};
+use fm_mesh::primitives::{icosphere, torus};
+use fm_mesh::TriMesh;
+use std::path::Path;
+
+/// `mesh` with vertex `i` renumbered `perm[i]`.
+fn permuted(mesh: &TriMesh, perm: &[usize]) -> TriMesh {
+    let mut vertices = vec![[0.0; 3]; mesh.n_vertices()];
+    for (old, &new) in perm.iter().enumerate() {
+        vertices[new] = mesh.vertices()[old];
+    }
+    let faces = mesh.faces().iter().map(|f| f.map(|i| perm[i])).collect();
+    TriMesh::new(vertices, faces).unwrap()
+}
+
+/// A fixed permutation of 0..n (multiplicative LCG, Fisher-Yates).
+fn shuffle(n: usize) -> Vec<usize> {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut perm: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        perm.swap(i, (state >> 33) as usize % (i + 1));
+    }
+    perm
+}
+
+fn write_ids(path: &Path, ids: &[usize]) {
+    std::fs::write(
+        path,
+        ids.iter().map(|i| format!("{i}\n")).collect::<String>(),
+    )
+    .unwrap();
+}
+
+fn arg(path: &Path) -> String {
+    path.to_str().unwrap().to_string()
+}
+
+/// A source mesh, its permuted copy as target and the permutation as the
+/// source-to-target map (`shuffle`) and its inverse, as files in `dir`:
+/// the paths of a.off, b.off, map_12.txt, map_21.txt.
+fn permuted_pair(dir: &Path, mesh: &TriMesh) -> [String; 4] {
+    let perm = shuffle(mesh.n_vertices());
+    let mut inverse = vec![0; perm.len()];
+    for (i, &j) in perm.iter().enumerate() {
+        inverse[j] = i;
+    }
+    let paths = ["a.off", "b.off", "map_12.txt", "map_21.txt"].map(|f| dir.join(f));
+    write_mesh(&paths[0], mesh, None).unwrap();
+    write_mesh(&paths[1], &permuted(mesh, &perm), None).unwrap();
+    write_ids(&paths[2], &perm);
+    write_ids(&paths[3], &inverse);
+    paths.map(|p| arg(&p))
+}
+
+/// The true map of a permuted copy is perfect: no error, no round-trip
+/// error, every target vertex hit, exactly as smooth as the source.
+#[test]
+fn evaluate_map_scores_the_true_map_of_a_permuted_copy_perfectly() {
+    let dir = tempfile::tempdir().unwrap();
+    let [a, b, map_12, map_21] = permuted_pair(dir.path(), &icosphere(2).unwrap());
+    let m = evaluate_map::run(&[a, b, map_12.clone(), map_12, map_21]).unwrap();
+    assert!(m.accuracy.abs() < 1e-9, "{m:?}");
+    assert!(m.bijectivity.unwrap().abs() < 1e-9, "{m:?}");
+    assert!((m.coverage - 100.0).abs() < 1e-9, "{m:?}");
+    assert!((m.smoothness_ratio - 1.0).abs() < 1e-9, "{m:?}");
+}
+
+/// Without a map, the example's baseline (nearest vertex in 3D) on the
+/// permuted copy finds the permutation itself.
+#[test]
+fn the_nearest_vertex_baseline_recovers_a_permutation() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = icosphere(2).unwrap();
+    let [_, b, _, _] = permuted_pair(dir.path(), &mesh);
+    let src = fm_eval::EvalShape::new(&mesh).unwrap();
+    let tgt = fm_eval::EvalShape::new(&fm_mesh::io::read_mesh(Path::new(&b)).unwrap()).unwrap();
+    let baseline = evaluate_map::nearest_vertex_map(&src, &tgt).unwrap();
+    assert_eq!(baseline, shuffle(mesh.n_vertices()));
+}
+
+/// The bundled pair, no arguments: the 3D baseline is imperfect but sane
+/// (its counts depend on the fixture, so only ranges are checked).
+#[test]
+fn evaluate_map_runs_on_the_bundled_pair() {
+    let m = evaluate_map::run(&[]).unwrap();
+    assert!(m.accuracy.is_finite() && m.accuracy > 0.0, "{m:?}");
+    assert!(m.bijectivity.is_some_and(|b| b.is_finite() && b >= 0.0));
+    assert!(m.coverage > 0.0 && m.coverage <= 100.0 + 1e-9, "{m:?}");
+    assert!(m.smoothness.is_finite() && m.smoothness > 0.0, "{m:?}");
+    assert!(m.n_gt_points > 0);
+}
+
+/// Along a bijection the texture moves exactly: the target vertex a source
+/// vertex maps to gets its very colour, and the files read back.
+#[test]
+fn transfer_texture_moves_the_colours_exactly_along_a_permutation() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = torus(16, 8, 1.0, 0.4).unwrap();
+    let [a, b, map_12, _] = permuted_pair(dir.path(), &mesh);
+    let out = dir.path().join("out");
+    let (src_ply, tgt_ply) = transfer_texture::run(&[arg(&out), a, b, map_12]).unwrap();
+    let (src_read, src_colors) = read_mesh_with_colors(&src_ply).unwrap();
+    let (tgt_read, tgt_colors) = read_mesh_with_colors(&tgt_ply).unwrap();
+    let (src_colors, tgt_colors) = (src_colors.unwrap(), tgt_colors.unwrap());
+    assert_eq!(src_read.n_vertices(), mesh.n_vertices());
+    assert_eq!(tgt_read.n_vertices(), mesh.n_vertices());
+    let perm = shuffle(mesh.n_vertices());
+    for (i, &j) in perm.iter().enumerate() {
+        assert_eq!(src_colors[i], tgt_colors[j], "source vertex {i}");
+    }
+    // The checkerboard and the UV gradient both show: many distinct colours.
+    let distinct: std::collections::HashSet<[u8; 3]> = src_colors.iter().copied().collect();
+    assert!(distinct.len() > 20, "{} colours", distinct.len());
+}
+
+#[test]
+fn transfer_texture_runs_on_the_bundled_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let (src_ply, tgt_ply) = transfer_texture::run(&[arg(dir.path())]).unwrap();
+    let (tgt, colors) = read_mesh_with_colors(&tgt_ply).unwrap();
+    assert_eq!(colors.unwrap().len(), tgt.n_vertices());
+    assert!(src_ply.exists());
+}
+
+/// The UV plane is the one of the two longest bounding-box sides.
+#[test]
+fn planar_uv_uses_the_two_longest_sides() {
+    let mesh = torus(12, 6, 1.0, 0.3).unwrap();
+    let rotated: Vec<[f64; 3]> = mesh.vertices().iter().map(|p| [p[2], p[0], p[1]]).collect();
+    let rotated = TriMesh::new(rotated, mesh.faces().to_vec()).unwrap();
+    let uv = transfer_texture::planar_uv(&rotated);
+    for (row, p) in uv.rows().into_iter().zip(mesh.vertices()) {
+        let (u, v) = (row[0], row[1]);
+        assert!(
+            (u == p[0] && v == p[1]) || (u == p[1] && v == p[0]),
+            "{u} {v} vs {p:?}"
+        );
+    }
+}
