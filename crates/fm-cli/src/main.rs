@@ -3,6 +3,9 @@
 //!
 //! Exit codes: 0 success, 1 bad input or failure (message on stderr),
 //! 2 usage error (clap).
+//!
+//! Streams: results on stdout (JSON with `--json`), messages and progress
+//! on stderr, filtered by the global `-q` / `-v` flags (see [`output`]).
 
 mod cmd;
 mod error;
@@ -12,8 +15,28 @@ use clap::{Parser, Subcommand};
 
 /// Non-rigid shape matching with functional maps.
 #[derive(Debug, Parser)]
-#[command(name = "fm", version, about, long_about = None)]
+#[command(
+    name = "fm",
+    version,
+    about,
+    long_about = None,
+    after_help = "\
+Results go to stdout (JSON with --json), messages and progress bars to stderr.
+Exit codes: 0 success, 1 bad input or failure (one `fm: error: ...` line on
+stderr, no output file written), 2 usage error.
+
+Example:
+  fm -v match a.off b.off --landmarks lmk.txt -o out/"
+)]
 struct Cli {
+    /// No progress bars and no messages on stderr (results on stdout and
+    /// error messages stay). Any command, before or after its name.
+    #[arg(short = 'q', long, global = true)]
+    quiet: bool,
+    /// More detail on stderr: timings per stage, preprocessing notes (-vv:
+    /// also per-iteration energies). Any command, before or after its name.
+    #[arg(short = 'v', long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
 }
@@ -38,6 +61,7 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
+    output::set_verbosity(output::Verbosity::from_flags(cli.quiet, cli.verbose));
     let result = match &cli.command {
         Command::Info(args) => cmd::info::run(args),
         Command::Spectrum(args) => cmd::spectrum::run(args),
@@ -50,5 +74,42 @@ fn main() {
     if let Err(err) = result {
         eprintln!("fm: error: {err}");
         std::process::exit(err.exit_code());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent_and_the_global_flags_go_anywhere() {
+        Cli::command().debug_assert();
+        for args in [
+            &["fm", "-q", "info", "m.off"][..],
+            &["fm", "info", "m.off", "--quiet"],
+            &["fm", "match", "a.off", "b.off", "--quiet"],
+            &["fm", "match", "a.off", "b.off", "-q"],
+        ] {
+            let cli = Cli::try_parse_from(args).unwrap();
+            assert!(cli.quiet, "{args:?}");
+        }
+        for args in [
+            &["fm", "-vv", "eval", "a", "b", "--map", "m"][..],
+            &["fm", "eval", "a", "b", "--map", "m", "-v", "-v"],
+            &[
+                "fm",
+                "eval",
+                "a",
+                "b",
+                "--verbose",
+                "--map",
+                "m",
+                "--verbose",
+            ],
+        ] {
+            let cli = Cli::try_parse_from(args).unwrap();
+            assert_eq!((cli.quiet, cli.verbose), (false, 2), "{args:?}");
+        }
     }
 }

@@ -1,14 +1,20 @@
-//! `fm eval`: the metrics of a pointwise map against ground truth.
+//! `fm eval`: the metrics of a pointwise map against ground truth, and
+//! optionally pictures of its errors: the cumulative error curve
+//! (`--plot`) and the per-vertex error map on the source (`--plot-mesh`).
 //!
 //! The ground-truth options ([`GroundTruthArgs`]) are shared with `fm match`
 //! (flatten them into its arguments and call [`GroundTruthArgs::load`]).
 
+use crate::cmd::render::{parse_size, parse_views, viz_error, ViewList};
 use crate::error::CliError;
-use crate::output::{emit, print_json};
+use crate::output::{self, emit, print_json};
 use fm_eval::ground_truth::{read_map_file, IdBase};
+use fm_eval::metrics::{cumulative_curve, default_thresholds, geodesic_errors};
+use fm_eval::viz::plot::{self, CurvePlotOptions, ErrorMapOptions};
+use fm_eval::viz::RgbImage;
 use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Where the ground-truth correspondences come from (at most one).
@@ -74,10 +80,22 @@ Metrics (meshes centered and scaled to unit area; geodesic figures x100):
   smoothness        Dirichlet energy tr((Pi X)^T W (Pi X)); smoothness_ratio = / identity's
   conformal         area-weighted mean sigma_max/sigma_min over faces not collapsed
 
-Example:
+Pictures (PNG, each written atomically; nothing is written if an input is invalid):
+  --plot FILE       the cumulative error curve: the fraction of ground-truth pairs whose
+                    error is <= x, for x from 0 to --plot-max (x100, units of sqrt(area)),
+                    with axes, ticks and a legend giving the mean error
+  --plot-mesh FILE  the SOURCE mesh (views left to right, --plot-views) coloured by the
+                    error of each vertex x: d_TGT(T(x), gt(x)) (x100; the mean over its
+                    pairs if it has several), viridis from dark purple (0) to yellow
+                    (--color-max and above), grey where x has no ground truth; colour
+                    bar on the right
+
+Examples:
   fm eval fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
       --map out/src_to_tgt.txt --map-back out/tgt_to_src.txt \\
-      --gt-map fixtures/pair/gt_a_to_b.txt --json")]
+      --gt-map fixtures/pair/gt_a_to_b.txt --json
+  fm eval a.off b.off --map out/src_to_tgt.txt --gt-identity \\
+      --plot errors.png --plot-mesh errors_mesh.png")]
 pub struct EvalArgs {
     /// Source mesh (.off, .obj or .ply).
     pub src: PathBuf,
@@ -101,6 +119,50 @@ pub struct EvalArgs {
     /// Print JSON on stdout instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Write the cumulative geodesic error curve to this PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// Write the per-vertex error map of the source to this PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot_mesh: Option<PathBuf>,
+    /// Size of each picture, WIDTHxHEIGHT (at least 240x180).
+    #[arg(long, value_name = "WxH", default_value = "1200x600", value_parser = parse_size)]
+    pub plot_size: (u32, u32),
+    /// Right end of the curve's x axis (geodesic error x100).
+    #[arg(long, value_name = "X", default_value_t = 25.0, value_parser = parse_positive)]
+    pub plot_max: f64,
+    /// Error drawn yellow in --plot-mesh, and above (x100); 0 = the largest error.
+    #[arg(long, value_name = "X", default_value_t = 10.0, value_parser = parse_nonnegative)]
+    pub color_max: f64,
+    /// Views of --plot-mesh, left to right (as fm render --views).
+    #[arg(long, value_name = "LIST", default_value = "front,back", value_parser = parse_views)]
+    pub plot_views: ViewList,
+}
+
+fn parse_number(text: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("'{text}' is not a finite number"))
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    let x = parse_number(text)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{x}: must be positive"))
+    }
+}
+
+fn parse_nonnegative(text: &str) -> Result<f64, String> {
+    let x = parse_number(text)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{x}: must be 0 (automatic) or positive"))
+    }
 }
 
 /// Read the meshes, maps and ground truth, compute and print the metrics.
@@ -110,6 +172,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             "no ground truth given: pass one of --gt-identity, --gt-map FILE, --gt-vts SRC.vts TGT.vts or --gt-pairs FILE".into(),
         ));
     }
+    let outputs = plot_outputs(args)?;
     let start = Instant::now();
     let src_mesh = fm_mesh::io::read_mesh(&args.src)?;
     let tgt_mesh = fm_mesh::io::read_mesh(&args.tgt)?;
@@ -123,8 +186,21 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         None => None,
     };
     let gt = args.gt.load(n_src, n_tgt)?.expect("checked above");
+    output::detail(&format!(
+        "fm eval: read the meshes ({n_src} and {n_tgt} vertices), the maps and {} ground-truth \
+         pairs in {:.3} s",
+        gt.len(),
+        start.elapsed().as_secs_f64()
+    ));
+    let t = Instant::now();
     let src = EvalShape::new(&src_mesh).map_err(|e| in_file(e, &args.src))?;
     let tgt = EvalShape::new(&tgt_mesh).map_err(|e| in_file(e, &args.tgt))?;
+    output::detail(&format!(
+        "fm eval: preprocessed (centered, unit area; {} and {} vertices used) in {:.3} s",
+        src.n_vertices(),
+        tgt.n_vertices(),
+        t.elapsed().as_secs_f64()
+    ));
     let geodesics: GeodesicMethod = args.geodesics.parse().map_err(CliError::Input)?;
     let opts = MetricOptions {
         geodesics,
@@ -132,15 +208,165 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         curve_steps: 0,
         ..MetricOptions::default()
     };
-    let mut metrics =
-        report::evaluate(&src, &tgt, &map_12, map_21.as_deref(), &gt, &opts).map_err(input)?;
+    let t = Instant::now();
+    let spinner = output::spinner("fm eval: metrics");
+    let metrics = report::evaluate(&src, &tgt, &map_12, map_21.as_deref(), &gt, &opts);
+    spinner.finish_and_clear();
+    let mut metrics = metrics.map_err(input)?;
+    output::detail(&format!(
+        "fm eval: metrics ({} geodesics) in {:.3} s",
+        metrics.geodesics,
+        t.elapsed().as_secs_f64()
+    ));
+    if !outputs.is_empty() {
+        let t = Instant::now();
+        let spinner = output::spinner("fm eval: pictures");
+        let pictures = draw_pictures(args, &src_mesh, &src, &tgt, &map_12, &gt, &geodesics);
+        spinner.finish_and_clear();
+        write_pictures(&outputs, pictures?)?;
+        output::detail(&format!(
+            "fm eval: drew and wrote {} picture(s) in {:.3} s",
+            outputs.len(),
+            t.elapsed().as_secs_f64()
+        ));
+    }
     metrics.seconds = Some(start.elapsed().as_secs_f64());
     if args.json {
         let mut value = report::to_json(&metrics);
         value["ground_truth"] = gt.kind().name().into();
+        if let Some(p) = &args.plot {
+            value["plot"] = p.display().to_string().into();
+        }
+        if let Some(p) = &args.plot_mesh {
+            value["plot_mesh"] = p.display().to_string().into();
+        }
         return print_json(&value);
     }
     emit(&text_report(args, &metrics, &gt))
+}
+
+/// The pictures asked for, checked before anything is computed: each
+/// destination's folder exists and the destination is not a folder, and
+/// the two differ.
+fn plot_outputs(args: &EvalArgs) -> Result<Vec<PathBuf>, CliError> {
+    let outputs: Vec<PathBuf> = [&args.plot, &args.plot_mesh]
+        .into_iter()
+        .flatten()
+        .cloned()
+        .collect();
+    if let [a, b] = &outputs[..] {
+        if a == b {
+            return Err(CliError::Input(format!(
+                "--plot and --plot-mesh are both {}: give two different files",
+                a.display()
+            )));
+        }
+    }
+    for path in &outputs {
+        let parent = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !parent.is_dir() {
+            return Err(CliError::Input(format!(
+                "{}: cannot write the picture: the folder {} does not exist",
+                path.display(),
+                parent.display()
+            )));
+        }
+        if path.is_dir() {
+            return Err(CliError::Input(format!(
+                "{}: is a folder; give a .png file name",
+                path.display()
+            )));
+        }
+    }
+    Ok(outputs)
+}
+
+/// The curve and/or the error map, in the order of [`plot_outputs`].
+fn draw_pictures(
+    args: &EvalArgs,
+    src_mesh: &fm_mesh::TriMesh,
+    src: &EvalShape,
+    tgt: &EvalShape,
+    map_12: &[usize],
+    gt: &GroundTruth,
+    geodesics: &GeodesicMethod,
+) -> Result<Vec<RgbImage>, CliError> {
+    let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
+    // The per-pair errors, in the pairs' order (original ids in `gt`).
+    let p2p_12 = src
+        .map_from_original(map_12, tgt, "source-to-target map")
+        .map_err(input)?;
+    let gt_pairs = src.pairs_to_processed(gt.as_pairs(), tgt).map_err(input)?;
+    let errors = geodesic_errors(tgt, &p2p_12, &gt_pairs, geodesics).map_err(input)?;
+    let (width, height) = args.plot_size;
+    let name = |p: &Path| {
+        p.file_name().map_or_else(
+            || p.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    };
+    let mut pictures = Vec::new();
+    if args.plot.is_some() {
+        let curve = cumulative_curve(&errors, &default_thresholds(args.plot_max, 500));
+        let label = format!(
+            "{} (mean {:.2})",
+            name(&args.map),
+            fm_eval::metrics::mean(&errors)
+        );
+        let options = CurvePlotOptions {
+            width,
+            height,
+            title: format!(
+                "Cumulative geodesic error: {} -> {}",
+                name(&args.src),
+                name(&args.tgt)
+            ),
+            x_max: Some(args.plot_max),
+            ..CurvePlotOptions::default()
+        };
+        pictures
+            .push(plot::plot_cumulative_curves(&[(label, curve)], &options).map_err(viz_error)?);
+    }
+    if args.plot_mesh.is_some() {
+        let per_vertex = plot::vertex_errors(src_mesh.n_vertices(), gt.as_pairs(), &errors)
+            .map_err(viz_error)?;
+        let options = ErrorMapOptions {
+            width,
+            height,
+            views: args.plot_views.0.clone(),
+            color_max: args.color_max,
+            title: format!(
+                "{}: error of each vertex (mean {:.2})",
+                name(&args.src),
+                fm_eval::metrics::mean(&errors)
+            ),
+            ..ErrorMapOptions::default()
+        };
+        pictures.push(plot::render_error_map(src_mesh, &per_vertex, &options).map_err(viz_error)?);
+    }
+    Ok(pictures)
+}
+
+/// Write each picture atomically; if one fails, remove those this call
+/// created, so a failed run leaves no new file.
+fn write_pictures(outputs: &[PathBuf], pictures: Vec<RgbImage>) -> Result<(), CliError> {
+    let mut created = Vec::new();
+    for (path, picture) in outputs.iter().zip(&pictures) {
+        let existed = path.exists();
+        if let Err(e) = fm_eval::viz::write_png(path, picture) {
+            for p in &created {
+                let _ = std::fs::remove_file(p);
+            }
+            return Err(viz_error(e));
+        }
+        if !existed {
+            created.push(path.clone());
+        }
+    }
+    Ok(())
 }
 
 fn in_file(e: fm_eval::EvalError, path: &std::path::Path) -> CliError {
@@ -201,6 +427,12 @@ fn text_report(args: &EvalArgs, m: &fm_eval::Metrics, gt: &GroundTruth) -> Strin
     );
     if let Some(s) = m.seconds {
         let _ = writeln!(t, "  seconds            {s:10.3}");
+    }
+    if let Some(p) = &args.plot {
+        let _ = writeln!(t, "  plot               {}", p.display());
+    }
+    if let Some(p) = &args.plot_mesh {
+        let _ = writeln!(t, "  plot_mesh          {}", p.display());
     }
     t
 }

@@ -18,8 +18,14 @@ pub struct InfoArgs {
 /// Print the mesh report. Every valid mesh, however unusual, exits 0; its
 /// oddities are listed as warnings.
 pub fn run(args: &InfoArgs) -> Result<(), CliError> {
+    let start = std::time::Instant::now();
     let mesh = fm_mesh::io::read_mesh(&args.mesh)?;
     let r = MeshReport::of(&mesh);
+    crate::output::detail(&format!(
+        "fm info: read and analysed {} in {:.3} s",
+        args.mesh.display(),
+        start.elapsed().as_secs_f64()
+    ));
     if args.json {
         print_json(&serde_json::json!({
             "path": args.mesh.display().to_string(),

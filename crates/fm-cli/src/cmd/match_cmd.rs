@@ -7,12 +7,11 @@
 //! preprocessing dropped.
 
 use crate::error::CliError;
-use crate::output::print_json;
+use crate::output::{self, print_json};
 use fm_match::config::SolverConfig;
 use fm_match::init::{self, DeriveMissing, InitialMaps, LandmarkInitOptions, WksInitOptions};
 use fm_match::{solve, IterationRecord, MatchError, MatchResult, Shape, ShapeOptions};
 use fm_mesh::{LaplacianKind, TriMesh};
-use indicatif::{ProgressBar, ProgressStyle};
 use ndarray::Array2;
 use serde_json::{json, Value};
 use std::io::Write;
@@ -105,9 +104,6 @@ pub struct MatchArgs {
     /// Output directory (created if needed). Without it nothing is written.
     #[arg(short = 'o', long = "out", value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// No progress bar.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -527,17 +523,20 @@ fn iteration_json(r: &IterationRecord) -> Value {
     })
 }
 
-fn progress_bar(args: &MatchArgs, total: usize) -> ProgressBar {
-    if args.quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {msg:28} [{bar:30}] {pos}/{len} {elapsed}")
-            .expect("a valid template")
-            .progress_chars("=> "),
-    );
-    bar
+/// The `-v` notes on a shape: what preprocessing dropped, stage timings.
+fn shape_details(role: &str, path: &Path, shape: &Shape) {
+    let dropped = shape.n_original() - shape.n_vertices();
+    output::detail(&format!(
+        "fm match: {role} {}: {} vertices, {} used ({dropped} dropped by preprocessing), centered and \
+         scaled to unit area; preprocess {:.3} s, Laplacian {:.3} s, basis ({} eigenpairs) {:.3} s",
+        path.display(),
+        shape.n_original(),
+        shape.n_vertices(),
+        shape.timings.preprocess,
+        shape.timings.laplacian,
+        shape.basis.eigenvalues.len(),
+        shape.timings.basis,
+    ));
 }
 
 /// Run `fm match`.
@@ -584,7 +583,12 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     };
 
     // 3. Compute.
-    let bar = progress_bar(args, (config.nit + 1) * config.n_inner);
+    output::detail(&format!(
+        "fm match: read {} and {} ({n_src} and {n_tgt} vertices) in {load_seconds:.3} s",
+        args.src.display(),
+        args.tgt.display()
+    ));
+    let bar = output::progress_bar(((config.nit + 1) * config.n_inner) as u64);
     bar.set_message("Laplacian and eigenbasis");
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     let shape_options = ShapeOptions {
@@ -605,19 +609,50 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     };
     let shape_1 = shape_1.map_err(|e| name_shape_error(e, &args.src))?;
     let shape_2 = shape_2.map_err(|e| name_shape_error(e, &args.tgt))?;
+    shape_details("source", &args.src, &shape_1);
+    shape_details("target", &args.tgt, &shape_2);
 
     bar.set_message("initial maps");
     let t = Instant::now();
     let (init_maps, init_info) = initialize(&shape_1, &shape_2, &init_request)?;
     let init_seconds = t.elapsed().as_secs_f64();
+    output::detail(&format!(
+        "fm match: initial maps ({}) in {init_seconds:.3} s",
+        init_kind.name()
+    ));
 
     bar.set_message(format!("{} k={}", config.preset, config.k_init));
     let result: MatchResult = solve(&shape_1, &shape_2, &init_maps, &config, &mut |r| {
         bar.set_message(format!("{} k={}", config.preset, r.k));
         bar.inc(1);
+        if output::verbosity() >= output::Verbosity::Debug {
+            let energies: Vec<String> = r
+                .energies
+                .iter()
+                .map(|(n, e)| format!("{n}={e:.6e}"))
+                .collect();
+            bar.suspend(|| {
+                output::debug(&format!(
+                    "fm match: k={} outer {} inner {}: {} ({:.3} s)",
+                    r.k,
+                    r.outer,
+                    r.inner,
+                    energies.join(" "),
+                    r.seconds
+                ))
+            });
+        }
     })
     .map_err(match_error)?;
     bar.finish_and_clear();
+    output::detail(&format!(
+        "fm match: {} solve: {} iterations, k {} -> {}, in {:.3} s",
+        config.preset,
+        result.iterations.len(),
+        config.k_init,
+        config.max_k(),
+        result.seconds
+    ));
 
     // 4. Results in original ids.
     let src_to_tgt = shape_1
@@ -718,6 +753,15 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         None => Value::Null,
     };
     let eval_seconds = t.elapsed().as_secs_f64();
+    output::detail(&format!(
+        "fm match: wrote {} files in {write_seconds:.3} s",
+        outputs.len()
+    ));
+    if ground_truth.is_some() {
+        output::detail(&format!(
+            "fm match: metrics against the ground truth in {eval_seconds:.3} s"
+        ));
+    }
     let summary = json!({
         "command": "match",
         "source": args.src.display().to_string(),
@@ -767,8 +811,8 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     }
     if args.json {
         print_json(&summary)?;
-    } else if !args.quiet {
-        eprintln!(
+    } else {
+        output::note(&format!(
             "fm match: {} {} -> {} ({} -> {} vertices) in {:.2} s{}",
             config.preset,
             args.src.display(),
@@ -780,7 +824,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
                 Some(dir) => format!("; results in {}", dir.display()),
                 None => String::from(" (no -o DIR: nothing written)"),
             }
-        );
+        ));
     }
     Ok(())
 }

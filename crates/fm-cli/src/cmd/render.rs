@@ -54,6 +54,7 @@ pub struct RenderArgs {
 /// Read both meshes and the maps, colour, render and write the PNG. Every
 /// input is read and checked before anything is written.
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
+    let start = std::time::Instant::now();
     let src = fm_mesh::io::read_mesh(&args.src)?;
     let tgt = fm_mesh::io::read_mesh(&args.tgt)?;
     let maps = read_pair_maps(&args.map, args.map_back.as_deref(), &src, &tgt)?;
@@ -65,6 +66,11 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let image = viz::render_pair(&src, &src_colors, &tgt, &tgt_colors, views, width, height)
         .map_err(viz_error)?;
     viz::write_png(&args.output, &image).map_err(viz_error)?;
+    crate::output::detail(&format!(
+        "fm render: {} views, {width} x {height}, in {:.3} s",
+        views.len(),
+        start.elapsed().as_secs_f64()
+    ));
     let unreached = maps.unreached_targets(tgt.n_vertices());
     let view_names: Vec<String> = views.iter().map(View::name).collect();
     if args.json {

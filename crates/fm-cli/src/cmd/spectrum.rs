@@ -34,8 +34,20 @@ pub fn run(args: &SpectrumArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let laplacian =
         fm_mesh::laplacian(&prep.mesh, args.laplacian).map_err(|e| e.in_file(&args.mesh))?;
-    let basis = eigen_basis(&laplacian, args.k, &EigenOptions::default())?;
+    let laplacian_seconds = start.elapsed().as_secs_f64();
+    let spinner = crate::output::spinner("fm spectrum: eigenpairs");
+    let basis = eigen_basis(&laplacian, args.k, &EigenOptions::default());
+    spinner.finish_and_clear();
+    let basis = basis?;
     let seconds = start.elapsed().as_secs_f64();
+    crate::output::detail(&format!(
+        "fm spectrum: {} of {} vertices used (centered, unit area); {} Laplacian {laplacian_seconds:.3} s, \
+         eigensolver {:.3} s",
+        prep.mesh.n_vertices(),
+        mesh.n_vertices(),
+        args.laplacian.name(),
+        seconds - laplacian_seconds
+    ));
     if args.json {
         print_json(&serde_json::json!({
             "eigenvalues": basis.eigenvalues,

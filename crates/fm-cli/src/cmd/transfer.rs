@@ -154,7 +154,7 @@ pub fn run(args: &TransferArgs) -> Result<(), CliError> {
     let Some(output) = &args.output else {
         emit(&text)?;
         if let Some((a, b)) = &colored {
-            eprintln!("fm: wrote {} and {}", a.display(), b.display());
+            crate::output::note(&format!("fm: wrote {} and {}", a.display(), b.display()));
         }
         return Ok(());
     };
