@@ -3,8 +3,9 @@
 //! - [`from_landmarks`]: the paper's default: a small (5 x 5) functional map
 //!   fitted from whole-shape and landmark-localized WKS descriptors by
 //!   descriptor preservation, Laplacian commutativity and descriptor
-//!   commutativity (pyFM's `FunctionalMapping.fit` energy, solved exactly),
-//!   then each pointwise map by the orthogonal-coupling nearest neighbour;
+//!   commutativity (pyFM's `FunctionalMapping.fit`: its energy, its fixed
+//!   first column and its L-BFGS-B stopping point, see [`FitSolver`]), then
+//!   each pointwise map by the orthogonal-coupling nearest neighbour;
 //! - [`from_wks`]: the same fit without landmarks, with a larger map;
 //! - [`from_map`]: a user's map, the missing direction derived;
 //! - [`gt_blur`]: for evaluation only, the ground truth through a k x k
@@ -12,6 +13,7 @@
 //!
 //! All vertex ids here are processed ids of the [`Shape`]s.
 
+use crate::lbfgs::{self, LbfgsOptions};
 use crate::shape::{check_map, Shape};
 use crate::MatchError;
 use faer::linalg::solvers::Solve;
@@ -44,9 +46,13 @@ pub enum DescriptorKind {
 ///
 /// `w_descr/2 ||C D1 - D2||^2 + w_lap/2 sum_ij C_ij^2 (mu1_j - mu2_i)^2 / Z + w_dcomm/2 sum_d ||C O1_d - O2_d C||^2`,
 ///
-/// with D the projected descriptors (k x p), mu the eigenvalues, Z the sum of
-/// the squared eigenvalue differences, O_d the multiplication operator of
-/// descriptor d in the basis.
+/// with D the projected descriptors (k x p; each descriptor first divided by
+/// its area-weighted L2 norm), mu the eigenvalues, Z the sum of the squared
+/// eigenvalue differences, O_d = Phi^T A diag(d) Phi the multiplication
+/// operator of descriptor d in the basis. As in pyFM, the first column of C
+/// is not a variable: `C[:, 0] = (s sqrt(area_2 / area_1), 0, .., 0)` with
+/// `s = sign(phi1_0(0) phi2_0(0))`, the constant function to the constant
+/// function (with the basis' own signs).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FitOptions {
     /// Size k of the fitted map (k x k).
@@ -66,11 +72,34 @@ pub struct FitOptions {
     pub w_lap: f64,
     /// Weight of descriptor-operator commutativity.
     pub w_dcomm: f64,
+    /// How the energy is minimized.
+    pub solver: FitSolver,
+}
+
+/// The minimizer of the [`FitOptions`] energy.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitSolver {
+    /// pyFM's: L-BFGS-B (no bounds) from C = 0 but its fixed first column,
+    /// stopped by scipy's default tests (`LbfgsOptions::default()`). Those
+    /// stop short of the minimizer (|C - C*| ~ 1e-5), which moves ~0.1% of
+    /// the vertices of the pointwise maps; this reproduces the reference's
+    /// initial maps.
+    Lbfgs(LbfgsOptions),
+    /// The exact minimizer of the same (convex quadratic) energy, first
+    /// column fixed too: no tolerance to choose, independent of the start.
+    Exact,
+}
+
+impl Default for FitSolver {
+    fn default() -> Self {
+        FitSolver::Lbfgs(LbfgsOptions::default())
+    }
 }
 
 /// Options of [`from_landmarks`]; the defaults are the reference's
 /// initialization (WKS + landmark WKS, n_descr 100, subsample_step 5,
-/// w_descr 1, w_lap 1e-2, w_dcomm 1e-1, a 5 x 5 map).
+/// w_descr 1, w_lap 1e-2, w_dcomm 1e-1, a 5 x 5 map, pyFM's L-BFGS-B).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LandmarkInitOptions {
     /// The fit.
@@ -92,6 +121,7 @@ impl Default for LandmarkInitOptions {
                 w_descr: 1.0,
                 w_lap: 1e-2,
                 w_dcomm: 1e-1,
+                solver: FitSolver::default(),
             },
             min_landmarks: 3,
         }
@@ -432,122 +462,195 @@ fn multiplication_operator(
     phi.t().dot(&weighted)
 }
 
-/// The quadratic problem of [`FitOptions`] for C_12 (k x k): `G(C) = rhs`.
+/// The energy of [`FitOptions`] for C_12 (k x k), with pyFM's constraint on
+/// its first column (the constant functions correspond: `C[:, 0] =
+/// (c0, 0, .., 0)`, fixed).
 struct FitProblem {
     k: usize,
     w_descr: f64,
     w_lap: f64,
     w_dcomm: f64,
-    /// `D1 D1^T` (k x k).
-    d1_gram: Array2<f64>,
-    /// `w_descr D2 D1^T` (k x k).
-    rhs: Array2<f64>,
+    /// Projected descriptors of S1 (k x p).
+    d1: Array2<f64>,
+    /// Projected descriptors of S2 (k x p).
+    d2: Array2<f64>,
     /// Normalized squared eigenvalue differences, `[i, j] = (mu1_j - mu2_i)^2 / Z`.
     ev_sqdiff: Array2<f64>,
-    /// `(O1_d, O2_d)` per descriptor, both symmetric k x k.
+    /// `(O1_d, O2_d)` per descriptor, k x k each.
     ops: Vec<(Array2<f64>, Array2<f64>)>,
+    /// `C[0, 0]`: `sign(phi1_0(0) phi2_0(0)) sqrt(area_2 / area_1)`, pyFM's
+    /// map of the constant function whatever the signs of the first
+    /// eigenvectors.
+    c00: f64,
 }
 
 impl FitProblem {
-    /// The gradient's linear part `G(C)`; the gradient of the energy is
-    /// `G(C) - rhs`.
+    /// The start of the optimization and the value of the fixed column:
+    /// zeros but `C[0, 0] = c00` (pyFM's `get_x0(optinit="zeros")`).
+    fn x0(&self) -> Array2<f64> {
+        let mut c = Array2::<f64>::zeros((self.k, self.k));
+        c[[0, 0]] = self.c00;
+        c
+    }
+
+    /// The energy at C and its gradient with the first column zeroed
+    /// (pyFM's `energy_func_std` and `grad_energy_std`, term by term, so
+    /// that the relative-decrease stopping test sees the same values).
+    fn energy_and_gradient(&self, c: ArrayView2<'_, f64>) -> (f64, Array2<f64>) {
+        let mut energy = 0.0;
+        let mut grad = Array2::<f64>::zeros((self.k, self.k));
+        if self.w_descr > 0.0 {
+            let residual = c.dot(&self.d1) - &self.d2;
+            energy += self.w_descr * 0.5 * residual.iter().map(|v| v * v).sum::<f64>();
+            grad.scaled_add(self.w_descr, &residual.dot(&self.d1.t()));
+        }
+        if self.w_lap > 0.0 {
+            let weighted = &c * &self.ev_sqdiff;
+            energy += self.w_lap * 0.5 * (&weighted * &c).sum();
+            grad.scaled_add(self.w_lap, &weighted);
+        }
+        if self.w_dcomm > 0.0 {
+            let mut comm = 0.0;
+            for (o1, o2) in &self.ops {
+                // R = O2 C - C O1; E = |R|^2 / 2; dE/dC = O2^T R - R O1^T.
+                let r = o2.dot(&c) - c.dot(o1);
+                comm += 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+                grad.scaled_add(self.w_dcomm, &(o2.t().dot(&r) - r.dot(&o1.t())));
+            }
+            energy += self.w_dcomm * comm;
+        }
+        grad.column_mut(0).fill(0.0);
+        (energy, grad)
+    }
+
+    /// pyFM's solver: L-BFGS(-B, without bounds) from [`FitProblem::x0`].
+    fn solve_lbfgs(&self, opts: &LbfgsOptions) -> Result<Array2<f64>, MatchError> {
+        let k = self.k;
+        let x0 = self.x0();
+        let fg = |x: &[f64], g: &mut [f64]| {
+            let c = ArrayView2::from_shape((k, k), x).expect("k x k row-major");
+            let (e, grad) = self.energy_and_gradient(c);
+            g.copy_from_slice(grad.as_slice().expect("a fresh array is contiguous"));
+            e
+        };
+        let result = lbfgs::minimize(fg, x0.as_slice().expect("contiguous"), opts);
+        if result.x.iter().any(|v| !v.is_finite()) || !result.f.is_finite() {
+            return Err(MatchError::Spectral(fm_spectral::SpectralError::Numerical(
+                "the initial functional-map fit diverged (degenerate descriptors?)".into(),
+            )));
+        }
+        Ok(Array2::from_shape_vec((k, k), result.x).expect("k^2 values"))
+    }
+
+    /// The linear part of the gradient, `G(C)`: the full gradient (first
+    /// column included) is `G(C) - w_descr D2 D1^T`.
     fn apply(&self, c: &Array2<f64>) -> Array2<f64> {
-        let mut out = c.dot(&self.d1_gram) * self.w_descr;
+        let mut out = c.dot(&self.d1).dot(&self.d1.t()) * self.w_descr;
         out.zip_mut_with(&(c * &self.ev_sqdiff), |o, v| *o += self.w_lap * v);
         if self.w_dcomm > 0.0 {
             for (o1, o2) in &self.ops {
-                // R = O2 C - C O1; grad = O2^T R - R O1^T (both symmetric).
                 let r = o2.dot(c) - c.dot(o1);
-                out.scaled_add(self.w_dcomm, &(o2.dot(&r) - r.dot(o1)));
+                out.scaled_add(self.w_dcomm, &(o2.t().dot(&r) - r.dot(&o1.t())));
             }
         }
         out
     }
 
-    /// The diagonal of `G` (for Jacobi preconditioning).
-    fn diagonal(&self) -> Array2<f64> {
-        let k = self.k;
-        Array2::from_shape_fn((k, k), |(a, b)| {
-            let mut g = self.w_descr * self.d1_gram[[b, b]] + self.w_lap * self.ev_sqdiff[[a, b]];
-            if self.w_dcomm > 0.0 {
-                for (o1, o2) in &self.ops {
-                    let o2sq: f64 = o2.column(a).iter().map(|v| v * v).sum();
-                    let o1sq: f64 = o1.column(b).iter().map(|v| v * v).sum();
-                    g += self.w_dcomm * (o2sq + o1sq - 2.0 * o2[[a, a]] * o1[[b, b]]);
-                }
-            }
-            g
-        })
-    }
-
-    /// Minimize the (convex quadratic) energy: dense solve of the k^2 x k^2
-    /// normal equations for small k, preconditioned conjugate gradients
+    /// The exact minimizer over the free columns 1..k (the energy is a convex
+    /// quadratic): dense normal equations for small k, conjugate gradients
     /// otherwise.
-    fn solve(&self) -> Result<Array2<f64>, MatchError> {
+    fn solve_exact(&self) -> Result<Array2<f64>, MatchError> {
         let k = self.k;
-        let n = k * k;
-        if n <= 144 {
-            let mut g = faer::Mat::<f64>::zeros(n, n);
-            for col in 0..n {
-                let mut e = Array2::<f64>::zeros((k, k));
-                e[[col / k, col % k]] = 1.0;
-                let ge = self.apply(&e);
-                for (row, v) in ge.iter().enumerate() {
-                    g[(row, col)] = *v;
+        let fixed = self.x0();
+        // Right-hand side on the free entries: w_descr D2 D1^T - G(fixed).
+        let mut rhs = self.d2.dot(&self.d1.t()) * self.w_descr - self.apply(&fixed);
+        rhs.column_mut(0).fill(0.0);
+        let free: Vec<usize> = (0..k * k).filter(|i| i % k != 0).collect();
+        let apply_free = |p: &Array2<f64>| {
+            let mut out = self.apply(p);
+            out.column_mut(0).fill(0.0);
+            out
+        };
+        let unit = |entry: usize| {
+            let mut e = Array2::<f64>::zeros((k, k));
+            e[[entry / k, entry % k]] = 1.0;
+            e
+        };
+        let nf = free.len();
+        let free_part = if nf <= 144 {
+            let mut g = faer::Mat::<f64>::zeros(nf, nf);
+            for (col, &entry) in free.iter().enumerate() {
+                let ge = apply_free(&unit(entry));
+                for (row, &r) in free.iter().enumerate() {
+                    g[(row, col)] = ge[[r / k, r % k]];
                 }
             }
-            let b = faer::Mat::<f64>::from_fn(n, 1, |i, _| self.rhs[[i / k, i % k]]);
+            let b = faer::Mat::<f64>::from_fn(nf, 1, |i, _| rhs[[free[i] / k, free[i] % k]]);
             // G is symmetric positive semi-definite; a tiny ridge keeps the
             // solve well posed when a direction is unconstrained.
-            let scale = (0..n)
+            let scale = (0..nf)
                 .map(|i| g[(i, i)].abs())
                 .fold(0.0, f64::max)
                 .max(1e-300);
-            for i in 0..n {
+            for i in 0..nf {
                 g[(i, i)] += 1e-12 * scale;
             }
             let x = g.partial_piv_lu().solve(&b);
-            let c = Array2::from_shape_fn((k, k), |(i, j)| x[(i * k + j, 0)]);
-            if c.iter().any(|v| !v.is_finite()) {
-                return Err(MatchError::Spectral(fm_spectral::SpectralError::Numerical(
-                    "the initial functional-map fit is singular (degenerate descriptors?)".into(),
-                )));
+            let mut c = Array2::<f64>::zeros((k, k));
+            for (i, &entry) in free.iter().enumerate() {
+                c[[entry / k, entry % k]] = x[(i, 0)];
             }
-            return Ok(c);
-        }
-        let diag = self
-            .diagonal()
-            .mapv(|d| if d > 0.0 { 1.0 / d } else { 1.0 });
-        let mut x = Array2::<f64>::zeros((k, k));
-        let mut r = self.rhs.clone();
-        let mut z = &r * &diag;
-        let mut p = z.clone();
-        let mut rz: f64 = (&r * &z).sum();
-        let r0 = r.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
-        for _ in 0..(20 * n).max(100) {
-            let gp = self.apply(&p);
-            let pgp = (&p * &gp).sum();
-            if pgp <= 0.0 {
-                break;
+            c
+        } else {
+            let mut diag = Array2::<f64>::zeros((k, k));
+            for &entry in &free {
+                let d = apply_free(&unit(entry))[[entry / k, entry % k]];
+                diag[[entry / k, entry % k]] = if d > 0.0 { 1.0 / d } else { 1.0 };
             }
-            let alpha = rz / pgp;
-            x.scaled_add(alpha, &p);
-            r.scaled_add(-alpha, &gp);
-            if r.iter().map(|v| v * v).sum::<f64>().sqrt() <= 1e-12 * r0 {
-                break;
-            }
-            z = &r * &diag;
-            let rz_new = (&r * &z).sum();
-            p = &z + &(&p * (rz_new / rz));
-            rz = rz_new;
-        }
-        if x.iter().any(|v| !v.is_finite()) {
+            conjugate_gradients(apply_free, &rhs, &diag, (20 * nf).max(100))
+        };
+        let c = free_part + fixed;
+        if c.iter().any(|v| !v.is_finite()) {
             return Err(MatchError::Spectral(fm_spectral::SpectralError::Numerical(
-                "the initial functional-map fit diverged (degenerate descriptors?)".into(),
+                "the initial functional-map fit is singular (degenerate descriptors?)".into(),
             )));
         }
-        Ok(x)
+        Ok(c)
     }
+}
+
+/// Jacobi-preconditioned conjugate gradients for `G(x) = rhs` (G symmetric
+/// positive semi-definite on the entries where `inv_diag` is nonzero).
+fn conjugate_gradients(
+    apply: impl Fn(&Array2<f64>) -> Array2<f64>,
+    rhs: &Array2<f64>,
+    inv_diag: &Array2<f64>,
+    max_iterations: usize,
+) -> Array2<f64> {
+    let mut x = Array2::<f64>::zeros(rhs.raw_dim());
+    let mut r = rhs.clone();
+    let mut z = &r * inv_diag;
+    let mut p = z.clone();
+    let mut rz: f64 = (&r * &z).sum();
+    let r0 = r.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
+    for _ in 0..max_iterations {
+        let gp = apply(&p);
+        let pgp = (&p * &gp).sum();
+        if pgp <= 0.0 {
+            break;
+        }
+        let alpha = rz / pgp;
+        x.scaled_add(alpha, &p);
+        r.scaled_add(-alpha, &gp);
+        if r.iter().map(|v| v * v).sum::<f64>().sqrt() <= 1e-12 * r0 {
+            break;
+        }
+        z = &r * inv_diag;
+        let rz_new = (&r * &z).sum();
+        p = &z + &(&p * (rz_new / rz));
+        rz = rz_new;
+    }
+    x
 }
 
 /// Fit C_12 (k x k) from the descriptors of `shape_1` to those of
@@ -558,6 +661,19 @@ fn fit_fmap(
     landmarks: Option<(&[usize], &[usize])>,
     fit: &FitOptions,
 ) -> Result<Array2<f64>, MatchError> {
+    let problem = fit_problem(shape_1, shape_2, landmarks, fit)?;
+    match &fit.solver {
+        FitSolver::Lbfgs(opts) => problem.solve_lbfgs(opts),
+        FitSolver::Exact => problem.solve_exact(),
+    }
+}
+
+fn fit_problem(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    landmarks: Option<(&[usize], &[usize])>,
+    fit: &FitOptions,
+) -> Result<FitProblem, MatchError> {
     let k = fit.fmap_size;
     check_k(shape_1, shape_2, k)?;
     let descriptor_k = fit.descriptor_k.unwrap_or(k);
@@ -603,97 +719,132 @@ fn fit_fmap(
     } else {
         Vec::new()
     };
-    let problem = FitProblem {
+    let area = |shape: &Shape| shape.mass().iter().sum::<f64>();
+    let sign = (phi_1[[0, 0]] * phi_2[[0, 0]]).signum();
+    Ok(FitProblem {
         k,
         w_descr: fit.w_descr,
         w_lap: fit.w_lap,
         w_dcomm: fit.w_dcomm,
-        d1_gram: red_1.dot(&red_1.t()),
-        rhs: red_2.dot(&red_1.t()) * fit.w_descr,
+        d1: red_1,
+        d2: red_2,
         ev_sqdiff,
         ops,
-    };
-    problem.solve()
+        c00: sign * (area(shape_2) / area(shape_1)).sqrt(),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn random_sym(k: usize, seed: u64) -> Array2<f64> {
+    fn random_matrix(rows: usize, cols: usize, seed: u64) -> Array2<f64> {
         let mut state = seed;
-        let mut next = || {
+        Array2::from_shape_fn((rows, cols), |_| {
             state = state
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
-        let a = Array2::from_shape_fn((k, k), |_| next());
+        })
+    }
+
+    fn random_sym(k: usize, seed: u64) -> Array2<f64> {
+        let a = random_matrix(k, k, seed);
         &a + &a.t()
     }
 
     fn problem(k: usize) -> FitProblem {
-        let d1 = Array2::from_shape_fn((k, 3 * k), |(i, j)| ((i * 7 + j * 3) % 11) as f64 - 5.0);
-        let d2 = Array2::from_shape_fn((k, 3 * k), |(i, j)| ((i * 5 + j * 2) % 7) as f64 - 3.0);
+        let d1 = random_matrix(k, 3 * k, 1);
+        let d2 = random_matrix(k, 3 * k, 2);
         let ev = Array2::from_shape_fn((k, k), |(i, j)| ((i as f64) - (j as f64)).powi(2) / 10.0);
         FitProblem {
             k,
             w_descr: 1.0,
             w_lap: 1e-2,
             w_dcomm: 1e-1,
-            d1_gram: d1.dot(&d1.t()),
-            rhs: d2.dot(&d1.t()),
+            d1,
+            d2,
             ev_sqdiff: ev,
             ops: (0..4)
-                .map(|s| (random_sym(k, s), random_sym(k, 100 + s)))
+                .map(|s| (random_sym(k, 10 + s), random_sym(k, 100 + s)))
                 .collect(),
+            c00: -1.0,
         }
     }
 
-    fn energy(p: &FitProblem, c: &Array2<f64>) -> f64 {
-        // E(C) = 1/2 <C, G(C)> - <C, rhs> (+ const): the gradient is G(C) - rhs.
-        0.5 * (c * &p.apply(c)).sum() - (c * &p.rhs).sum()
+    fn grad_norm(p: &FitProblem, c: &Array2<f64>) -> f64 {
+        let (_, g) = p.energy_and_gradient(c.view());
+        g.iter().map(|v| v * v).sum::<f64>().sqrt()
     }
 
     #[test]
-    fn the_fit_solution_zeroes_the_gradient_and_minimizes() {
-        for k in [5, 14] {
-            // 25 unknowns take the dense path, 196 the conjugate gradients.
-            let p = problem(k);
-            let c = p.solve().unwrap();
-            let grad = p.apply(&c) - &p.rhs;
-            let g = grad.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let r = p.rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
-            assert!(g <= 1e-8 * r, "k={k}: gradient {g} vs rhs {r}");
-            let e0 = energy(&p, &c);
-            for s in 0..5 {
-                let dc = random_sym(k, 1000 + s) * 1e-3;
-                assert!(energy(&p, &(&c + &dc)) >= e0 - 1e-12, "k={k}");
-            }
-        }
-    }
-
-    #[test]
-    fn the_operator_is_symmetric() {
-        let p = problem(6);
-        let a = random_sym(6, 7) + Array2::from_shape_fn((6, 6), |(i, j)| (i * j) as f64);
-        let b = random_sym(6, 8);
-        let lhs = (&a * &p.apply(&b)).sum();
-        let rhs = (&b * &p.apply(&a)).sum();
-        assert!((lhs - rhs).abs() < 1e-9 * lhs.abs().max(1.0));
-    }
-
-    #[test]
-    fn the_diagonal_matches_the_operator() {
+    fn the_gradient_matches_finite_differences_off_the_first_column() {
         let p = problem(5);
-        let d = p.diagonal();
-        for a in 0..5 {
-            for b in 0..5 {
-                let mut e = Array2::<f64>::zeros((5, 5));
-                e[[a, b]] = 1.0;
-                let g = p.apply(&e)[[a, b]];
-                assert!((g - d[[a, b]]).abs() < 1e-10 * g.abs().max(1.0));
+        let c = random_matrix(5, 5, 77);
+        let (_, g) = p.energy_and_gradient(c.view());
+        let h = 1e-6;
+        for i in 0..5 {
+            for j in 0..5 {
+                let mut plus = c.clone();
+                plus[[i, j]] += h;
+                let mut minus = c.clone();
+                minus[[i, j]] -= h;
+                let fd = (p.energy_and_gradient(plus.view()).0
+                    - p.energy_and_gradient(minus.view()).0)
+                    / (2.0 * h);
+                let expected = if j == 0 { 0.0 } else { fd };
+                assert!(
+                    (g[[i, j]] - expected).abs() < 1e-6 * fd.abs().max(1.0),
+                    "[{i},{j}]: {} vs {expected}",
+                    g[[i, j]]
+                );
             }
+        }
+    }
+
+    #[test]
+    fn the_exact_fit_zeroes_the_free_gradient_and_keeps_the_first_column() {
+        for k in [5, 14] {
+            // 20 free unknowns take the dense path, 182 the conjugate gradients.
+            let p = problem(k);
+            let c = p.solve_exact().unwrap();
+            assert_eq!(c[[0, 0]], -1.0, "k={k}");
+            assert!(c.column(0).iter().skip(1).all(|&v| v == 0.0), "k={k}");
+            let g = grad_norm(&p, &c);
+            let scale = grad_norm(&p, &p.x0());
+            assert!(g <= 1e-8 * scale, "k={k}: gradient {g} vs {scale} at x0");
+            let e0 = p.energy_and_gradient(c.view()).0;
+            for s in 0..5 {
+                let mut dc = random_matrix(k, k, 1000 + s) * 1e-3;
+                dc.column_mut(0).fill(0.0);
+                assert!(
+                    p.energy_and_gradient((&c + &dc).view()).0 >= e0 - 1e-12,
+                    "k={k}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn lbfgs_stops_near_the_exact_fit() {
+        for k in [5, 14] {
+            let p = problem(k);
+            let exact = p.solve_exact().unwrap();
+            let lbfgs = p.solve_lbfgs(&LbfgsOptions::default()).unwrap();
+            assert_eq!(lbfgs[[0, 0]], -1.0);
+            assert!(lbfgs.column(0).iter().skip(1).all(|&v| v == 0.0));
+            let gap = (&lbfgs - &exact).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let size = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(gap < 1e-2 * size, "k={k}: |C_lbfgs - C_exact| = {gap}");
+            // Tight tolerances reach the exact minimizer.
+            let tight = LbfgsOptions {
+                factr: 0.0,
+                pgtol: 1e-13,
+                ..Default::default()
+            };
+            let lbfgs = p.solve_lbfgs(&tight).unwrap();
+            let gap = (&lbfgs - &exact).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(gap < 1e-8 * size, "k={k}: tight gap {gap}");
         }
     }
 }

@@ -8,6 +8,8 @@
 //!   `shells`) and TOML overrides;
 //! - [`init`]: initial maps (landmarks, WKS descriptors, a given map, the
 //!   blurred ground truth for evaluation);
+//! - [`lbfgs`]: L-BFGS with L-BFGS-B's steps and stopping rules (the
+//!   reference fits its initial functional maps with it);
 //! - [`solver`]: one configurable solver for ZoomOut, Discrete Optimization
 //!   and the smooth method.
 //!
@@ -32,6 +34,7 @@ pub mod config;
 mod embedding;
 mod error;
 pub mod init;
+pub mod lbfgs;
 pub mod shape;
 pub mod solver;
 
