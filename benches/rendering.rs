@@ -1,5 +1,5 @@
 //! The software rasterizer and the colour transfer that feeds it, on the
-//! bundled pair (`fixtures/pair`, about 2.6K vertices each) with its
+//! bundled pair (`fixtures/pair`) with its
 //! ground-truth map: one front view of the source, and the source | target
 //! pair in a `front,back` grid (what `fm render` draws), at 800 x 600 and
 //! 1600 x 1200 with the default options (2 x 2 supersampling); the position
