@@ -1,8 +1,9 @@
 //! The software rasterizer and the colour transfer that feeds it, on the
 //! bundled pair (`fixtures/pair`) with its ground-truth map: one front view
-//! of the source, and the source | target pair in a `front,back` grid (what `fm render` draws), at 800 x 600 and
-//! 1600 x 1200 with the default options (2 x 2 supersampling); the position
-//! colours of the source and their push / pull along the map.
+//! of the source, and the source | target pair in a `front,back` grid (what
+//! `fm render` draws), at 800 x 600 and 1600 x 1200 with the default options
+//! (2 x 2 supersampling); the position colours of the source and their push /
+//! pull along the map.
 //!
 //! `cargo bench --bench rendering` (`-- --quick` for a short run; add
 //! `RAYON_NUM_THREADS=1` for single-thread figures: the cells of a grid are
