@@ -100,6 +100,11 @@ impl Default for FitSolver {
 /// Options of [`from_landmarks`]; the defaults are the reference's
 /// initialization (WKS + landmark WKS, n_descr 100, subsample_step 5,
 /// w_descr 1, w_lap 1e-2, w_dcomm 1e-1, a 5 x 5 map, pyFM's L-BFGS-B).
+/// With shapes built on the intrinsic-Delaunay Laplacian (as the reference's
+/// `process(intrinsic=True)`), the maps equal the reference's initial maps on
+/// the shared FAUST_r and lion -> cat pairs; on the cotan Laplacian they
+/// differ on 0.1-0.2% of the FAUST_r vertices and much more on TOSCA and
+/// lion -> cat, where the 5 x 5 fit is ill-conditioned.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LandmarkInitOptions {
     /// The fit.

@@ -123,3 +123,29 @@ fn the_exact_minimizer_nearly_reproduces_the_reference_init() {
     );
     assert!(a12 >= 0.99 && a21 >= 0.99, "{a12:.4} {a21:.4}");
 }
+
+#[test]
+fn the_init_does_not_depend_on_the_eigenvector_signs() {
+    // Flipping basis functions changes C to S2 C S1 and the fixed C[0, 0]
+    // through sign(phi1_0(0) phi2_0(0)); the pointwise maps must not change.
+    let s1 = shape("data/faust_r/tr_reg_041.off");
+    let s2 = shape("data/faust_r/tr_reg_051.off");
+    let landmarks = read_landmarks(&shared(
+        "reference/maps/faust_r_tr_reg_041_tr_reg_051_landmarks.txt",
+    ));
+    let opts = LandmarkInitOptions::default();
+    let base = init::from_landmarks(&s1, &s2, &landmarks, &opts).unwrap();
+    let (mut f1, mut f2) = (s1.clone(), s2.clone());
+    for j in [1, 3] {
+        f1.basis.vectors.column_mut(j).mapv_inplace(|v| -v);
+    }
+    for j in [0, 2] {
+        f2.basis.vectors.column_mut(j).mapv_inplace(|v| -v);
+    }
+    let flipped = init::from_landmarks(&f1, &f2, &landmarks, &opts).unwrap();
+    let (a12, a21) = (
+        fraction_equal(&base.p2p_12, &flipped.p2p_12),
+        fraction_equal(&base.p2p_21, &flipped.p2p_21),
+    );
+    assert!(a12 >= 0.999 && a21 >= 0.999, "{a12} {a21}");
+}
