@@ -8,7 +8,7 @@
 //!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
 //!   clean-up (unreferenced vertices, largest component, centering, unit area);
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
-//! - [`laplacian`]: cotangent and intrinsic-Delaunay Laplacians;
+//! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
 //!   geometry, for tests, examples and benches;

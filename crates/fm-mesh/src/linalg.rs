@@ -29,7 +29,7 @@ pub fn to_faer(a: &ArrayView2<'_, f64>) -> faer::Mat<f64> {
 /// A faer view of a sprs matrix stored in CSC order (no copy).
 ///
 /// Panics if `m` is in CSR storage; every sparse matrix this project
-/// produces is CSC (see [`crate::laplacian`]). Use [`csc`] to convert.
+/// produces is CSC (see [`crate::laplacian`](mod@crate::laplacian)). Use [`csc`] to convert.
 pub fn faer_sparse_view(m: &CsMat<f64>) -> SparseColMatRef<'_, usize, f64> {
     assert!(m.is_csc(), "faer_sparse_view needs CSC storage");
     let symbolic = SymbolicSparseColMatRef::new_checked(

@@ -62,8 +62,8 @@ pub enum Step {
 /// A preprocessed mesh and the record needed to map results back.
 ///
 /// Coordinates: `processed = (original + translation) * scale` for every
-/// kept vertex, i.e. `processed_xyz = (original_mesh.vertices()[original_ids[i]]
-/// + translation) * scale` (up to rounding). Without centering `translation`
+/// kept vertex, i.e. `processed_xyz = (original_mesh.vertices()[original_ids[i]] +
+/// translation) * scale` (up to rounding). Without centering `translation`
 /// is 0; without scaling `scale` is 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Preprocessed {

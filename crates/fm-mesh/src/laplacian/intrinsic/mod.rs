@@ -3,12 +3,12 @@
 //! package builds it (`mesh_laplacian(verts, faces, mollify_factor=1e-5)`,
 //! i.e. geometry-central's `buildTuftedLaplacian`):
 //!
-//! 1. [mollify](mollify) the edge lengths, so zero-area faces become thin
+//! 1. mollify (`mollify.rs`) the edge lengths, so zero-area faces become thin
 //!    but valid triangles;
-//! 2. build the [tufted cover](tufted): every face twice, glued into a
+//! 2. build the tufted cover (`tufted.rs`): every face twice, glued into a
 //!    closed, oriented, edge-manifold surface even when the mesh has
 //!    boundaries or non-manifold edges;
-//! 3. [flip](flip) its edges intrinsically (lengths only, vertices fixed)
+//! 3. flip (`flip.rs`) its edges intrinsically (lengths only, vertices fixed)
 //!    until it is Delaunay: every cotan weight is then non-negative;
 //! 4. take the cotan Laplacian of the result and halve it (stiffness and
 //!    mass), because the cover is a double cover.
