@@ -95,7 +95,7 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
         assert!(demo_dir.join(name).is_file(), "fm-demo/{name} is missing");
         assert!(stdout.contains(name), "the report names {name}");
     }
-    let n = 2562;
+    let n = 2636;
     let count_lines = |name: &str| {
         std::fs::read_to_string(demo_dir.join(name))
             .unwrap()

@@ -42,8 +42,8 @@ fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
 fn info_reports_a_closed_single_component_mesh() {
     let out = fm(&["info", &repo("fixtures/pair/creature_a.off"), "--json"]);
     let v = json(&out);
-    assert_eq!(v["vertices"], 2562);
-    assert_eq!(v["faces"], 5120);
+    assert_eq!(v["vertices"], 2636);
+    assert_eq!(v["faces"], 5268);
     assert_eq!(v["components"], 1);
     assert_eq!(v["boundary_loops"], 0);
     assert_eq!(v["non_manifold_edges"], 0);

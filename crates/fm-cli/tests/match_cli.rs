@@ -38,7 +38,7 @@ fn lines(path: &Path) -> Vec<usize> {
 const FAST: &str = "preset = 'dirichlet'\nk_init = 10\nstep = 5\nnit = 2\nn_inner = 2\n";
 
 /// creature_b with three extra vertices that no face uses, appended: an
-/// asymmetric pair (2562 -> 2565 vertices) whose target loses vertices in
+/// asymmetric pair (2636 -> 2639 vertices) whose target loses vertices in
 /// preprocessing.
 fn target_with_unreferenced(dir: &Path) -> String {
     let text = std::fs::read_to_string(repo("fixtures/pair/creature_b.off")).unwrap();
@@ -111,9 +111,9 @@ fn writes_maps_in_original_ids_for_an_asymmetric_pair() {
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["preset"], "dirichlet");
     assert_eq!(summary["config"]["nit"], 2);
-    assert_eq!(summary["vertices"]["source"], 2562);
-    assert_eq!(summary["vertices"]["target"], 2565);
-    assert_eq!(summary["vertices"]["target_processed"], 2562);
+    assert_eq!(summary["vertices"]["source"], 2636);
+    assert_eq!(summary["vertices"]["target"], 2639);
+    assert_eq!(summary["vertices"]["target_processed"], 2636);
     assert_eq!(summary["iterations"].as_array().unwrap().len(), 3 * 2);
     for stage in ["load", "init", "solve", "write"] {
         assert!(
@@ -129,15 +129,15 @@ fn writes_maps_in_original_ids_for_an_asymmetric_pair() {
 
     let src_to_tgt = lines(&out_dir.join("src_to_tgt.txt"));
     let tgt_to_src = lines(&out_dir.join("tgt_to_src.txt"));
-    assert_eq!(src_to_tgt.len(), 2562);
+    assert_eq!(src_to_tgt.len(), 2636);
     assert!(
-        src_to_tgt.iter().all(|&j| j < 2562),
+        src_to_tgt.iter().all(|&j| j < 2636),
         "dropped target vertices are never an image"
     );
-    assert_eq!(tgt_to_src.len(), 2565);
-    assert!(tgt_to_src.iter().all(|&i| i < 2562));
+    assert_eq!(tgt_to_src.len(), 2639);
+    assert!(tgt_to_src.iter().all(|&i| i < 2636));
     // Each dropped vertex maps as its nearest kept vertex does.
-    for (extra, kept) in [(2562, 0), (2563, 1), (2564, 2)] {
+    for (extra, kept) in [(2636, 0), (2637, 1), (2638, 2)] {
         assert_eq!(tgt_to_src[extra], tgt_to_src[kept]);
     }
     let fmap: Vec<Vec<f64>> = std::fs::read_to_string(out_dir.join("fmap_12.txt"))
@@ -234,10 +234,10 @@ fn bad_inputs_fail_with_a_message_and_write_nothing() {
         &["--landmarks", &lm_range, "--config", &fast, "-k", "30"],
         "out of range",
     );
-    let lm_target = write(d, "lm_target.txt", "0 0\n1 1\n2 2562\n");
+    let lm_target = write(d, "lm_target.txt", "0 0\n1 1\n2 2636\n");
     run(
         &["--landmarks", &lm_target, "--config", &fast, "-k", "30"],
-        "lm_target.txt:3: target vertex 2562",
+        "lm_target.txt:3: target vertex 2636",
     );
     let lm_few = write(d, "lm_few.txt", "0 0\n1 1\n0 0\n");
     run(
@@ -267,9 +267,9 @@ fn bad_inputs_fail_with_a_message_and_write_nothing() {
     let short_map = write(d, "short.txt", &"0\n".repeat(100));
     run(
         &["--init-map", &short_map, "--config", &fast, "-k", "30"],
-        "100 ids but the source mesh has 2562",
+        "100 ids but the source mesh has 2636",
     );
-    let mut ids = vec!["0"; 2562];
+    let mut ids = vec!["0"; 2636];
     ids[7] = "7000";
     let bad_map = write(d, "bad_id.txt", &(ids.join("\n") + "\n"));
     run(

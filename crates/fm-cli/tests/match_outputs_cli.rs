@@ -68,13 +68,13 @@ fn match_with_ground_truth_colors_and_render() {
     ] {
         assert!(m[key].is_number(), "metrics.{key} missing: {m}");
     }
-    assert_eq!(m["n_gt_points"], 2562);
+    assert_eq!(m["n_gt_points"], 2636);
     let coverage = m["coverage"].as_f64().unwrap();
     assert!(coverage > 0.0 && coverage <= 100.0);
 
     let (mesh, colors) = fm_mesh::io::read_mesh_with_colors(&out.join("tgt_colored.ply")).unwrap();
-    assert_eq!(mesh.n_vertices(), 2562);
-    assert_eq!(colors.unwrap().len(), 2562);
+    assert_eq!(mesh.n_vertices(), 2636);
+    assert_eq!(colors.unwrap().len(), 2636);
     let image = fm_eval::viz::read_png(&png).unwrap();
     assert_eq!((image.width(), image.height()), (1200, 1200));
 }

@@ -100,7 +100,7 @@ fn bundled_fixture_pair_reads() {
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/pair"));
     let a = read_mesh(&dir.join("creature_a.off")).unwrap();
     let b = read_mesh(&dir.join("creature_b.off")).unwrap();
-    assert_eq!(a.n_vertices(), 2562);
-    assert_eq!(b.n_vertices(), 2562);
+    assert_eq!(a.n_vertices(), 2636);
+    assert_eq!(b.n_vertices(), 2636);
     assert_eq!(a.n_faces(), b.n_faces());
 }
