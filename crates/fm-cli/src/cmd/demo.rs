@@ -187,25 +187,25 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     .map_err(viz_error)?;
     viz::write_png(&pair_png, &image).map_err(viz_error)?;
     // Per source vertex, the mean error of its ground-truth pairs.
-    let mut sums = vec![(0.0, 0usize); mesh_a.n_vertices()];
-    for (&(a, _), &e) in gt.as_pairs().iter().zip(&errors) {
-        sums[a].0 += e;
-        sums[a].1 += 1;
-    }
-    let vertex_errors: Vec<f64> = sums
-        .iter()
-        .map(|&(s, n)| if n > 0 { s / n as f64 } else { f64::NAN })
-        .collect();
+    let vertex_errors =
+        viz::plot::vertex_errors(mesh_a.n_vertices(), gt.as_pairs(), &errors).map_err(viz_error)?;
     let error_colors = viz::error_colors(&vertex_errors, ERROR_COLOR_MAX);
     let path_errors_ply = out.join("src_errors.ply");
     fm_mesh::io::write_mesh(&path_errors_ply, &mesh_a, Some(&error_colors))?;
     let errors_png = out.join("errors.png");
-    let image = viz::render_grid(
-        &[(&mesh_a, &error_colors)],
-        &views,
-        600,
-        1200,
-        &viz::RenderOptions::default(),
+    // The same picture as `fm eval --plot-mesh`: views side by side, colour bar.
+    let image = viz::plot::render_error_map(
+        &mesh_a,
+        &vertex_errors,
+        &viz::plot::ErrorMapOptions {
+            views: views.to_vec(),
+            color_max: ERROR_COLOR_MAX,
+            title: format!(
+                "creature_a: error of each vertex (mean {:.2})",
+                fm_eval::metrics::mean(&errors)
+            ),
+            ..viz::plot::ErrorMapOptions::default()
+        },
     )
     .map_err(viz_error)?;
     viz::write_png(&errors_png, &image).map_err(viz_error)?;
@@ -429,10 +429,10 @@ fn nearest_landmark_labels(mesh: &fm_mesh::TriMesh, landmarks: &[(usize, usize)]
 
 /// A stage message on stderr (stdout stays clean for --json).
 fn progress(start: &Instant, stage: &str) {
-    eprintln!(
+    crate::output::note(&format!(
         "fm demo: [{:5.1} s] {stage}...",
         start.elapsed().as_secs_f64()
-    );
+    ));
 }
 
 fn match_error(e: fm_match::MatchError) -> CliError {
