@@ -1,5 +1,5 @@
 //! Initialization, shapes and the solver's input checks on the bundled
-//! creature mesh (2562 vertices) with small bases.
+//! creature mesh (a few thousand vertices) with small bases.
 
 mod common;
 
@@ -174,7 +174,8 @@ fn gt_blur_keeps_the_identity_and_blurs_a_real_ground_truth() {
         init::gt_blur(&s, &s, Some(&identity), None, 31),
         Err(MatchError::BasisTooSmall { .. })
     ));
-    // The bundled non-isometric pair: a coarser blur loses more of the truth.
+    // The bundled pair (a re-posed, near-isometric copy): a coarser blur
+    // loses more of the truth.
     let b = shape(read(&repo("fixtures/pair/creature_b.off")), 30);
     let gt_12 = read_map(&repo("fixtures/pair/gt_a_to_b.txt"));
     let gt_21 = inverse(&gt_12);
