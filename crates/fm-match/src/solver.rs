@@ -25,7 +25,7 @@ use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
 use fm_energies::spectral::{
     block_energy, primal_block, spectral_blocks_21, stack_blocks, EmbeddingBlock,
 };
-use fm_spectral::knn::nearest_neighbors_with_hint;
+use fm_spectral::knn::{nearest_neighbors_with_memory, SearchMemory};
 use fm_spectral::maps::PrecisePointMap;
 use fm_spectral::projection::{precise_map_from_embeddings, PreciseOptions};
 use ndarray::{Array2, ArrayView2};
@@ -188,8 +188,9 @@ type NamedEnergies = Vec<(&'static str, f64)>;
 /// spectral blocks (`c_ba` k x k from `p2p_ab`, `c_ab`) and the primal block
 /// of `y_ab` (n_a x 3), queried in the narrower equivalent embedding of
 /// [`crate::embedding`] with the `previous` map as the search's hint (same
-/// answer, tighter pruning from the start). Also returns each block's
-/// energy at the new map.
+/// answer, tighter pruning from the start) and this direction's `memory`
+/// of the search's partitions (same answer, less partitioning). Also
+/// returns each block's energy at the new map.
 #[allow(clippy::too_many_arguments)]
 fn update_direction(
     config: &SolverConfig,
@@ -199,6 +200,7 @@ fn update_direction(
     y_ab: Option<ArrayView2<'_, f64>>,
     gamma: Option<f64>,
     previous: &[usize],
+    memory: &mut SearchMemory,
 ) -> Result<(Vec<usize>, NamedEnergies), MatchError> {
     let k = side.phi_a.ncols();
     let coefficients =
@@ -206,11 +208,12 @@ fn update_direction(
     let primal = primal_blocks(config, side, y_ab, gamma)?;
     let embedding = reduced_embeddings(&coefficients, &primal, side.phi_b, side.phi_a)?;
     let hint = config.knn.warm_start.then_some(previous);
-    let p2p = nearest_neighbors_with_hint(
+    let p2p = nearest_neighbors_with_memory(
         embedding.emb_b.view(),
         embedding.emb_a.view(),
         hint,
         &config.knn.options(),
+        memory,
     )?;
     let mut energies = if embedding.stacked {
         stacked_block_energies(&coefficients, &embedding, &p2p)
@@ -310,6 +313,7 @@ pub fn solve(
     let mut y_12: Option<Array2<f64>> = None;
     let mut y_21: Option<Array2<f64>> = None;
     let mut last_blocks = None;
+    let (mut memory_12, mut memory_21) = (SearchMemory::new(), SearchMemory::new());
     let mut iterations = Vec::with_capacity(ks.len() * config.n_inner);
 
     for (outer, &k) in ks.iter().enumerate() {
@@ -402,6 +406,7 @@ pub fn solve(
                         y_12_view,
                         gamma,
                         &p2p_12,
+                        &mut memory_12,
                     )
                 },
                 || {
@@ -413,6 +418,7 @@ pub fn solve(
                         y_21_view,
                         gamma,
                         &p2p_21,
+                        &mut memory_21,
                     )
                 },
             );

@@ -6,7 +6,8 @@
 
 use fm_spectral::knn::{
     nearest_neighbors, nearest_neighbors_with, nearest_neighbors_with_distances,
-    nearest_neighbors_with_hint, squared_distance, KnnOptions, Precision, Strategy,
+    nearest_neighbors_with_hint, nearest_neighbors_with_memory, squared_distance, KnnOptions,
+    Precision, SearchMemory, Strategy,
 };
 use fm_spectral::SpectralError;
 use ndarray::{s, Array2, ArrayView2};
@@ -210,6 +211,59 @@ fn manifold_d60_pruned_equals_brute_force() {
 #[test]
 fn manifold_d180_pruned_equals_brute_force() {
     check_manifold(180, (40, 50), (45, 50));
+}
+
+/// One memory across a sequence of searches like a solver's: slowly moving
+/// embeddings of the same width (the remembered partitions are reused), a
+/// wider one, an unrelated one (they no longer fit), other row counts, and
+/// the first one again: every answer is the brute force's.
+#[test]
+fn a_search_memory_never_changes_the_answers() {
+    let base_1 = torus_embedding(40, 40, 0.0, 24, 5, 0.0);
+    let base_2 = torus_embedding(45, 40, 0.21, 24, 5, 0.01);
+    let mut steps: Vec<(String, Array2<f64>, Array2<f64>)> = (0..4)
+        .map(|t| {
+            let drift = 0.02 * t as f64;
+            let moved_1 = &base_1 + &torus_embedding(40, 40, 0.0, 24, 9, 0.0).mapv(|v| v * drift);
+            let moved_2 = &base_2 + &torus_embedding(45, 40, 0.21, 24, 9, 0.0).mapv(|v| v * drift);
+            (format!("drift {drift}"), moved_1, moved_2)
+        })
+        .collect();
+    steps.push((
+        "wider".into(),
+        torus_embedding(40, 40, 0.0, 30, 5, 0.0),
+        torus_embedding(45, 40, 0.21, 30, 5, 0.01),
+    ));
+    steps.push((
+        "unrelated".into(),
+        torus_embedding(40, 40, 0.3, 30, 77, 0.05),
+        torus_embedding(45, 40, 0.0, 30, 78, 0.05),
+    ));
+    steps.push((
+        "other sizes".into(),
+        torus_embedding(30, 40, 0.0, 30, 5, 0.0),
+        torus_embedding(35, 40, 0.21, 30, 5, 0.01),
+    ));
+    steps.push(("first again".into(), base_1.clone(), base_2.clone()));
+    let opts = options(Strategy::Pruned);
+    let mut memory = SearchMemory::new();
+    let mut previous: Option<Vec<usize>> = None;
+    for (what, emb_1, emb_2) in &steps {
+        let (expected, _) = brute(emb_1.view(), emb_2.view());
+        let hint = previous
+            .as_ref()
+            .filter(|p| p.len() == emb_2.nrows() && p.iter().all(|&i| i < emb_1.nrows()));
+        let got = nearest_neighbors_with_memory(
+            emb_1.view(),
+            emb_2.view(),
+            hint.map(|h| h.as_slice()),
+            &opts,
+            &mut memory,
+        )
+        .unwrap();
+        assert_eq!(got, expected, "{what}");
+        previous = Some(got);
+    }
 }
 
 /// Quantized coordinates: many exact duplicates among the rows of emb_1 and

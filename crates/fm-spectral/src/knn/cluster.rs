@@ -57,7 +57,6 @@ impl Clusters {
     /// Partition the rows of `rows` (at least one) into clusters of
     /// exactly `leaf_rows` rows, except the last one (fewer).
     pub(super) fn build(rows: &RowMatrix, leaf_rows: usize) -> Self {
-        let d = rows.ncols;
         let leaf_rows = leaf_rows.max(1);
         let mut order: Vec<u32> = (0..rows.nrows as u32).collect();
         let sizes = split(&Guide::new(rows), &mut order, leaf_rows);
@@ -66,6 +65,70 @@ impl Clusters {
         for s in &sizes {
             starts.push(starts.last().copied().unwrap_or(0) + s);
         }
+        Self::from_partition(rows, order, starts)
+    }
+
+    /// [`Clusters::build`], or the partition remembered in `memory` when it
+    /// covers the same rows with the same leaf size and its balls are still
+    /// nearly as tight (relative to the spread of the rows) as when it was
+    /// built: the point sets of consecutive solver iterations move little,
+    /// and centers and radii cost one pass over the rows where the
+    /// partition costs several. Only the pruning depends on the partition,
+    /// never the answers. A new partition replaces the remembered one.
+    pub(super) fn build_reusing(
+        rows: &RowMatrix,
+        leaf_rows: usize,
+        memory: &mut Option<Partition>,
+    ) -> Self {
+        let leaf_rows = leaf_rows.max(1);
+        if let Some(m) = memory.as_mut() {
+            if m.nrows == rows.nrows && m.leaf_rows == leaf_rows {
+                let clusters = Self::from_partition(rows, m.order.clone(), m.starts.clone());
+                let tightness = clusters.tightness(rows);
+                // With other columns (the next spectral size) the tightness
+                // itself shifts, so only a partition that is no looser than
+                // its reference is kept, and becomes the reference of the
+                // new width (never a looser one: no drift).
+                let same_width = m.ncols == rows.ncols;
+                let slack = if same_width { REUSE_SLACK } else { 1.0 };
+                if tightness <= slack * m.tightness {
+                    if !same_width {
+                        m.ncols = rows.ncols;
+                        m.tightness = tightness;
+                    }
+                    return clusters;
+                }
+            }
+        }
+        let clusters = Self::build(rows, leaf_rows);
+        *memory = Some(Partition {
+            order: clusters.order.clone(),
+            starts: clusters.starts.clone(),
+            nrows: rows.nrows,
+            ncols: rows.ncols,
+            leaf_rows,
+            tightness: clusters.tightness(rows),
+        });
+        clusters
+    }
+
+    /// Mean ball radius over the root-mean-square distance of the rows to
+    /// their mean (0 when all rows are equal): how well the partition fits.
+    fn tightness(&self, rows: &RowMatrix) -> f64 {
+        let spread = root_mean_square_spread(rows);
+        let mean_radius = self.radii.iter().sum::<f64>() / self.radii.len().max(1) as f64;
+        if spread > 0.0 {
+            mean_radius / spread
+        } else {
+            0.0
+        }
+    }
+
+    /// The clusters `order[starts[c]..starts[c + 1]]` with their centers
+    /// and radii computed from `rows`.
+    fn from_partition(rows: &RowMatrix, order: Vec<u32>, starts: Vec<usize>) -> Self {
+        let d = rows.ncols;
+        let sizes: Vec<usize> = starts.windows(2).map(|w| w[1] - w[0]).collect();
         let rel = relative_margin(d);
         let mut centers = vec![0.0; sizes.len() * d];
         let mut radii = vec![0.0; sizes.len()];
@@ -113,6 +176,43 @@ impl Clusters {
     /// All radii (see [`Clusters::radius`]).
     pub(super) fn radii(&self) -> &[f64] {
         &self.radii
+    }
+}
+
+/// A reused partition may have balls up to this factor looser (relative
+/// to the spread) than when it was built before it is rebuilt.
+const REUSE_SLACK: f64 = 1.25;
+
+/// A partition of the rows of a point set, remembered by a
+/// [`super::SearchMemory`] for the next search.
+#[derive(Debug, Clone)]
+pub(super) struct Partition {
+    order: Vec<u32>,
+    starts: Vec<usize>,
+    nrows: usize,
+    ncols: usize,
+    leaf_rows: usize,
+    /// [`Clusters::tightness`] when it was built.
+    tightness: f64,
+}
+
+multiversion! {
+    /// `sqrt(mean_i |x_i - mean|^2)` over the rows.
+    fn root_mean_square_spread(rows: &RowMatrix) -> f64 {
+        let n = rows.nrows.max(1) as f64;
+        let mut mean = vec![0.0; rows.ncols];
+        for row in rows.data.chunks_exact(rows.ncols.max(1)) {
+            for (m, x) in mean.iter_mut().zip(row) {
+                *m += x;
+            }
+        }
+        mean.iter_mut().for_each(|m| *m /= n);
+        let total: f64 = rows
+            .data
+            .chunks_exact(rows.ncols.max(1))
+            .map(|row| dist2(row, &mean))
+            .sum();
+        (total / n).sqrt()
     }
 }
 

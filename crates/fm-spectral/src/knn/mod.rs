@@ -157,6 +157,38 @@ pub fn nearest_neighbors_with_hint(
     Ok(search(emb_1, emb_2, prev_p2p_21, options)?.0)
 }
 
+/// What a search leaves for the next one on similar point sets (the ball
+/// partitions of the pruned search, for the same numbers of rows and
+/// columns): a solver that calls [`nearest_neighbors_with_memory`] on
+/// embeddings that move a little from one iteration to the next skips most
+/// of the partitioning. Results never depend on it. Memory `O(n1 + n2)`.
+#[derive(Debug, Clone, Default)]
+pub struct SearchMemory {
+    data: Option<cluster::Partition>,
+    queries: Option<cluster::Partition>,
+}
+
+impl SearchMemory {
+    /// An empty memory (the first search partitions from scratch).
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// [`nearest_neighbors_with_hint`] that reuses, and updates, the ball
+/// partitions kept in `memory` (same exact p2p_21, n2 entries, whatever
+/// the memory holds; a partition is rebuilt when the sizes differ or its
+/// balls have become loose).
+pub fn nearest_neighbors_with_memory(
+    emb_1: ArrayView2<'_, f64>,
+    emb_2: ArrayView2<'_, f64>,
+    prev_p2p_21: Option<&[usize]>,
+    options: &KnnOptions,
+    memory: &mut SearchMemory,
+) -> Result<Vec<usize>, SpectralError> {
+    Ok(search_with(emb_1, emb_2, prev_p2p_21, options, memory)?.0)
+}
+
 /// [`nearest_neighbors_with`], also returning for each row j of `emb_2` its
 /// [`squared_distance`] to the chosen row of `emb_1` (both vectors have n2
 /// entries).
@@ -168,12 +200,23 @@ pub fn nearest_neighbors_with_distances(
     search(emb_1, emb_2, None, options)
 }
 
-/// Validation and the choice of [`Strategy`].
+/// [`search_with`] without a memory.
 fn search(
     emb_1: ArrayView2<'_, f64>,
     emb_2: ArrayView2<'_, f64>,
     hint: Option<&[usize]>,
     options: &KnnOptions,
+) -> Result<(Vec<usize>, Vec<f64>), SpectralError> {
+    search_with(emb_1, emb_2, hint, options, &mut SearchMemory::default())
+}
+
+/// Validation and the choice of [`Strategy`].
+fn search_with(
+    emb_1: ArrayView2<'_, f64>,
+    emb_2: ArrayView2<'_, f64>,
+    hint: Option<&[usize]>,
+    options: &KnnOptions,
+    memory: &mut SearchMemory,
 ) -> Result<(Vec<usize>, Vec<f64>), SpectralError> {
     check_embeddings(&emb_1, &emb_2, "nearest_neighbors")?;
     let (n1, n2, d) = (emb_1.nrows(), emb_2.nrows(), emb_1.ncols());
@@ -218,7 +261,7 @@ fn search(
     };
     Ok(match mode {
         Some(fallback) if pruned::bounds_are_safe(&rows_1, &rows_2) => {
-            pruned::pruned_nearest(&rows_1, &rows_2, hint, options, fallback)
+            pruned::pruned_nearest(&rows_1, &rows_2, hint, options, fallback, memory)
         }
         _ => brute::gemm_nearest(&rows_1, &rows_2, options),
     })

@@ -23,10 +23,10 @@
 use super::brute::{
     effective_precision, gemm_block, gemm_nearest, ErrorModel, GemmScalar, ScanBounds,
 };
-use super::cluster::{self, Clusters, ABSOLUTE_MARGIN};
+use super::cluster::{self, Clusters, Partition, ABSOLUTE_MARGIN};
 use super::kernel::{ball_within_reach, scan_ball, QueryTile, LANES, PAD_ID, ROWS};
 use super::simd::multiversion;
-use super::{squared_distance, KnnOptions, Precision, RowMatrix};
+use super::{squared_distance, KnnOptions, Precision, RowMatrix, SearchMemory};
 use rayon::prelude::*;
 
 /// What to do when pruning turns out not to pay.
@@ -81,26 +81,24 @@ fn cluster_sizes(options: &KnnOptions) -> (usize, usize) {
 }
 
 /// p2p and exact squared distances (n2 entries each) for validated inputs
-/// with [`bounds_are_safe`]; `hint` has n2 entries below n1.
+/// with [`bounds_are_safe`]; `hint` has n2 entries below n1. The ball
+/// partitions come from and go to `memory` (pruning only).
 pub(super) fn pruned_nearest(
     rows_1: &RowMatrix,
     rows_2: &RowMatrix,
     hint: Option<&[usize]>,
     options: &KnnOptions,
     fallback: Fallback,
+    memory: &mut SearchMemory,
 ) -> (Vec<usize>, Vec<f64>) {
-    match effective_precision(options.precision, rows_1, rows_2) {
+    let precision = effective_precision(options.precision, rows_1, rows_2);
+    match precision {
         Precision::F64 => {
-            pruned_typed::<f64>(rows_1, rows_2, hint, options, fallback, Precision::F64)
+            pruned_typed::<f64>(rows_1, rows_2, hint, options, fallback, precision, memory)
         }
-        Precision::F32Rerank => pruned_typed::<f32>(
-            rows_1,
-            rows_2,
-            hint,
-            options,
-            fallback,
-            Precision::F32Rerank,
-        ),
+        Precision::F32Rerank => {
+            pruned_typed::<f32>(rows_1, rows_2, hint, options, fallback, precision, memory)
+        }
     }
 }
 
@@ -111,8 +109,10 @@ struct Balls {
 }
 
 impl Balls {
-    fn new(rows: &RowMatrix, max_rows: usize) -> Self {
-        let clusters = Clusters::build(rows, max_rows);
+    /// The balls of `rows`, reusing the partition in `memory` when it still
+    /// fits (see [`Clusters::build_reusing`]).
+    fn new(rows: &RowMatrix, max_rows: usize, memory: &mut Option<Partition>) -> Self {
+        let clusters = Clusters::build_reusing(rows, max_rows, memory);
         let center_norms = (0..clusters.len())
             .map(|c| cluster::dot(clusters.center(c), clusters.center(c)))
             .collect();
@@ -230,17 +230,18 @@ fn pruned_typed<T: GemmScalar>(
     options: &KnnOptions,
     fallback: Fallback,
     precision: Precision,
+    memory: &mut SearchMemory,
 ) -> (Vec<usize>, Vec<f64>) {
     let d = rows_1.ncols;
     let (n1, n2) = (rows_1.nrows, rows_2.nrows);
     let (data_rows, query_rows) = cluster_sizes(options);
-    let data_balls = Balls::new(rows_1, data_rows);
+    let data_balls = Balls::new(rows_1, data_rows, &mut memory.data);
     if fallback == Fallback::WhenUnprofitable && data_balls.overlap() > MAX_OVERLAP {
         // Balls that overlap each other are scanned together whatever the
         // queries: the data is too spread out (high intrinsic dimension).
         return gemm_nearest(rows_1, rows_2, options);
     }
-    let query_balls = Balls::new(rows_2, query_rows);
+    let query_balls = Balls::new(rows_2, query_rows, &mut memory.queries);
     let scan = ScanBounds::new(&ErrorModel::new(d, precision));
     let norms_2 = rows_2.sq_norms();
     let index = DataIndex::<T>::new(rows_1, data_balls, &scan);
