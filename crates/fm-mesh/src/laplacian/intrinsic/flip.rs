@@ -7,6 +7,13 @@
 //! al. 2001); the tolerance keeps rounding from flipping cocircular quads
 //! back and forth, and the flip budget turns any numerical surprise into an
 //! error instead of a hang.
+//!
+//! The queue is geometry-central's (`flipToDelaunay` in `simple_idt.cpp`):
+//! first every edge in index order, then, after each flip, the four edges
+//! of the new quad not yet queued, starting after the flipped edge's first
+//! halfedge `2e` (which a flip keeps). Where several triangulations are
+//! Delaunay the order decides which one is found, so with the cover's edges
+//! numbered as geometry-central numbers them the result is the same.
 
 use super::halfedge::HalfedgeTriangulation;
 use crate::MeshError;

@@ -9,7 +9,12 @@
 //!    closed, oriented, edge-manifold surface even when the mesh has
 //!    boundaries or non-manifold edges;
 //! 3. flip (`flip.rs`) its edges intrinsically (lengths only, vertices fixed)
-//!    until it is Delaunay: every cotan weight is then non-negative;
+//!    until it is Delaunay: every cotan weight is then non-negative. Where
+//!    several triangulations are Delaunay (cocircular points, common on
+//!    mirror-symmetric meshes, whose isosceles trapezoids across the mirror
+//!    plane are cyclic), the one found depends on the order of the flips; the
+//!    cover numbers its edges as geometry-central does and the flips visit
+//!    them in the same queue order, so that the same one is found;
 //! 4. take the cotan Laplacian of the result and halve it (stiffness and
 //!    mass), because the cover is a double cover.
 //!
@@ -35,12 +40,12 @@ pub const DEFAULT_MOLLIFY_FACTOR: f64 = 1e-5;
 
 /// An edge is flipped when its cotan weight `(cot a + cot b) / 2` is below
 /// minus this. Cotan weights are scale free, so this is an absolute bound on
-/// how negative a weight of the result can be. geometry-central uses 1e-6;
-/// 1e-9 still sits far above the rounding error of mollified triangles
-/// (about 1e-13 at the default factor) and brings the remaining negative
-/// weights that much closer to 0. The two choices only differ on nearly
-/// cocircular quads, where the Laplacian barely depends on the diagonal.
-pub const DELAUNAY_TOLERANCE: f64 = 1e-9;
+/// how negative a weight of the result can be. It is geometry-central's
+/// (`flipToDelaunay`'s `delaunayEPS`), so that edges with weights between
+/// `-1e-6` and 0 stay unflipped there and here alike: on nearly cocircular
+/// quads either diagonal is Delaunay, and the lumped masses depend on which
+/// one is kept.
+pub const DELAUNAY_TOLERANCE: f64 = 1e-6;
 
 /// Flip budget per edge of the cover. Delaunay flipping of real meshes needs
 /// far fewer flips than edges; the budget exists to turn a numerical cycle

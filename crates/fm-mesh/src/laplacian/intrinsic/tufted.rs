@@ -12,7 +12,7 @@
 
 use super::edges::MeshEdges;
 use super::halfedge::HalfedgeTriangulation;
-use crate::geometry::{cross, dot, norm, sub};
+use crate::geometry::{cross, dot, sub};
 use crate::TriMesh;
 
 /// Cover face of the front copy of face `f` (same corners as `f`).
@@ -29,6 +29,17 @@ fn back(f: usize) -> usize {
 /// The tufted cover of `mesh`: `2 #F` faces (face `f`'s copies are cover faces
 /// `2f` and `2f + 1`), `3 #F` edges, each with the length of the mesh edge it
 /// covers (`edge_lengths`, one per edge of `edges`).
+///
+/// The cover's edges are numbered, and each edge's first halfedge (`2e`)
+/// chosen, as geometry-central's `buildIntrinsicTuftedCover` numbers them,
+/// because the flips visit edges in that order and, where several
+/// triangulations are Delaunay (cocircular quads, e.g. isosceles trapezoids
+/// across the mirror plane of a symmetric mesh), the order decides which one
+/// comes out. geometry-central numbers the mesh edges by first appearance in
+/// the face list; around each mesh edge it glues the face copies pairwise
+/// (in its angular order), the first `k - 1` pairs becoming new edges
+/// appended after all mesh edges and the last pair keeping the mesh edge's
+/// number.
 pub(crate) fn tufted_cover(
     mesh: &TriMesh,
     edges: &MeshEdges,
@@ -44,46 +55,80 @@ pub(crate) fn tufted_cover(
         .flat_map(|&[a, b, c]| [[a, b, c], [a, c, b]])
         .collect();
     let mut halfedge_of_slot = vec![usize::MAX; 3 * n_faces];
-    let mut length = Vec::with_capacity(3 * faces.len());
+    let n_cover_edges = 3 * faces.len();
+    let mut length = vec![0.0; n_cover_edges];
 
-    let mut around: Vec<Page> = Vec::new();
-    for (e, (&[u, v], &edge_length)) in edges.endpoints.iter().zip(edge_lengths).enumerate() {
+    // Sides of an edge are listed in face order, so `sides(e)[0]` is the
+    // edge's first appearance in the face list.
+    let first_slot = |e: usize| {
+        let s = edges.sides(e)[0];
+        3 * s.face + s.side
+    };
+    let mut by_appearance: Vec<usize> = (0..edges.endpoints.len()).collect();
+    by_appearance.sort_unstable_by_key(|&e| first_slot(e));
+
+    let mut next_new_edge = edges.endpoints.len();
+    let mut pages: Vec<Page> = Vec::new();
+    let mut siblings: Vec<usize> = Vec::new();
+    for (mesh_edge_id, &e) in by_appearance.iter().enumerate() {
         let sides = edges.sides(e);
         let k = sides.len();
-        // Exact ties in angle (duplicate faces) are broken as geometry-central
-        // breaks them, so that duplicates are glued as robust_laplacian glues
-        // them: it lists an edge's faces as first, last, ..., second (in face
-        // order) and stably sorts them clockwise about the direction of the
-        // first one's side.
-        let first_runs_uv = faces[sides[0].face][sides[0].side] == u;
-        around.clear();
-        around.extend(sides.iter().enumerate().map(|(m, s)| {
+        // geometry-central's edge runs along its first side, u -> v.
+        let (u, v) = (
+            faces[sides[0].face][sides[0].side],
+            faces[sides[0].face][(sides[0].side + 1) % 3],
+        );
+        // Its sibling cycle lists the sides first, last, ..., second, each
+        // followed by its back copy; the edge's halfedge starts as the first.
+        pages.clear();
+        siblings.clear();
+        for m in 0..k {
+            let s = sides[if m == 0 { 0 } else { k - m }];
             let front_slot = 3 * front(s.face) + s.side;
             let back_slot = 3 * back(s.face) + (2 - s.side);
-            let listed = if m == 0 { 0 } else { k - m } as i64;
             let (slot_uv, slot_vu) = if faces[s.face][s.side] == u {
                 (front_slot, back_slot)
             } else {
                 (back_slot, front_slot)
             };
-            Page {
+            pages.push(Page {
                 slot_uv,
                 slot_vu,
                 apex: faces[s.face][(s.side + 2) % 3],
-                tie: if first_runs_uv { -listed } else { listed },
-            }
-        }));
-        if k >= 3 {
-            sort_around_edge(positions, u, v, &mut around);
+            });
+            siblings.extend([front_slot, back_slot]);
         }
-        // Going counter-clockwise around u -> v from face i to face i + 1 sweeps
-        // one wedge: face i's copy running u -> v has its normal towards it,
-        // and face i + 1's copy running v -> u too, so those two are glued.
+        let mut edge_halfedge = siblings[0];
+        sort_around_edge(positions, u, v, &mut pages);
+        // Face i's copy running v -> u is glued to face i + 1's copy running
+        // u -> v (the two copies facing the wedge between the faces).
         for i in 0..k {
-            let cover_edge = length.len();
-            halfedge_of_slot[around[i].slot_uv] = 2 * cover_edge;
-            halfedge_of_slot[around[(i + 1) % k].slot_vu] = 2 * cover_edge + 1;
-            length.push(edge_length);
+            let (a, b) = (pages[i].slot_vu, pages[(i + 1) % k].slot_uv);
+            let (cover_edge, first, second) = if i + 1 < k {
+                // A new edge, with halfedge `a`; the mesh edge keeps the first
+                // of its remaining siblings, in cycle order from its halfedge.
+                let at = siblings
+                    .iter()
+                    .position(|&h| h == edge_halfedge)
+                    .unwrap_or(0);
+                if let Some(&h) = siblings[at..]
+                    .iter()
+                    .chain(&siblings[..at])
+                    .find(|&&h| h != a && h != b)
+                {
+                    edge_halfedge = h;
+                }
+                siblings.retain(|&h| h != a && h != b);
+                next_new_edge += 1;
+                (next_new_edge - 1, a, b)
+            } else if edge_halfedge == b {
+                (mesh_edge_id, b, a)
+            } else {
+                (mesh_edge_id, a, b)
+            };
+            halfedge_of_slot[first] = 2 * cover_edge;
+            halfedge_of_slot[second] = 2 * cover_edge + 1;
+            length[cover_edge] = edge_lengths[e];
         }
     }
 
@@ -111,7 +156,8 @@ pub(crate) fn tufted_cover(
     }
 }
 
-/// One face around an edge, as the two slots of its copies.
+/// One face around an edge u -> v, as the two slots of its copies.
+#[derive(Clone, Copy)]
 struct Page {
     /// The slot of the copy whose side runs u -> v.
     slot_uv: usize,
@@ -119,38 +165,56 @@ struct Page {
     slot_vu: usize,
     /// The face's vertex off the edge.
     apex: usize,
-    /// Order among faces at exactly the same angle.
-    tie: i64,
 }
 
-/// Sort the faces around edge u -> v counter-clockwise (right-handed about
-/// u -> v) by the direction of their apex. Zero-area faces have no direction;
-/// they get angle 0 (any place in the cycle gives a valid cover).
-fn sort_around_edge(positions: &[[f64; 3]], u: usize, v: usize, around: &mut [Page]) {
-    let d = sub(positions[v], positions[u]);
-    let d_norm = norm(d);
-    let axis = if d_norm > 0.0 {
-        [d[0] / d_norm, d[1] / d_norm, d[2] / d_norm]
-    } else {
-        [1.0, 0.0, 0.0]
+/// Sort the faces around edge u -> v clockwise about u -> v: by decreasing
+/// counter-clockwise angle of their apex, measured exactly as
+/// geometry-central measures it (its `buildTangentBasis` frame) and sorted as
+/// its `std::sort` sorts these short lists (libstdc++ insertion sort), so that
+/// the first face, which decides the edge numbering, is the same. A face
+/// without a direction (zero area, or a zero-length edge) gets a NaN angle,
+/// which never compares greater; any place in the cycle gives a valid cover.
+fn sort_around_edge(positions: &[[f64; 3]], u: usize, v: usize, pages: &mut [Page]) {
+    let normalized = |x: [f64; 3]| {
+        let r = 1.0 / (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        [x[0] * r, x[1] * r, x[2] * r]
     };
-    let helper = if axis[0].abs() > 0.9 {
+    let axis = normalized(sub(positions[v], positions[u]));
+    let helper = if dot([1.0, 0.0, 0.0], axis).abs() > 0.9 {
         [0.0, 1.0, 0.0]
     } else {
         [1.0, 0.0, 0.0]
     };
-    let x = cross(helper, axis);
-    let y = cross(axis, x);
-    let angle = |page: &Page| {
-        let r = sub(positions[page.apex], positions[u]);
-        let a = dot(y, r).atan2(dot(x, r));
-        if a.is_finite() {
-            a
+    let x = normalized(cross(helper, axis));
+    let y = normalized(cross(axis, x));
+    let angles: Vec<f64> = pages
+        .iter()
+        .map(|page| {
+            let r = normalized(sub(positions[page.apex], positions[u]));
+            dot(y, r).atan2(dot(x, r))
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..pages.len()).collect();
+    let comes_before = |p: usize, q: usize| angles[p] > angles[q];
+    // libstdc++'s __insertion_sort: an element larger than the first goes
+    // straight to the front, others move left while larger than their
+    // neighbour.
+    for i in 1..order.len() {
+        let item = order[i];
+        if comes_before(item, order[0]) {
+            order.copy_within(0..i, 1);
+            order[0] = item;
         } else {
-            0.0
+            let mut j = i;
+            while comes_before(item, order[j - 1]) {
+                order[j] = order[j - 1];
+                j -= 1;
+            }
+            order[j] = item;
         }
-    };
-    around.sort_by(|p, q| angle(p).total_cmp(&angle(q)).then(p.tie.cmp(&q.tie)));
+    }
+    let sorted: Vec<Page> = order.iter().map(|&i| pages[i]).collect();
+    pages.copy_from_slice(&sorted);
 }
 
 #[cfg(test)]
@@ -192,6 +256,41 @@ mod tests {
             assert_eq!(t.n_edges(), 3 * mesh.n_faces());
             check_closed_oriented(&t);
         }
+    }
+
+    #[test]
+    fn edges_are_numbered_as_geometry_central_numbers_them() {
+        // A unit square split along 1-2. Mesh edges by first appearance in
+        // the face list: {0,1}, {1,2}, {2,0}, {1,3}, {3,2}; the interior edge
+        // {1,2} needs a second cover edge, appended as edge 5.
+        let vertices = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ];
+        let mesh = TriMesh::new(vertices, vec![[0, 1, 2], [2, 1, 3]]).unwrap();
+        let edges = MeshEdges::new(mesh.faces());
+        let t = tufted_cover(&mesh, &edges, &vec![1.0; edges.endpoints.len()]);
+        check_closed_oriented(&t);
+        let ends = |e: usize| {
+            let (a, b) = (t.tail[2 * e], t.tail[2 * e + 1]);
+            [a.min(b), a.max(b)]
+        };
+        let all: Vec<[usize; 2]> = (0..t.n_edges()).map(ends).collect();
+        assert_eq!(all, vec![[0, 1], [1, 2], [0, 2], [1, 3], [2, 3], [1, 2]]);
+        // A boundary edge's first halfedge is its first side, in the front copy.
+        assert_eq!((t.tail[0], t.face[0]), (0, front(0)));
+        // About 1 -> 2, with geometry-central's frame (x = +z, y = (1, 1, 0) /
+        // sqrt 2), face 1's apex (vertex 3) is at +90 degrees and face 0's
+        // (vertex 0) at -90: sorted by decreasing angle, face 1 comes first,
+        // so the first pair (face 1's copy running 2 -> 1, its front, and
+        // face 0's running 1 -> 2, its front) is the new edge 5, with face
+        // 1's side as its first halfedge, and edge 1 keeps the back copies.
+        assert_eq!((t.face[10], t.face[11]), (front(1), front(0)));
+        let mut back_faces = [t.face[2], t.face[3]];
+        back_faces.sort();
+        assert_eq!(back_faces, [back(0), back(1)]);
     }
 
     #[test]
