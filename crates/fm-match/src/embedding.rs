@@ -186,32 +186,66 @@ pub(crate) fn reduced_embeddings(
     let sqrt_s: Vec<f64> = (0..k).map(|i| svd.S()[i].max(0.0).sqrt()).collect();
     let left = Array2::from_shape_fn((k, k), |(i, j)| svd.U()[(i, j)] * sqrt_s[j]);
     let right = Array2::from_shape_fn((k, k), |(i, j)| svd.V()[(i, j)] * sqrt_s[j]);
-    let u = matmul_nn(phi_a, left.view());
-    let v = matmul_nn(phi_b, right.view());
+    // Both embeddings are written in place, row-major, columns
+    // [spectral (k), primal, t (1)]: no intermediate n-sized copies.
+    let primal_width = p_b.ncols();
+    let width = k + primal_width + 1;
+    let mut emb_b = Array2::<f64>::zeros((n_b, width));
+    let mut emb_a = Array2::<f64>::zeros((n_a, width));
+    matmul_into(&mut emb_b, phi_b, right.view());
+    matmul_into(&mut emb_a, phi_a, left.view());
     // |phi_b[i] M_b|^2 = phi_b[i] (M_b M_b^T) phi_b[i]^T.
     let gram_b = matmul_nn(m_b.view(), m_b.t());
     let projected = matmul_nn(phi_b, gram_b.view());
-    let full_sq: Vec<f64> = projected
+    let excess: Vec<f64> = projected
         .rows()
         .into_iter()
         .zip(phi_b.rows())
-        .map(|(p, f)| p.dot(&f))
+        .zip(emb_b.rows())
+        .map(|((p, f), v)| {
+            let v = v.slice(ndarray::s![..k]);
+            p.dot(&f) - v.dot(&v)
+        })
         .collect();
-    let v_sq: Vec<f64> = v.rows().into_iter().map(|r| r.dot(&r)).collect();
-    let shift = full_sq
-        .iter()
-        .zip(&v_sq)
-        .map(|(f, v)| v - f)
-        .fold(0.0f64, f64::max);
-    let t = Array2::from_shape_fn((n_b, 1), |(i, _)| {
-        (full_sq[i] - v_sq[i] + shift).max(0.0).sqrt()
-    });
-    let zero = Array2::<f64>::zeros((n_a, 1));
+    let shift = excess.iter().fold(0.0f64, |m, &e| m.max(-e));
+    for ((mut row, primal), e) in emb_b.rows_mut().into_iter().zip(p_b.rows()).zip(&excess) {
+        row.slice_mut(ndarray::s![k..k + primal_width])
+            .assign(&primal);
+        row[width - 1] = (e + shift).max(0.0).sqrt();
+    }
+    for (mut row, primal) in emb_a.rows_mut().into_iter().zip(p_a.rows()) {
+        row.slice_mut(ndarray::s![k..k + primal_width])
+            .assign(&primal);
+    }
     Ok(QueryEmbedding {
-        emb_b: concatenate(Axis(1), &[v.view(), p_b.view(), t.view()]).expect("equal rows"),
-        emb_a: concatenate(Axis(1), &[u.view(), p_a.view(), zero.view()]).expect("equal rows"),
+        emb_b,
+        emb_a,
         stacked: false,
     })
+}
+
+/// `out[:, ..b.ncols()] = a b` for a row-major `out` with at least
+/// `b.ncols()` columns (the others untouched), written in place.
+fn matmul_into(out: &mut Array2<f64>, a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) {
+    let (rows, width) = out.dim();
+    let cols = b.ncols();
+    debug_assert!(cols <= width && a.nrows() == rows && out.is_standard_layout());
+    let slice = out.as_slice_mut().expect("a fresh standard-layout array");
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    // (faer 0.24's `from_row_major_slice_with_stride_mut` builds the
+    // column-major view instead: go through the transpose.)
+    let target = faer::MatMut::from_column_major_slice_with_stride_mut(slice, cols, rows, width)
+        .transpose_mut();
+    matmul(
+        target,
+        Accum::Replace,
+        faer_view(&a),
+        faer_view(&b),
+        1.0,
+        Par::Seq,
+    );
 }
 
 /// The energy of each coefficient block at `p2p_ab` (n_a entries) read from
