@@ -4,23 +4,32 @@
 //! symbolic analysis.
 
 use crate::EnergyError;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Mat, Side};
+use faer::{Conj, Mat, Side};
 use fm_mesh::linalg::{faer_view, to_ndarray};
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
 
 /// A factored n x n SPD matrix (both triangles stored, the lower one read).
+///
+/// The factor's values and the factorization's workspace are allocated
+/// once and reused by every refactorization (RHM refactors at every step;
+/// fresh buffers of that size cost page faults each time). The arithmetic
+/// is that of faer's `Llt::try_new_with_symbolic` and `solve_in_place`.
 pub(crate) struct SparseSpd {
     what: &'static str,
     pattern: SymbolicSparseColMat<usize>,
     base: Vec<f64>,
     values: Vec<f64>,
     diagonal_positions: Vec<usize>,
-    symbolic: SymbolicLlt<usize>,
-    llt: Llt<usize, f64>,
+    symbolic: SymbolicCholesky<usize>,
+    factor: Vec<f64>,
+    workspace: MemBuffer,
+    par: faer::Par,
 }
 
 impl SparseSpd {
@@ -64,19 +73,56 @@ impl SparseSpd {
             )));
         }
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let symbolic = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower).map_err(|e| {
-            EnergyError::Numerical(format!("{what}: symbolic Cholesky failed ({e:?})"))
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| EnergyError::Numerical(format!("{what}: symbolic Cholesky failed ({e:?})")))?;
+        let par = faer::get_global_parallelism();
+        let workspace = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| {
+            EnergyError::Numerical(format!("{what}: workspace allocation failed ({e:?})"))
         })?;
-        let llt = factor(what, &symbolic, &pattern, &base)?;
-        Ok(SparseSpd {
+        let mut spd = SparseSpd {
             what,
             pattern,
             values: base.clone(),
             base,
             diagonal_positions,
+            factor: vec![0.0; symbolic.len_val()],
             symbolic,
-            llt,
-        })
+            workspace,
+            par,
+        };
+        spd.factor_values()?;
+        Ok(spd)
+    }
+
+    /// Factor the matrix of `self.values` into `self.factor`.
+    fn factor_values(&mut self) -> Result<(), EnergyError> {
+        let mat = SparseColMatRef::new(self.pattern.as_ref(), &self.values);
+        self.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut self.factor,
+                mat,
+                Side::Lower,
+                Default::default(),
+                self.par,
+                MemStack::new(&mut self.workspace),
+                Default::default(),
+            )
+            .map_err(|e| {
+                EnergyError::Numerical(format!(
+                    "{}: the system matrix is not positive definite ({e:?}); check that every vertex \
+                     has positive area, the weights are > 0 and the mesh was preprocessed (no isolated vertices)",
+                    self.what
+                ))
+            })?;
+        Ok(())
     }
 
     /// Refactor (numerically only, reusing the symbolic analysis) the matrix
@@ -86,14 +132,23 @@ impl SparseSpd {
         for (&pos, &d) in self.diagonal_positions.iter().zip(extra) {
             self.values[pos] += d;
         }
-        self.llt = factor(self.what, &self.symbolic, &self.pattern, &self.values)?;
-        Ok(())
+        self.factor_values()
     }
 
     /// Solve `M x = rhs` for the current matrix; `rhs` n x c, returns n x c.
     pub(crate) fn solve(&self, rhs: ArrayView2<f64>) -> Result<Array2<f64>, EnergyError> {
         let mut x: Mat<f64> = faer_view(&rhs).to_owned();
-        self.llt.solve_in_place(x.as_mut());
+        // The solve's scratch is one n x c block: small next to the factor.
+        let mut scratch = MemBuffer::new(
+            self.symbolic
+                .solve_in_place_scratch::<f64>(x.ncols(), self.par),
+        );
+        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
+            Conj::No,
+            x.as_mut(),
+            self.par,
+            MemStack::new(&mut scratch),
+        );
         let out = to_ndarray(x.as_ref());
         if let Some(v) = out.iter().find(|v| !v.is_finite()) {
             return Err(EnergyError::Numerical(format!(
@@ -103,21 +158,6 @@ impl SparseSpd {
         }
         Ok(out)
     }
-}
-
-fn factor(
-    what: &str,
-    symbolic: &SymbolicLlt<usize>,
-    pattern: &SymbolicSparseColMat<usize>,
-    values: &[f64],
-) -> Result<Llt<usize, f64>, EnergyError> {
-    let mat = SparseColMatRef::new(pattern.as_ref(), values);
-    Llt::try_new_with_symbolic(symbolic.clone(), mat, Side::Lower).map_err(|e| {
-        EnergyError::Numerical(format!(
-            "{what}: the system matrix is not positive definite ({e:?}); check that every vertex \
-             has positive area, the weights are > 0 and the mesh was preprocessed (no isolated vertices)"
-        ))
-    })
 }
 
 /// The triplets of a sprs CSC matrix `w` (all stored entries).
