@@ -105,11 +105,18 @@ pub(crate) fn finite(what: &str, a: &ArrayView2<'_, f64>) -> Result<(), EnergyEr
 
 /// `Pi a`: row `j` of the result is row `map[j]` of `a` (indices checked by the caller).
 pub(crate) fn gather_rows(a: ArrayView2<'_, f64>, map: &[usize]) -> Array2<f64> {
-    let mut out = Array2::zeros((map.len(), a.ncols()));
-    for (mut row, &src) in out.rows_mut().into_iter().zip(map) {
-        row.assign(&a.row(src));
+    // Contiguous rows (a basis truncated to k columns has them) are copied
+    // as slices: several times faster than row-by-row assignment.
+    let c = a.ncols();
+    let mut data = Vec::with_capacity(map.len() * c);
+    for &src in map {
+        let row = a.row(src);
+        match row.as_slice() {
+            Some(values) => data.extend_from_slice(values),
+            None => data.extend(row.iter().copied()),
+        }
     }
-    out
+    Array2::from_shape_vec((map.len(), c), data).expect("map.len() rows of c values")
 }
 
 /// Each row `j` of `a` multiplied by `w[j]`.

@@ -15,12 +15,15 @@ use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
 
-/// `tr(Y^T W Y)` for `y` n x 3 (W n x n CSC).
+/// `tr(Y^T W Y)` for `y` n x c (W n x n CSC).
 pub(crate) fn dirichlet_value(stiffness: &CsMat<f64>, y: ArrayView2<f64>) -> f64 {
     let mut total = 0.0;
     for (col, column) in stiffness.outer_iterator().enumerate() {
+        let y_col = y.row(col);
         for (row, &w) in column.iter() {
-            total += w * y.row(row).dot(&y.row(col));
+            let y_row = y.row(row);
+            let dot: f64 = y_row.iter().zip(y_col.iter()).map(|(a, b)| a * b).sum();
+            total += w * dot;
         }
     }
     total
@@ -33,8 +36,12 @@ pub(crate) fn weighted_sq_distance(a: ArrayView2<f64>, b: ArrayView2<f64>, weigh
         .zip(b.rows())
         .zip(weights)
         .map(|((ra, rb), &w)| {
-            let d = &ra - &rb;
-            w * d.dot(&d)
+            let sq: f64 = ra
+                .iter()
+                .zip(rb.iter())
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum();
+            w * sq
         })
         .sum()
 }

@@ -196,22 +196,25 @@ pub(super) struct Partition {
     tightness: f64,
 }
 
+/// Rows of the sample that estimates the spread of a point set.
+const SPREAD_SAMPLE: usize = 512;
+
 multiversion! {
-    /// `sqrt(mean_i |x_i - mean|^2)` over the rows.
+    /// `sqrt(mean_i |x_i - mean|^2)` over an evenly spread sample of at
+    /// most about [`SPREAD_SAMPLE`] rows (a normalizer of the radii only).
     fn root_mean_square_spread(rows: &RowMatrix) -> f64 {
-        let n = rows.nrows.max(1) as f64;
+        let d = rows.ncols.max(1);
+        let stride = rows.nrows.div_ceil(SPREAD_SAMPLE).max(1);
+        let sample = || rows.data.chunks_exact(d).step_by(stride);
+        let n = sample().count().max(1) as f64;
         let mut mean = vec![0.0; rows.ncols];
-        for row in rows.data.chunks_exact(rows.ncols.max(1)) {
+        for row in sample() {
             for (m, x) in mean.iter_mut().zip(row) {
                 *m += x;
             }
         }
         mean.iter_mut().for_each(|m| *m /= n);
-        let total: f64 = rows
-            .data
-            .chunks_exact(rows.ncols.max(1))
-            .map(|row| dist2(row, &mean))
-            .sum();
+        let total: f64 = sample().map(|row| dist2(row, &mean)).sum();
         (total / n).sqrt()
     }
 }
