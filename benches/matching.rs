@@ -1,18 +1,18 @@
 //! Whole matching runs on the FAUST_r pair tr_reg_041 -> tr_reg_051 (5000 /
 //! 5001 vertices) from the authors' initial maps (`shared/reference/maps`):
-//! the `dirichlet` and `zoomout` presets, each with both eigenbases
-//! (K = 200, cotan) computed inside the measured loop as the reference's
-//! timings include them, and each solve alone on precomputed bases.
+//! the `dirichlet`, `rhm` and `zoomout` presets, each with both eigenbases
+//! (K = 200, intrinsic Delaunay Laplacian, as the reference) computed
+//! inside the measured loop, and each solve alone on precomputed bases.
 //!
-//! The authors' Python took 27.8 s for `dirichlet` on this pair (quiet
-//! machine, `shared/reference/README.md`) and pyfmaps about 5 s for ZoomOut.
-//! Run single-threaded for comparable numbers:
-//! `RAYON_NUM_THREADS=1 cargo bench --bench matching`.
+//! The authors' Python took 27.8 s for the `dirichlet` fit and 13.8 s for
+//! `rhm` on this pair (quiet machine, `shared/reference/README.md`); side
+//! by side figures are in `docs/performance.md`. Run single-threaded for
+//! comparable numbers: `RAYON_NUM_THREADS=1 cargo bench --bench matching`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fmkit::matching::{solve, InitialMaps, Shape, ShapeOptions, SolverConfig};
 use fmkit::mesh::io::read_mesh;
-use fmkit::mesh::TriMesh;
+use fmkit::mesh::{LaplacianKind, TriMesh};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -39,10 +39,13 @@ fn bench_matching(c: &mut Criterion) {
         p2p_12: map("init_src_to_tgt"),
         p2p_21: map("init_tgt_to_src"),
     };
-    let options = ShapeOptions::default();
+    let options = ShapeOptions {
+        laplacian: LaplacianKind::Intrinsic,
+        ..ShapeOptions::default()
+    };
     let mut group = c.benchmark_group("matching_faust_r_041_051");
     group.sample_size(10);
-    for preset in ["dirichlet", "zoomout"] {
+    for preset in ["dirichlet", "rhm", "zoomout"] {
         let config = SolverConfig::preset(preset).unwrap();
         group.bench_function(format!("{preset}_with_bases_k200"), |b| {
             b.iter(|| {
@@ -54,7 +57,7 @@ fn bench_matching(c: &mut Criterion) {
     }
     let s1 = Shape::new(m1.clone(), &options).unwrap();
     let s2 = Shape::new(m2.clone(), &options).unwrap();
-    for preset in ["dirichlet", "zoomout"] {
+    for preset in ["dirichlet", "rhm", "zoomout"] {
         let config = SolverConfig::preset(preset).unwrap();
         group.bench_function(format!("{preset}_solve_only"), |b| {
             b.iter(|| black_box(solve(&s1, &s2, &init, &config, &mut |_| {}).unwrap()))

@@ -126,6 +126,111 @@ fn bijective_from_pullbacks(
     Ok(c_12)
 }
 
+/// Both weighted bijective updates at once: `(C_12, C_21)` (k2 x k1 and
+/// k1 x k2), each equal to [`fmap_bijective`] for its direction.
+///
+/// The two updates share their cross products: with
+/// `X = Phi_2^T A_2 Pi_21 Phi_1` and `Y = (Pi_12 Phi_2)^T A_1 Phi_1`
+/// (k2 x k1), `C_12` solves `(I + w Phi_2^T H_2 Phi_2) C_12 = X + w Y` and
+/// `C_21` solves `(I + w Phi_1^T H_1 Phi_1) C_21 = Y^T + w X^T`, where
+/// `H_2 = Pi_12^T A_1 Pi_12` is diagonal (entry j: the area of S1 that
+/// `p2p_12` sends to j) and `H_1` likewise. Four `n k^2` products instead of
+/// the six of two separate calls, and no pulled-back copy of a basis for
+/// the `H` terms.
+///
+/// Arguments as [`fmap_bijective`].
+#[allow(clippy::too_many_arguments)]
+pub fn fmap_bijective_pair(
+    p2p_21: &[usize],
+    p2p_12: &[usize],
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> Result<(Array2<f64>, Array2<f64>), EnergyError> {
+    check_basis("fmap_bijective_pair: phi_1 / mass_1", &phi_1, mass_1)?;
+    check_basis("fmap_bijective_pair: phi_2 / mass_2", &phi_2, mass_2)?;
+    check::map(
+        "fmap_bijective_pair: p2p_21",
+        p2p_21,
+        phi_2.nrows(),
+        phi_1.nrows(),
+    )?;
+    check::map(
+        "fmap_bijective_pair: p2p_12",
+        p2p_12,
+        phi_1.nrows(),
+        phi_2.nrows(),
+    )?;
+    check::weight("fmap_bijective_pair: w (bij_weight / couple_weight)", w)?;
+    let ((x, h_gram_2), (y, h_gram_1)) = rayon::join(
+        || {
+            let pulled_1 = check::scale_rows(check::gather_rows(phi_1, p2p_21), mass_2);
+            (
+                check::matmul_tn(phi_2, pulled_1.view()),
+                hit_gram(phi_2, p2p_12, mass_1),
+            )
+        },
+        || {
+            let pulled_2 = check::scale_rows(check::gather_rows(phi_2, p2p_12), mass_1);
+            (
+                check::matmul_tn(pulled_2.view(), phi_1),
+                hit_gram(phi_1, p2p_21, mass_2),
+            )
+        },
+    );
+    let mut rhs_12 = x.clone();
+    rhs_12.scaled_add(w, &y);
+    let mut rhs_21 = y.t().to_owned();
+    rhs_21.scaled_add(w, &x.t());
+    let c_12 = spd_solve(h_gram_2, w, rhs_12)?;
+    check::finite("fmap_bijective_pair: C_12", &c_12.view())?;
+    let c_21 = spd_solve(h_gram_1, w, rhs_21)?;
+    check::finite("fmap_bijective_pair: C_21", &c_21.view())?;
+    Ok((c_12, c_21))
+}
+
+/// `Phi_b^T H Phi_b` (k x k) with `H = Pi_ab^T A_a Pi_ab` diagonal: entry i
+/// of H is the total `mass_a` of the vertices that `p2p_ab` sends to i.
+/// Only the hit rows of `phi_b` take part.
+fn hit_gram(phi_b: ArrayView2<f64>, p2p_ab: &[usize], mass_a: &[f64]) -> Array2<f64> {
+    let k = phi_b.ncols();
+    let mut hit_area = vec![0.0; phi_b.nrows()];
+    for (&i, &a) in p2p_ab.iter().zip(mass_a) {
+        hit_area[i] += a;
+    }
+    let mut rows = Vec::new();
+    for (row, &h) in phi_b.rows().into_iter().zip(&hit_area) {
+        if h > 0.0 {
+            let s = h.sqrt();
+            rows.extend(row.iter().map(|v| s * v));
+        }
+    }
+    let weighted =
+        Array2::from_shape_vec((rows.len() / k.max(1), k), rows).expect("whole rows of k values");
+    check::matmul_tn(weighted.view(), weighted.view())
+}
+
+/// `(I + w gram)^-1 rhs` for a PSD `gram` (Cholesky; LU only if rounding
+/// broke it).
+fn spd_solve(gram: Array2<f64>, w: f64, rhs: Array2<f64>) -> Result<Array2<f64>, EnergyError> {
+    let mut lhs = gram;
+    lhs *= w;
+    for i in 0..lhs.nrows() {
+        lhs[[i, i]] += 1.0;
+    }
+    let lhs_view = lhs.view();
+    let lhs_f = faer_view(&lhs_view);
+    let rhs_view = rhs.view();
+    let rhs_f = faer_view(&rhs_view);
+    let solution: Mat<f64> = match lhs_f.llt(Side::Lower) {
+        Ok(llt) => llt.solve(rhs_f),
+        Err(_) => lhs_f.partial_piv_lu().solve(rhs_f),
+    };
+    Ok(to_ndarray(solution.as_ref()))
+}
+
 /// [`fmap_single`] for either form of `Pi_21` (vertex or vertex-to-point,
 /// n2 rows into S1): `C_12 = Phi_2^T A_2 Pi_21 Phi_1` (k2 x k1).
 pub fn fmap_single_point_map(

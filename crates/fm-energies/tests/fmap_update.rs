@@ -3,7 +3,9 @@
 mod common;
 
 use common::{max_abs_diff, random_basis, Rng};
-use fm_energies::fmap_update::{fmap_bijective, fmap_single, orthogonalize, try_orthogonalize};
+use fm_energies::fmap_update::{
+    fmap_bijective, fmap_bijective_pair, fmap_single, orthogonalize, try_orthogonalize,
+};
 use fm_energies::EnergyError;
 use ndarray::{Array2, ArrayView2};
 
@@ -203,6 +205,69 @@ fn bijective_update_minimizes_its_objective() {
             assert!((plus - minus).abs() <= 1e-8 * (plus + minus - 2.0 * best).abs() + 1e-14);
         }
     }
+}
+
+/// The joint update of both directions equals two separate updates, with
+/// different basis sizes (so a swapped or transposed product shows).
+#[test]
+fn bijective_pair_equals_two_separate_updates() {
+    let mut rng = Rng::new(21);
+    let (n1, n2, k1, k2) = (70, 55, 7, 5);
+    let (mass_1, mass_2) = (mass(&mut rng, n1), mass(&mut rng, n2));
+    let phi_1 = random_basis(&mut rng, &mass_1, k1);
+    let phi_2 = random_basis(&mut rng, &mass_2, k2);
+    // Maps that miss many vertices, so the hit-row shortcut matters.
+    let p2p_21: Vec<usize> = rng.map(n2, n1 / 3);
+    let p2p_12: Vec<usize> = rng.map(n1, n2 / 2);
+    for w in [0.0, 0.8, 3.0] {
+        let (c_12, c_21) = fmap_bijective_pair(
+            &p2p_21,
+            &p2p_12,
+            phi_1.view(),
+            phi_2.view(),
+            &mass_1,
+            &mass_2,
+            w,
+        )
+        .unwrap();
+        let expected_12 = fmap_bijective(
+            &p2p_21,
+            &p2p_12,
+            phi_1.view(),
+            phi_2.view(),
+            &mass_1,
+            &mass_2,
+            w,
+        )
+        .unwrap();
+        let expected_21 = fmap_bijective(
+            &p2p_12,
+            &p2p_21,
+            phi_2.view(),
+            phi_1.view(),
+            &mass_2,
+            &mass_1,
+            w,
+        )
+        .unwrap();
+        assert_eq!(c_12.dim(), (k2, k1));
+        assert_eq!(c_21.dim(), (k1, k2));
+        assert!(max_abs_diff(&c_12, &expected_12) < 1e-12, "w {w}");
+        assert!(max_abs_diff(&c_21, &expected_21) < 1e-12, "w {w}");
+    }
+    let bad: Vec<usize> = vec![n1; n2];
+    assert!(matches!(
+        fmap_bijective_pair(
+            &bad,
+            &p2p_12,
+            phi_1.view(),
+            phi_2.view(),
+            &mass_1,
+            &mass_2,
+            1.0
+        ),
+        Err(EnergyError::IndexOutOfRange { .. })
+    ));
 }
 
 #[test]

@@ -10,21 +10,23 @@
 //!
 //! With `M_b`, `M_a` the weighted stack (k x D; D up to 3k with coupling +
 //! orthogonal coupling + bijectivity), the query for row j of `emb_a`
-//! minimizes over i `|emb_b[i]|^2 - 2 <emb_a[j], emb_b[i]>`, and the inner
-//! product is `phi_a[j] K phi_b[i]^T` with `K = M_a M_b^T` (k x k). Factor
-//! `K = (U S^1/2)(V S^1/2)^T` (SVD) and query with
+//! minimizes over i `|emb_b[i]|^2 - 2 <emb_a[j], emb_b[i]>`, with
+//! `|emb_b[i]|^2 = phi_b[i] M_b M_b^T phi_b[i]^T` and the inner product
+//! `phi_a[j] M_a M_b^T phi_b[i]^T`. Factor `M_b^T = Q R` (thin QR: Q D x k
+//! with orthonormal columns, R k x k) and query with
 //!
-//! - `v_i = [phi_b[i] V S^1/2, primal_b[i], t_i]`,
-//! - `u_j = [phi_a[j] U S^1/2, primal_a[j], 0]`,
+//! - `v_i = [phi_b[i] R^T, primal_b[i]]`,
+//! - `u_j = [phi_a[j] M_a Q, primal_a[j]]`:
 //!
-//! `t_i = sqrt(|phi_b[i] M_b|^2 - |phi_b[i] V S^1/2|^2 + r)` (r >= 0 makes
-//! every radicand nonnegative). Then `|u_j - v_i|^2` is the original squared
-//! distance plus a constant of j: the same nearest neighbours with k + 1 +
-//! (primal width) columns instead of D + (primal width), so the query, which
-//! dominates the run time, gets up to 3x cheaper. The argmin is the same in
-//! exact arithmetic; rounding can only matter for rows whose two best
-//! candidates tie to ~1e-13 relative. When D <= k + 1 (ZoomOut) the
-//! embedding is `[Phi_b M_b, primal]` itself.
+//! `|v_i|^2 = phi_b[i] R^T R phi_b[i]^T` is the original norm and
+//! `<u_j, v_i> = phi_a[j] M_a Q R phi_b[i]^T` the original inner product, so
+//! `|u_j - v_i|^2` is the original squared distance plus a constant of j
+//! (u_j is the query projected onto the span of b's embedding): the same
+//! nearest neighbours with k + (primal width) columns instead of D +
+//! (primal width), so the query, which dominates the run time, gets up to 3x
+//! cheaper. The argmin is the same in exact arithmetic; rounding can only
+//! matter for rows whose two best candidates tie to ~1e-13 relative. When
+//! D <= k (ZoomOut) the embedding is `[Phi_b M_b, primal]` itself.
 //!
 //! The per-block energies for the logs come from k x k Gram matrices
 //! ([`block_energies`]), again without materializing the blocks.
@@ -168,7 +170,7 @@ pub(crate) fn reduced_embeddings(
         )));
     }
     let width = m_b.ncols();
-    if width <= k + 1 {
+    if width <= k {
         let e_b = basis_times(phi_b, m_b.view());
         let e_a = basis_times(phi_a, m_a.view());
         return Ok(QueryEmbedding {
@@ -177,45 +179,33 @@ pub(crate) fn reduced_embeddings(
             stacked: true,
         });
     }
-    let cross = matmul_nn(m_a.view(), m_b.t());
-    let svd = faer_view(&cross.view()).thin_svd().map_err(|e| {
-        MatchError::Spectral(fm_spectral::SpectralError::Numerical(format!(
-            "the SVD of the {k} x {k} embedding cross matrix failed ({e:?})"
-        )))
-    })?;
-    let sqrt_s: Vec<f64> = (0..k).map(|i| svd.S()[i].max(0.0).sqrt()).collect();
-    let left = Array2::from_shape_fn((k, k), |(i, j)| svd.U()[(i, j)] * sqrt_s[j]);
-    let right = Array2::from_shape_fn((k, k), |(i, j)| svd.V()[(i, j)] * sqrt_s[j]);
+    // M_b^T = Q R (thin QR: Q D x k, R k x k), so M_b M_b^T = R^T R and
+    // M_a M_b^T = (M_a Q) R.
+    let qr = faer_view(&m_b.t()).qr();
+    let q = qr.compute_thin_Q();
+    let r = qr.thin_R();
+    let right = Array2::from_shape_fn((k, k), |(i, j)| r[(j, i)]);
+    let left = matmul_nn(m_a.view(), to_ndarray(q.as_ref()).view());
+    if !right.iter().chain(left.iter()).all(|v| v.is_finite()) {
+        return Err(MatchError::Spectral(fm_spectral::SpectralError::Numerical(
+            "the QR factorization of the embedding coefficients is not finite".into(),
+        )));
+    }
     // Both embeddings are written in place, row-major, columns
-    // [spectral (k), primal, t (1)]: no intermediate n-sized copies.
+    // [spectral (k), primal]: no intermediate n-sized copies.
     let primal_width = p_b.ncols();
-    let width = k + primal_width + 1;
+    let width = k + primal_width;
     let mut emb_b = Array2::<f64>::zeros((n_b, width));
     let mut emb_a = Array2::<f64>::zeros((n_a, width));
     matmul_into(&mut emb_b, phi_b, right.view());
     matmul_into(&mut emb_a, phi_a, left.view());
-    // |phi_b[i] M_b|^2 = phi_b[i] (M_b M_b^T) phi_b[i]^T.
-    let gram_b = matmul_nn(m_b.view(), m_b.t());
-    let projected = matmul_nn(phi_b, gram_b.view());
-    let excess: Vec<f64> = projected
-        .rows()
-        .into_iter()
-        .zip(phi_b.rows())
-        .zip(emb_b.rows())
-        .map(|((p, f), v)| {
-            let v = v.slice(ndarray::s![..k]);
-            p.dot(&f) - v.dot(&v)
-        })
-        .collect();
-    let shift = excess.iter().fold(0.0f64, |m, &e| m.max(-e));
-    for ((mut row, primal), e) in emb_b.rows_mut().into_iter().zip(p_b.rows()).zip(&excess) {
-        row.slice_mut(ndarray::s![k..k + primal_width])
-            .assign(&primal);
-        row[width - 1] = (e + shift).max(0.0).sqrt();
-    }
-    for (mut row, primal) in emb_a.rows_mut().into_iter().zip(p_a.rows()) {
-        row.slice_mut(ndarray::s![k..k + primal_width])
-            .assign(&primal);
+    if primal_width > 0 {
+        for (mut row, primal) in emb_b.rows_mut().into_iter().zip(p_b.rows()) {
+            row.slice_mut(ndarray::s![k..]).assign(&primal);
+        }
+        for (mut row, primal) in emb_a.rows_mut().into_iter().zip(p_a.rows()) {
+            row.slice_mut(ndarray::s![k..]).assign(&primal);
+        }
     }
     Ok(QueryEmbedding {
         emb_b,
@@ -280,36 +270,72 @@ pub(crate) fn stacked_block_energies(
         .collect()
 }
 
+/// Row `j` of the result is row `map[j]` of `a` (ids checked by the caller).
+fn gather_rows(a: ArrayView2<'_, f64>, map: &[usize]) -> Array2<f64> {
+    let c = a.ncols();
+    let mut data = Vec::with_capacity(map.len() * c);
+    for &src in map {
+        let row = a.row(src);
+        match row.as_slice() {
+            Some(values) => data.extend_from_slice(values),
+            None => data.extend(row.iter().copied()),
+        }
+    }
+    Array2::from_shape_vec((map.len(), c), data).expect("map.len() rows of c values")
+}
+
+/// `phi^T phi` (k x k) of a basis (n x k), the Euclidean Gram matrix that
+/// [`block_energies`] takes for the query side: it depends on k only, not
+/// on the maps.
+pub(crate) fn euclidean_gram(phi: ArrayView2<'_, f64>) -> Array2<f64> {
+    matmul_tn(phi, phi)
+}
+
 /// The energy `weight * sum_j ||Phi_a[j] M_a - Phi_b[p2p_ab[j]] M_b||^2` of
 /// each coefficient block, by name, from the k x k Gram matrices of
 /// `[Phi_a, Phi_b[p2p_ab]]` (as `fm_energies::spectral::block_energy` of the
-/// real block, up to rounding). `p2p_ab` has n_a entries below n_b.
+/// real block, up to rounding). `p2p_ab` has n_a entries below n_b;
+/// `gram_a` is [`euclidean_gram`] of `phi_a`.
+///
+/// `Phi_b[p2p]^T Phi_b[p2p] = Phi_b^T diag(hits) Phi_b` is formed from the
+/// vertices of b that the map hits, each once with the square root of its
+/// hit count as weight, so the work is about `2 n k^2` multiply-adds for
+/// the cross term and at most that for the b term.
 pub(crate) fn block_energies(
     coefficients: &[EmbeddingBlock],
     phi_b: ArrayView2<'_, f64>,
     phi_a: ArrayView2<'_, f64>,
+    gram_a: ArrayView2<'_, f64>,
     p2p_ab: &[usize],
 ) -> Vec<(&'static str, f64)> {
     if coefficients.is_empty() {
         return Vec::new();
     }
-    let pulled = phi_b.select(Axis(0), p2p_ab);
-    let both = concatenate(Axis(1), &[phi_a, pulled.view()]).expect("n_a rows each");
-    let gram = matmul_tn(both.view(), both.view());
     let k = phi_a.ncols();
-    let (s_aa, s_ab, s_bb) = (
-        gram.slice(ndarray::s![..k, ..k]),
-        gram.slice(ndarray::s![..k, k..]),
-        gram.slice(ndarray::s![k.., k..]),
-    );
+    let pulled = gather_rows(phi_b, p2p_ab);
+    let s_ab = matmul_tn(phi_a, pulled.view());
+    let mut hits = vec![0u32; phi_b.nrows()];
+    for &i in p2p_ab {
+        hits[i] += 1;
+    }
+    let hit_rows = hits.iter().filter(|&&h| h > 0).count();
+    let mut weighted = Vec::with_capacity(hit_rows * k);
+    for (row, &h) in phi_b.rows().into_iter().zip(&hits) {
+        if h > 0 {
+            let w = f64::from(h).sqrt();
+            weighted.extend(row.iter().map(|v| w * v));
+        }
+    }
+    let weighted = Array2::from_shape_vec((hit_rows, k), weighted).expect("hit_rows x k values");
+    let s_bb = matmul_tn(weighted.view(), weighted.view());
     let inner = |x: &Array2<f64>, s: ArrayView2<'_, f64>| (x * &s).sum();
     coefficients
         .iter()
         .map(|b| {
             let (m_b, m_a) = (&b.emb_1, &b.emb_2);
-            let aa = inner(&m_a.dot(&m_a.t()), s_aa);
-            let bb = inner(&m_b.dot(&m_b.t()), s_bb);
-            let ab = inner(&m_a.dot(&m_b.t()), s_ab);
+            let aa = inner(&m_a.dot(&m_a.t()), gram_a);
+            let bb = inner(&m_b.dot(&m_b.t()), s_bb.view());
+            let ab = inner(&m_a.dot(&m_b.t()), s_ab.view());
             (b.name, (b.weight * (aa + bb - 2.0 * ab)).max(0.0))
         })
         .collect()
@@ -370,7 +396,8 @@ mod tests {
         assert_eq!(real.len(), 4);
         assert_eq!(real.len(), coeffs.len());
         let p2p: Vec<usize> = (0..n_a).map(|j| (j * 7) % n_b).collect();
-        let energies = block_energies(&coeffs, phi_b.view(), phi_a.view(), &p2p);
+        let gram_a = euclidean_gram(phi_a.view());
+        let energies = block_energies(&coeffs, phi_b.view(), phi_a.view(), gram_a.view(), &p2p);
         for ((r, c), (name, e)) in real.iter().zip(&coeffs).zip(&energies) {
             assert_eq!((r.name, r.weight), (c.name, c.weight));
             assert_eq!(r.name, *name);
@@ -422,7 +449,7 @@ mod tests {
             let reduced = reduced_embeddings(&coeffs, primal, phi_b.view(), phi_a.view()).unwrap();
             assert!(!reduced.stacked);
             let (red_b, red_a) = (reduced.emb_b, reduced.emb_a);
-            assert_eq!(red_b.ncols(), k + 1 + 3 * primal.len());
+            assert_eq!(red_b.ncols(), k + 3 * primal.len());
             assert_eq!(
                 nearest_neighbors(red_b.view(), red_a.view()).unwrap(),
                 expected
@@ -462,7 +489,8 @@ mod tests {
         assert!(e.stacked);
         let p2p: Vec<usize> = (0..40).map(|j| (j * 3) % 50).collect();
         let direct = stacked_block_energies(&coeffs, &e, &p2p);
-        let gram = block_energies(&coeffs, phi_b.view(), phi_a.view(), &p2p);
+        let gram_a = euclidean_gram(phi_a.view());
+        let gram = block_energies(&coeffs, phi_b.view(), phi_a.view(), gram_a.view(), &p2p);
         assert!((direct[0].1 - gram[0].1).abs() <= 1e-9 * gram[0].1);
         let (b, a) = (e.emb_b, e.emb_a);
         let real = spectral_blocks_21(

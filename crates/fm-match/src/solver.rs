@@ -16,11 +16,11 @@
 
 use crate::config::{FmapConfig, FmapUpdateKind, SolverConfig};
 use crate::embedding::{
-    block_energies, coefficient_blocks, reduced_embeddings, stacked_block_energies,
+    block_energies, coefficient_blocks, euclidean_gram, reduced_embeddings, stacked_block_energies,
 };
 use crate::shape::{check_map, Shape};
 use crate::{InitialMaps, MatchError};
-use fm_energies::fmap_update::{fmap_bijective, fmap_single, try_orthogonalize};
+use fm_energies::fmap_update::{fmap_bijective_pair, fmap_single, try_orthogonalize};
 use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
 use fm_energies::spectral::{
     block_energy, primal_block, spectral_blocks_21, stack_blocks, EmbeddingBlock,
@@ -92,21 +92,26 @@ fn both<A: Send, B: Send>(
     }
 }
 
-/// `C_12` (k2 x k1) from the maps, as `fmap` says.
-///
-/// `p2p_21`: n2 entries; `p2p_12`: n1 entries; `phi_1` n1 x k, `phi_2` n2 x k.
-fn update_fmap(
+/// `(C_12, C_21)` (k2 x k1, k1 x k2) from the maps, as `fmap` says; the
+/// bijective update computes both directions at once (shared products).
+fn update_fmaps(
     fmap: &FmapConfig,
+    parallel: bool,
     p2p_21: &[usize],
     p2p_12: &[usize],
-    phi_1: ArrayView2<'_, f64>,
-    phi_2: ArrayView2<'_, f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
-) -> Result<Array2<f64>, MatchError> {
-    let c = match fmap.update {
-        FmapUpdateKind::Single => fmap_single(p2p_21, phi_1, phi_2, mass_2)?,
-        FmapUpdateKind::Bijective => fmap_bijective(
+    (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
+) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    let (c_12, c_21) = match fmap.update {
+        FmapUpdateKind::Single => {
+            let (c_12, c_21) = both(
+                parallel,
+                || fmap_single(p2p_21, phi_1, phi_2, mass_2),
+                || fmap_single(p2p_12, phi_2, phi_1, mass_1),
+            );
+            (c_12?, c_21?)
+        }
+        FmapUpdateKind::Bijective => fmap_bijective_pair(
             p2p_21,
             p2p_12,
             phi_1,
@@ -116,11 +121,16 @@ fn update_fmap(
             fmap.bijective_w(),
         )?,
     };
-    Ok(if fmap.orthogonalize {
-        try_orthogonalize(c.view())?
+    if fmap.orthogonalize {
+        let (o_12, o_21) = both(
+            parallel,
+            || try_orthogonalize(c_12.view()),
+            || try_orthogonalize(c_21.view()),
+        );
+        Ok((o_12?, o_21?))
     } else {
-        c
-    })
+        Ok((c_12, c_21))
+    }
 }
 
 /// One direction's view of the two shapes: "a" is the domain of the map
@@ -132,6 +142,8 @@ struct Side<'a> {
     evals_b: &'a [f64],
     points_b: ArrayView2<'a, f64>,
     mass_a: &'a [f64],
+    /// [`euclidean_gram`] of `phi_a`, for the block energies.
+    gram_a: ArrayView2<'a, f64>,
 }
 
 /// The primal block of the update of `p2p_ab`: `[X_b ; y_ab]` times
@@ -218,7 +230,7 @@ fn update_direction(
     let mut energies = if embedding.stacked {
         stacked_block_energies(&coefficients, &embedding, &p2p)
     } else {
-        block_energies(&coefficients, side.phi_b, side.phi_a, &p2p)
+        block_energies(&coefficients, side.phi_b, side.phi_a, side.gram_a, &p2p)
     };
     energies.extend(primal.iter().map(|b| (b.name, block_energy(b, &p2p))));
     Ok((p2p, energies))
@@ -322,17 +334,19 @@ pub fn solve(
         let evals_1 = shape_1.basis.eigenvalues_truncated(k)?;
         let evals_2 = shape_2.basis.eigenvalues_truncated(k)?;
         let gamma = gammas.get(outer).copied();
+        let (gram_1, gram_2) = both(parallel, || euclidean_gram(phi_1), || euclidean_gram(phi_2));
         for inner in 0..config.n_inner {
             let t = Instant::now();
             let mut record_energies = Vec::new();
 
-            let (new_c_12, new_c_21) = both(
+            (c_12, c_21) = update_fmaps(
+                &config.fmap,
                 parallel,
-                || update_fmap(&config.fmap, &p2p_21, &p2p_12, phi_1, phi_2, mass_1, mass_2),
-                || update_fmap(&config.fmap, &p2p_12, &p2p_21, phi_2, phi_1, mass_2, mass_1),
-            );
-            c_12 = new_c_12?;
-            c_21 = new_c_21?;
+                &p2p_21,
+                &p2p_12,
+                (phi_1, phi_2),
+                (mass_1, mass_2),
+            )?;
 
             if let Some((energy_21, energy_12)) = energies.as_mut() {
                 let input_21 = SmoothInput {
@@ -375,6 +389,7 @@ pub fn solve(
                 evals_b: evals_2,
                 points_b: x_2,
                 mass_a: mass_1,
+                gram_a: gram_1.view(),
             };
             let side_21 = Side {
                 phi_a: phi_2,
@@ -383,6 +398,7 @@ pub fn solve(
                 evals_b: evals_1,
                 points_b: x_1,
                 mass_a: mass_2,
+                gram_a: gram_2.view(),
             };
             let (y_12_view, y_21_view) = (
                 y_12.as_ref().map(|y| y.view()),
