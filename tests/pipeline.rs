@@ -1,0 +1,261 @@
+//! The whole pipeline through the `fmkit` facade, as a user of the library
+//! runs it: read two meshes, build the shapes, initialize from landmarks,
+//! solve, express the maps in original vertex ids, evaluate them against
+//! ground truth. Each layer has its own tests; these check what only the
+//! layers together can get wrong: map directions, original vs processed
+//! vertex ids, and that the smooth method improves on what it starts from.
+//!
+//! Data: the bundled creature pair (`fixtures/pair`, 2636 vertices each,
+//! with a dense ground truth `gt_a_to_b.txt`).
+
+use fmkit::eval::ground_truth::IdBase;
+use fmkit::eval::{evaluate, EvalShape, GroundTruth, MetricOptions, Metrics};
+use fmkit::matching::{init, solve, InitialMaps, MatchResult, Shape, ShapeOptions, SolverConfig};
+use fmkit::mesh::io::read_mesh;
+use fmkit::mesh::TriMesh;
+use fmkit::spectral::maps::fmap_from_p2p;
+use std::path::{Path, PathBuf};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/pair")
+        .join(name)
+}
+
+fn mesh(name: &str) -> TriMesh {
+    read_mesh(&fixture(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The landmark lines "a b" of the fixture (original ids of A and B).
+fn landmarks() -> Vec<(usize, usize)> {
+    std::fs::read_to_string(fixture("landmarks.txt"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| {
+            let mut ids = l.split('#').next()?.split_whitespace();
+            Some((ids.next()?.parse().ok()?, ids.next()?.parse().ok()?))
+        })
+        .collect()
+}
+
+/// A basis of 60 functions keeps the tests quick; the presets' schedules
+/// are cut short (k up to 40).
+fn options() -> ShapeOptions {
+    ShapeOptions {
+        n_eigen: 60,
+        ..ShapeOptions::default()
+    }
+}
+
+fn config(preset: &str) -> SolverConfig {
+    let mut config = SolverConfig::preset(preset).unwrap();
+    config.nit = (40 - config.k_init) / config.step.max(1);
+    assert!(*config.k_schedule().last().unwrap() <= 40);
+    config
+}
+
+/// Landmark init then `preset`, on shapes built from `mesh_a`, `mesh_b`
+/// whose landmark lines are `marks` (original ids). Returns the shapes,
+/// the initial maps and the result (processed ids).
+fn run(
+    mesh_a: TriMesh,
+    mesh_b: TriMesh,
+    marks: &[(usize, usize)],
+    preset: &str,
+) -> (Shape, Shape, InitialMaps, MatchResult) {
+    let s1 = Shape::new(mesh_a, &options()).unwrap();
+    let s2 = Shape::new(mesh_b, &options()).unwrap();
+    let processed: Vec<(usize, usize)> = marks
+        .iter()
+        .map(|&(a, b)| {
+            (
+                s1.processed_vertex(a).unwrap(),
+                s2.processed_vertex(b).unwrap(),
+            )
+        })
+        .collect();
+    let start = init::from_landmarks(&s1, &s2, &processed, &Default::default()).unwrap();
+    let result = solve(&s1, &s2, &start, &config(preset), &mut |_| {}).unwrap();
+    (s1, s2, start, result)
+}
+
+fn metrics(map_12: &[usize], map_21: &[usize]) -> Metrics {
+    let (a, b) = (mesh("creature_a.off"), mesh("creature_b.off"));
+    let gt = GroundTruth::read_map(
+        &fixture("gt_a_to_b.txt"),
+        IdBase::Zero,
+        a.n_vertices(),
+        b.n_vertices(),
+    )
+    .unwrap();
+    let options = MetricOptions {
+        curve_steps: 0,
+        ..MetricOptions::default()
+    };
+    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&b).unwrap());
+    evaluate(&src, &tgt, map_12, Some(map_21), &gt, &options).unwrap()
+}
+
+/// The ground truth scores zero error, and the smooth method, from a
+/// 5-landmark start, ends far closer to it than the start and at least as
+/// close as ZoomOut from the same start, with a smoother map.
+#[test]
+fn dirichlet_improves_on_its_start_and_on_zoomout() {
+    let marks = landmarks();
+    let (s1, s2, start, smooth) = run(
+        mesh("creature_a.off"),
+        mesh("creature_b.off"),
+        &marks,
+        "dirichlet",
+    );
+    let (_, _, _, zoomout) = run(
+        mesh("creature_a.off"),
+        mesh("creature_b.off"),
+        &marks,
+        "zoomout",
+    );
+    let original = |r: &MatchResult| {
+        (
+            s1.map_to_original(&r.p2p_12, &s2).unwrap(),
+            s2.map_to_original(&r.p2p_21, &s1).unwrap(),
+        )
+    };
+    let gt_12: Vec<usize> = std::fs::read_to_string(fixture("gt_a_to_b.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().parse().unwrap())
+        .collect();
+    let mut gt_21 = vec![usize::MAX; gt_12.len()];
+    for (a, &b) in gt_12.iter().enumerate() {
+        gt_21[b] = a;
+    }
+    assert!(
+        gt_21.iter().all(|&a| a != usize::MAX),
+        "the GT is a bijection"
+    );
+    let exact = metrics(&gt_12, &gt_21);
+    assert!(exact.accuracy.abs() < 1e-12 && exact.bijectivity.unwrap().abs() < 1e-12);
+    assert!((exact.coverage - 100.0).abs() < 1e-9);
+
+    let init = metrics(
+        &s1.map_to_original(&start.p2p_12, &s2).unwrap(),
+        &s2.map_to_original(&start.p2p_21, &s1).unwrap(),
+    );
+    let (d12, d21) = original(&smooth);
+    let (z12, z21) = original(&zoomout);
+    let (dirichlet, zoomout) = (metrics(&d12, &d21), metrics(&z12, &z21));
+    assert!(
+        dirichlet.accuracy < 0.2 * init.accuracy,
+        "dirichlet {} vs init {}",
+        dirichlet.accuracy,
+        init.accuracy
+    );
+    assert!(
+        dirichlet.accuracy <= zoomout.accuracy,
+        "dirichlet {} vs zoomout {}",
+        dirichlet.accuracy,
+        zoomout.accuracy
+    );
+    assert!(dirichlet.smoothness_ratio < zoomout.smoothness_ratio);
+    assert!(dirichlet.coverage > 85.0, "coverage {}", dirichlet.coverage);
+}
+
+/// Original ids survive preprocessing: a source with an unreferenced vertex
+/// in front (dropped by preprocessing, shifting every original id by one)
+/// gives the same maps, expressed in the shifted ids, as the plain source.
+#[test]
+fn maps_refer_to_original_ids_whatever_preprocessing_drops() {
+    let marks = landmarks();
+    let plain = mesh("creature_a.off");
+    let n1 = plain.n_vertices();
+    let (vertices, faces) = plain.clone().into_parts();
+    // Far away, so that it would move the centering if it were used.
+    let mut padded_vertices = vec![[50.0, -20.0, 7.0]];
+    padded_vertices.extend(vertices);
+    let padded_faces: Vec<[usize; 3]> = faces
+        .iter()
+        .map(|f| [f[0] + 1, f[1] + 1, f[2] + 1])
+        .collect();
+    let padded = TriMesh::new(padded_vertices, padded_faces).unwrap();
+    let shifted_marks: Vec<(usize, usize)> = marks.iter().map(|&(a, b)| (a + 1, b)).collect();
+
+    let (s1, s2, _, plain_result) = run(plain, mesh("creature_b.off"), &marks, "zoomout");
+    let (t1, t2, _, padded_result) = run(padded, mesh("creature_b.off"), &shifted_marks, "zoomout");
+    assert_eq!(t1.n_original(), n1 + 1);
+    assert_eq!(t1.n_vertices(), n1);
+
+    let plain_12 = s1.map_to_original(&plain_result.p2p_12, &s2).unwrap();
+    let plain_21 = s2.map_to_original(&plain_result.p2p_21, &s1).unwrap();
+    let padded_12 = t1.map_to_original(&padded_result.p2p_12, &t2).unwrap();
+    let padded_21 = t2.map_to_original(&padded_result.p2p_21, &t1).unwrap();
+    // One entry per original vertex, the dropped one included.
+    assert_eq!(padded_12.len(), n1 + 1);
+    assert_eq!(&padded_12[1..], &plain_12[..]);
+    // Images on the padded source are shifted ids, never the dropped vertex.
+    let shifted: Vec<usize> = plain_21.iter().map(|&a| a + 1).collect();
+    assert_eq!(padded_21, shifted);
+    assert!(padded_21.iter().all(|&a| a != 0));
+}
+
+/// `C_12` (k2 x k1), built from `p2p_21` (a vertex of S1 for each vertex of
+/// S2), moves functions from S1 to S2: on the ground truth, a smooth
+/// function on S1 (a coordinate, projected on the first k functions) comes
+/// out on S2 as its pull-back through the map, up to the part of that
+/// pull-back outside the first k functions of S2.
+#[test]
+fn fmap_12_from_p2p_21_transfers_functions_from_source_to_target() {
+    let s1 = Shape::new(mesh("creature_a.off"), &options()).unwrap();
+    let s2 = Shape::new(mesh("creature_b.off"), &options()).unwrap();
+    let gt_12_original: Vec<usize> = std::fs::read_to_string(fixture("gt_a_to_b.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().parse().unwrap())
+        .collect();
+    let p2p_12 = s1.map_from_original(&gt_12_original, &s2, "gt").unwrap();
+    let mut p2p_21 = vec![usize::MAX; s2.n_vertices()];
+    for (a, &b) in p2p_12.iter().enumerate() {
+        p2p_21[b] = a;
+    }
+    assert!(
+        p2p_21.iter().all(|&a| a != usize::MAX),
+        "the GT is a bijection"
+    );
+    let k = 30;
+    let phi_1 = s1.basis.truncated(k).unwrap();
+    let phi_2 = s2.basis.truncated(k).unwrap();
+    let c_12 = fmap_from_p2p(&p2p_21, phi_1, phi_2, s2.mass()).unwrap();
+    assert_eq!(c_12.dim(), (k, k));
+
+    // f = phi_1 a, a = the A_1-projection of S1's height on phi_1.
+    let height = s1.points().column(1).to_owned();
+    let weighted = &height * &ndarray::ArrayView1::from(s1.mass());
+    let a = phi_1.t().dot(&weighted);
+    let f = phi_1.dot(&a);
+    let transferred = phi_2.dot(&c_12.dot(&a));
+    // (Pi_21 f)(v) = f(p2p_21[v]).
+    let pulled = ndarray::Array1::from_iter(p2p_21.iter().map(|&i| f[i]));
+    let norm_2 = |x: &ndarray::Array1<f64>| {
+        x.iter()
+            .zip(s2.mass())
+            .map(|(v, m)| m * v * v)
+            .sum::<f64>()
+            .sqrt()
+    };
+    let error = norm_2(&(&transferred - &pulled)) / norm_2(&pulled);
+    assert!(error < 0.05, "relative transfer error {error}");
+    // A functional map from the map of the other direction, used as if it
+    // went from S1 to S2, transfers along the inverse map: far off unless
+    // the map is its own inverse, which a re-posed, re-ordered copy is not.
+    let inverse = fmap_from_p2p(&p2p_12, phi_2, phi_1, s1.mass()).unwrap();
+    let via_inverse = phi_1.dot(&inverse.dot(&c_12.dot(&a)));
+    let norm_1 = |x: &ndarray::Array1<f64>| {
+        x.iter()
+            .zip(s1.mass())
+            .map(|(v, m)| m * v * v)
+            .sum::<f64>()
+            .sqrt()
+    };
+    // C_21 C_12 is about the identity on these coefficients: there and back.
+    let round_trip = norm_1(&(&via_inverse - &f)) / norm_1(&f);
+    assert!(round_trip < 0.02, "round trip error {round_trip}");
+}
