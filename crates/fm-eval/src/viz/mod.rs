@@ -9,8 +9,8 @@
 //! - [`raster`]: a CPU rasterizer (z-buffer, Gouraud-shaded Lambert light,
 //!   orthographic cameras) laying out views x meshes in one image;
 //! - [`image`]: the RGB image type and PNG files;
-//! - [`plot`]: charts with text (cumulative error curves) and the
-//!   per-vertex error map with its colour bar;
+//! - [`plot`]: charts with text (cumulative error curves, as a picture or
+//!   an SVG document) and the per-vertex error map with its colour bar;
 //! - [`export`]: the coloured pair as PLY files for MeshLab or Blender.
 //!
 //! Directions, as everywhere in the project (S1 = source, S2 = target):

@@ -1,12 +1,17 @@
 //! Charts drawn in software into an [`RgbImage`]: cumulative error curves
 //! (axes, ticks, tick labels, axis labels, legend) and the per-vertex error
-//! map (a mesh rendered in heat-map colours beside a colour bar).
+//! map (a mesh rendered in heat-map colours beside a colour bar). The curve
+//! chart is also written as an SVG document with the same layout
+//! ([`cumulative_curves_svg`]), whose text the viewer's fonts draw.
 //!
 //! Text comes from a built-in 5 x 7 pixel font, so the pictures need no
 //! font library and are identical on every machine. Coordinates are pixels,
 //! x from the left edge, y from the top edge.
 
 mod font;
+mod svg;
+
+pub use svg::{cumulative_curves_svg, write_svg};
 
 use super::colors::{viridis, UNMATCHED_GREY};
 use super::image::RgbImage;
@@ -87,11 +92,20 @@ pub struct PlotFrame {
 pub const Y_TOP: f64 = 1.05;
 
 impl PlotFrame {
-    /// The pixel of data point `(x, y)` (not clipped).
+    /// The pixel of data point `(x, y)` (not clipped): [`Self::to_point`]
+    /// rounded.
     pub fn to_pixel(&self, x: f64, y: f64) -> (i64, i64) {
+        let (px, py) = self.to_point(x, y);
+        (px.round() as i64, py.round() as i64)
+    }
+
+    /// Data point `(x, y)` in continuous pixel coordinates (not rounded,
+    /// not clipped): x = 0 at column `left`, `x_max` at `right`; y = 0 at
+    /// row `bottom`, [`Y_TOP`] at `top`.
+    pub fn to_point(&self, x: f64, y: f64) -> (f64, f64) {
         let px = self.left as f64 + x / self.x_max * (self.right - self.left) as f64;
         let py = self.bottom as f64 - y / Y_TOP * (self.bottom - self.top) as f64;
-        (px.round() as i64, py.round() as i64)
+        (px, py)
     }
 }
 
@@ -136,7 +150,9 @@ pub fn curve_plot_frame(options: &CurvePlotOptions, x_max: f64) -> PlotFrame {
 /// fraction of points (y, 0 to 1) whose error is at most x (x from 0 to
 /// `x_max`), as a polyline through `(thresholds[i], fraction[i])` in
 /// [`PALETTE`] colour order, over a grid at the axis ticks, with a legend of
-/// the labels in the lower right (where a useful curve is not).
+/// the labels in the lower right (where a useful curve is not). Points with
+/// a non-finite coordinate are skipped; the others are clamped to the plot
+/// area. [`cumulative_curves_svg`] draws the same chart as an SVG document.
 ///
 /// Errors: no curve, a curve whose two arrays differ in length, a size
 /// under [`MIN_CHART_SIZE`] or above [`MAX_IMAGE_SIDE`], an `x_max` that is
@@ -145,44 +161,14 @@ pub fn plot_cumulative_curves(
     curves: &[(String, CumulativeCurve)],
     options: &CurvePlotOptions,
 ) -> Result<RgbImage, VizError> {
-    check_chart_size(options.width, options.height)?;
-    if curves.is_empty() {
-        return Err(VizError::InvalidArgument(
-            "plot_cumulative_curves: no curve to draw".into(),
-        ));
-    }
-    for (label, curve) in curves {
-        check_len(
-            curve.fraction.len(),
-            curve.thresholds.len(),
-            &format!("curve '{label}': fractions"),
-            "one fraction per threshold",
-        )?;
-    }
-    let x_max = match options.x_max {
-        Some(x) => x,
-        None => curves
-            .iter()
-            .filter_map(|(_, c)| c.thresholds.last().copied())
-            .filter(|x| x.is_finite())
-            .fold(0.0, f64::max),
-    };
-    if !(x_max > 0.0 && x_max.is_finite()) {
-        return Err(VizError::InvalidArgument(format!(
-            "plot_cumulative_curves: the x axis must end at a positive finite error, not {x_max} \
-             (give x_max, or curves with a positive threshold)"
-        )));
-    }
-    let frame = curve_plot_frame(options, x_max);
-    let s = text_scale(options.width, options.height);
+    let layout = CurveLayout::new(curves, options, "plot_cumulative_curves")?;
+    let frame = layout.frame;
+    let s = layout.scale;
     let si = i64::from(s);
     let mut image = RgbImage::filled(options.width, options.height, BACKGROUND);
 
     // Grid, ticks and their labels.
-    let x_ticks = ticks(0.0, x_max, 6);
-    let x_step = tick_step(x_max, 6);
-    for &x in &x_ticks {
-        let (px, _) = frame.to_pixel(x, 0.0);
+    for (px, label) in layout.x_ticks() {
         fill_rect(&mut image, px, frame.top, px + 1, frame.bottom, GRID);
         fill_rect(
             &mut image,
@@ -192,7 +178,6 @@ pub fn plot_cumulative_curves(
             frame.bottom + 3 * si,
             INK,
         );
-        let label = format_tick(x, x_step);
         let w = i64::from(text_width(&label, s));
         draw_text(
             &mut image,
@@ -203,11 +188,9 @@ pub fn plot_cumulative_curves(
             INK,
         );
     }
-    for &y in &ticks(0.0, 1.0, 5) {
-        let (_, py) = frame.to_pixel(0.0, y);
+    for (py, label) in layout.y_ticks() {
         fill_rect(&mut image, frame.left, py, frame.right + 1, py + 1, GRID);
         fill_rect(&mut image, frame.left - 3 * si, py, frame.left, py + 1, INK);
-        let label = format_tick(y, 0.2);
         let w = i64::from(text_width(&label, s));
         draw_text(
             &mut image,
@@ -268,15 +251,11 @@ pub fn plot_cumulative_curves(
     }
 
     // Curves, clipped to the plot area.
-    let line_width = si + 1;
+    let line_width = layout.line_width();
     for (k, (_, curve)) in curves.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
-        let points: Vec<(i64, i64)> = curve
-            .thresholds
-            .iter()
-            .zip(&curve.fraction)
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .map(|(&x, &y)| frame.to_pixel(x.min(x_max), y.clamp(0.0, 1.0)))
+        let points: Vec<(i64, i64)> = curve_points(curve, frame.x_max)
+            .map(|(x, y)| frame.to_pixel(x, y))
             .collect();
         for pair in points.windows(2) {
             draw_line(&mut image, pair[0], pair[1], line_width, color);
@@ -287,40 +266,185 @@ pub fn plot_cumulative_curves(
     }
 
     // Legend: a line sample and the label per curve, boxed.
-    let row = 11 * si;
-    let sample = 16 * si;
-    let widest = curves
-        .iter()
-        .map(|(label, _)| text_width(label, s))
-        .max()
-        .unwrap_or(0) as i64;
-    let box_w = pad + sample + pad + widest + pad;
-    let box_h = pad + row * curves.len() as i64 - 4 * si + pad;
-    let x0 = frame.right - pad - box_w;
-    let y0 = frame.bottom - pad - box_h;
-    fill_rect(&mut image, x0, y0, x0 + box_w, y0 + box_h, INK);
+    let legend = layout.legend(curves);
+    let (x0, y0) = (legend.x0, legend.y0);
+    fill_rect(
+        &mut image,
+        x0,
+        y0,
+        x0 + legend.width,
+        y0 + legend.height,
+        INK,
+    );
     fill_rect(
         &mut image,
         x0 + 1,
         y0 + 1,
-        x0 + box_w - 1,
-        y0 + box_h - 1,
+        x0 + legend.width - 1,
+        y0 + legend.height - 1,
         BACKGROUND,
     );
     for (k, (label, _)) in curves.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
-        let ty = y0 + pad + row * k as i64;
-        let ly = ty + 3 * si;
+        let row = legend.row(k);
         draw_line(
             &mut image,
-            (x0 + pad, ly),
-            (x0 + pad + sample, ly),
+            (row.sample_x0, row.sample_y),
+            (row.sample_x1, row.sample_y),
             line_width,
             color,
         );
-        draw_text(&mut image, x0 + pad + sample + pad, ty, label, s, INK);
+        draw_text(&mut image, row.text_x, row.text_top, label, s, INK);
     }
     Ok(image)
+}
+
+/// The checked inputs and layout a cumulative-curve chart is drawn with,
+/// shared by the PNG ([`plot_cumulative_curves`]) and the SVG
+/// ([`cumulative_curves_svg`]) so both put every part at the same pixel.
+struct CurveLayout {
+    frame: PlotFrame,
+    /// Text size factor ([`text_scale`]).
+    scale: u32,
+}
+
+impl CurveLayout {
+    /// Check `curves` and `options` (see [`plot_cumulative_curves`] for the
+    /// errors; `caller` names the function in their messages) and lay out
+    /// the chart.
+    fn new(
+        curves: &[(String, CumulativeCurve)],
+        options: &CurvePlotOptions,
+        caller: &str,
+    ) -> Result<CurveLayout, VizError> {
+        check_chart_size(options.width, options.height)?;
+        if curves.is_empty() {
+            return Err(VizError::InvalidArgument(format!(
+                "{caller}: no curve to draw"
+            )));
+        }
+        for (label, curve) in curves {
+            check_len(
+                curve.fraction.len(),
+                curve.thresholds.len(),
+                &format!("curve '{label}': fractions"),
+                "one fraction per threshold",
+            )?;
+        }
+        let x_max = match options.x_max {
+            Some(x) => x,
+            None => curves
+                .iter()
+                .filter_map(|(_, c)| c.thresholds.last().copied())
+                .filter(|x| x.is_finite())
+                .fold(0.0, f64::max),
+        };
+        if !(x_max > 0.0 && x_max.is_finite()) {
+            return Err(VizError::InvalidArgument(format!(
+                "{caller}: the x axis must end at a positive finite error, not {x_max} \
+                 (give x_max, or curves with a positive threshold)"
+            )));
+        }
+        Ok(CurveLayout {
+            frame: curve_plot_frame(options, x_max),
+            scale: text_scale(options.width, options.height),
+        })
+    }
+
+    /// Pixel column and label of each x tick.
+    fn x_ticks(&self) -> Vec<(i64, String)> {
+        let step = tick_step(self.frame.x_max, 6);
+        ticks(0.0, self.frame.x_max, 6)
+            .into_iter()
+            .map(|x| (self.frame.to_pixel(x, 0.0).0, format_tick(x, step)))
+            .collect()
+    }
+
+    /// Pixel row and label of each y tick (0 to 1 by 0.2).
+    fn y_ticks(&self) -> Vec<(i64, String)> {
+        ticks(0.0, 1.0, 5)
+            .into_iter()
+            .map(|y| (self.frame.to_pixel(0.0, y).1, format_tick(y, 0.2)))
+            .collect()
+    }
+
+    /// Thickness of the curves in pixels.
+    fn line_width(&self) -> i64 {
+        i64::from(self.scale) + 1
+    }
+
+    /// The legend box of `curves`, in the lower right of the plot area.
+    fn legend(&self, curves: &[(String, CumulativeCurve)]) -> Legend {
+        let si = i64::from(self.scale);
+        let pad = 6 * si;
+        let sample = 16 * si;
+        let row_height = 11 * si;
+        let widest = curves
+            .iter()
+            .map(|(label, _)| text_width(label, self.scale))
+            .max()
+            .unwrap_or(0) as i64;
+        let width = pad + sample + pad + widest + pad;
+        let height = pad + row_height * curves.len() as i64 - 4 * si + pad;
+        Legend {
+            x0: self.frame.right - pad - width,
+            y0: self.frame.bottom - pad - height,
+            width,
+            height,
+            pad,
+            sample,
+            row_height,
+            scale: si,
+        }
+    }
+}
+
+/// The legend box of a curve chart (pixels; its border is the outermost
+/// pixel ring of the box).
+struct Legend {
+    x0: i64,
+    y0: i64,
+    width: i64,
+    height: i64,
+    pad: i64,
+    sample: i64,
+    row_height: i64,
+    scale: i64,
+}
+
+/// Where the `k`-th legend entry goes.
+struct LegendRow {
+    /// The line sample runs from `sample_x0` to `sample_x1` on row `sample_y`.
+    sample_x0: i64,
+    sample_x1: i64,
+    sample_y: i64,
+    /// Top-left corner of the label (the top of its capitals).
+    text_x: i64,
+    text_top: i64,
+}
+
+impl Legend {
+    fn row(&self, k: usize) -> LegendRow {
+        let text_top = self.y0 + self.pad + self.row_height * k as i64;
+        LegendRow {
+            sample_x0: self.x0 + self.pad,
+            sample_x1: self.x0 + self.pad + self.sample,
+            sample_y: text_top + 3 * self.scale,
+            text_x: self.x0 + self.pad + self.sample + self.pad,
+            text_top,
+        }
+    }
+}
+
+/// The data points of `curve` a chart draws, in order: those with finite
+/// coordinates, clamped to the plot area (x to `[0, x_max]`, y to `[0, 1]`).
+fn curve_points(curve: &CumulativeCurve, x_max: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+    curve
+        .thresholds
+        .iter()
+        .zip(&curve.fraction)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(move |(&x, &y)| (x.clamp(0.0, x_max), y.clamp(0.0, 1.0)))
 }
 
 /// How [`render_error_map`] draws.
