@@ -49,6 +49,22 @@ pub enum FmapUpdateKind {
     Bijective,
 }
 
+/// Which pointwise maps the solver refines at every iteration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Directions {
+    /// Both `p2p_12` and `p2p_21`, each with its own functional map (every
+    /// preset; needed by the bijective terms and the smooth method).
+    #[default]
+    Both,
+    /// Only `p2p_21` (target to source) and `C_12`, as classic ZoomOut
+    /// does: half the work when the two directions do not interact (single
+    /// functional-map update, no bijectivity term, no smoothness energy).
+    /// `C_21` is reported as `C_12^T` (the inverse of an orthogonal map),
+    /// and `p2p_12` is computed once, at the last iteration, from it.
+    TargetToSource,
+}
+
 /// The functional-map update.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -134,6 +150,9 @@ pub struct SolverConfig {
     pub nit: usize,
     /// Inner iterations at each k.
     pub n_inner: usize,
+    /// Refine both pointwise maps (default) or only `p2p_21`.
+    #[serde(default)]
+    pub directions: Directions,
     /// Last k; when set, k goes from `k_init` to `k_max` in nit+1 values,
     /// geometrically if `log_space`, else linearly (and `step` is ignored).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -180,7 +199,9 @@ impl SolverConfig {
     ///
     /// - `zoomout`: ALGORITHM.md's row (the reference's Discrete-Optimization
     ///   `zoomout`): single C, coupling + orthogonal coupling, k = 20, 25, ...,
-    ///   100, one inner iteration. Classic ZoomOut is `[spectral] couple = 0`.
+    ///   100, one inner iteration. Classic ZoomOut is `[spectral] couple = 0`
+    ///   (with `directions = "target_to_source"` to refine `p2p_21` alone, as
+    ///   pyFM).
     /// - `bijective_zoomout`: Discrete Optimization: coupling + orthogonal
     ///   coupling + bijectivity, weighted bijective C, same schedule.
     /// - `dirichlet`, `rhm`, `arap`, `nicp`, `shells`: the smooth method with
@@ -193,6 +214,7 @@ impl SolverConfig {
             step: 5,
             nit: 16,
             n_inner: 1,
+            directions: Directions::Both,
             k_max: None,
             log_space: false,
             spectral,
@@ -213,6 +235,7 @@ impl SolverConfig {
             step: 5,
             nit: 10,
             n_inner: 5,
+            directions: Directions::Both,
             k_max: None,
             log_space: true,
             spectral: spectral_terms(1.0, orth_couple, 1.0, true, 0.25),
@@ -445,6 +468,22 @@ impl SolverConfig {
                  use descriptors for the initialization instead"
                     .into(),
             );
+        }
+        if self.directions == Directions::TargetToSource {
+            let coupled = [
+                (
+                    self.fmap.update == FmapUpdateKind::Bijective,
+                    "fmap.update = \"bijective\"",
+                ),
+                (s.bijective > 0.0, "spectral.bijective > 0"),
+                (self.smooth.is_some(), "a smoothness energy ([smooth])"),
+            ];
+            if let Some((_, what)) = coupled.iter().find(|(on, _)| *on) {
+                return bad(format!(
+                    "directions = \"target_to_source\" refines one map alone, but {what} couples \
+                     the two directions; use directions = \"both\" (the default)"
+                ));
+            }
         }
         if self.fmap.update == FmapUpdateKind::Bijective
             && !(self.fmap.couple_weight.is_finite() && self.fmap.couple_weight > 0.0)

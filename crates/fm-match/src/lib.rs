@@ -38,7 +38,7 @@ pub mod lbfgs;
 pub mod shape;
 pub mod solver;
 
-pub use config::{preset_names, SolverConfig};
+pub use config::{preset_names, Directions, SolverConfig};
 pub use error::MatchError;
 pub use init::{InitialMaps, LandmarkInitOptions};
 pub use shape::{Shape, ShapeOptions};

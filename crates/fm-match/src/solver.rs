@@ -14,7 +14,7 @@
 //! The two directions of each step are independent, so they run in parallel
 //! (`config.knn.parallel_directions`); the result does not depend on it.
 
-use crate::config::{FmapConfig, FmapUpdateKind, SolverConfig};
+use crate::config::{Directions, FmapConfig, FmapUpdateKind, SolverConfig};
 use crate::embedding::{
     block_energies, coefficient_blocks, euclidean_gram, reduced_embeddings, stacked_block_energies,
 };
@@ -94,14 +94,27 @@ fn both<A: Send, B: Send>(
 
 /// `(C_12, C_21)` (k2 x k1, k1 x k2) from the maps, as `fmap` says; the
 /// bijective update computes both directions at once (shared products).
+/// `one_way` ([`Directions::TargetToSource`], single update only): `C_12`
+/// alone, and `C_21 = C_12^T`.
 fn update_fmaps(
     fmap: &FmapConfig,
+    one_way: bool,
     parallel: bool,
     p2p_21: &[usize],
     p2p_12: &[usize],
     (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
     (mass_1, mass_2): (&[f64], &[f64]),
 ) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    if one_way {
+        let c_12 = fmap_single(p2p_21, phi_1, phi_2, mass_2)?;
+        let c_12 = if fmap.orthogonalize {
+            try_orthogonalize(c_12.view())?
+        } else {
+            c_12
+        };
+        let c_21 = c_12.t().to_owned();
+        return Ok((c_12, c_21));
+    }
     let (c_12, c_21) = match fmap.update {
         FmapUpdateKind::Single => {
             let (c_12, c_21) = both(
@@ -261,6 +274,11 @@ fn precise_from_blocks(
 /// Refine `init` between `shape_1` (S1, source) and `shape_2` (S2, target)
 /// with `config`; `progress` is called after every inner iteration.
 ///
+/// Both maps are refined at every iteration, except with
+/// [`Directions::TargetToSource`]: then `p2p_21` and `C_12` alone, and
+/// `p2p_12` once, at the last iteration, from `C_21 = C_12^T` (the records
+/// before the last have no `_12` energies).
+///
 /// `init.p2p_12` must have n1 entries below n2 and `init.p2p_21` n2 entries
 /// below n1 (processed ids). Every k of the schedule must be at most both
 /// basis sizes. Errors (never panics): invalid configuration, map lengths or
@@ -301,6 +319,8 @@ pub fn solve(
     }
     let gammas = config.gamma_schedule();
     let parallel = config.knn.parallel_directions;
+    // Only p2p_21 is refined; p2p_12 is computed at the last iteration.
+    let one_way = config.directions == Directions::TargetToSource;
 
     // energy_21 has domain S2 and gives Y_21; energy_12 has domain S1.
     let mut energies: Option<(Box<dyn SmoothnessEnergy>, Box<dyn SmoothnessEnergy>)> =
@@ -341,6 +361,7 @@ pub fn solve(
 
             (c_12, c_21) = update_fmaps(
                 &config.fmap,
+                one_way,
                 parallel,
                 &p2p_21,
                 &p2p_12,
@@ -411,9 +432,13 @@ pub fn solve(
                     full_blocks(config, &side_21, c_12.view(), c_21.view(), y_21_view, gamma)?,
                 ));
             }
+            let last = outer + 1 == ks.len() && inner + 1 == config.n_inner;
             let (res_12, res_21) = both(
                 parallel,
                 || {
+                    if one_way && !last {
+                        return Ok((p2p_12.clone(), Vec::new()));
+                    }
                     update_direction(
                         config,
                         &side_12,

@@ -116,3 +116,61 @@ preset_tests!(
     nicp,
     shells
 );
+
+/// `directions = target_to_source` refines p2p_21 alone: on ZoomOut, whose
+/// two directions do not interact, p2p_21 is bit for bit that of the
+/// two-way run, C_21 is C_12^T, and the p2p_12 computed at the end from it
+/// recovers the permutation too. Presets that couple the directions refuse
+/// the mode with a configuration error.
+#[test]
+fn one_way_zoomout_refines_p2p_21_exactly_as_the_two_way_run() {
+    let mesh = creature();
+    let perm = permutation(mesh.n_vertices(), 5);
+    let s1 = shape(mesh.clone(), 30);
+    let s2 = shape(permuted(&mesh, &perm), 30);
+    let mut inverse = vec![0; perm.len()];
+    for (q, &i) in perm.iter().enumerate() {
+        inverse[i] = q;
+    }
+    let jitter = jittered_identity(&mesh);
+    let start_12: Vec<usize> = jitter.iter().map(|&i| inverse[i]).collect();
+    let init =
+        init::from_map(&s1, &s2, Some(&start_12), None, DeriveMissing::NearestImage).unwrap();
+    for couple in [0.0, 1.0] {
+        let mut two_way = short("zoomout");
+        two_way.spectral.couple = couple;
+        let mut one_way = two_way.clone();
+        one_way.directions = fm_match::Directions::TargetToSource;
+        let both = solve(&s1, &s2, &init, &two_way, &mut |_| {}).unwrap();
+        let mut records = Vec::new();
+        let single = solve(&s1, &s2, &init, &one_way, &mut |r| records.push(r.clone())).unwrap();
+        assert_eq!(single.p2p_21, both.p2p_21, "couple {couple}");
+        assert_eq!(single.c_12, both.c_12, "couple {couple}");
+        assert_eq!(single.c_21, single.c_12.t(), "couple {couple}");
+        assert!(agreement(&single.p2p_21, &perm) >= 0.99);
+        assert!(agreement(&single.p2p_12, &inverse) >= 0.99);
+        // Only the last record has energies of the 12 direction.
+        let has_12 =
+            |r: &fm_match::IterationRecord| r.energies.iter().any(|(n, _)| n.ends_with("_12"));
+        assert!(records[..records.len() - 1].iter().all(|r| !has_12(r)));
+        assert!(has_12(records.last().unwrap()));
+    }
+    for name in ["bijective_zoomout", "dirichlet", "rhm"] {
+        let mut config = short(name);
+        config.directions = fm_match::Directions::TargetToSource;
+        match solve(&s1, &s2, &init, &config, &mut |_| {}) {
+            Err(fm_match::MatchError::Config(message)) => {
+                assert!(message.contains("directions"), "{name}: {message}")
+            }
+            other => panic!(
+                "{name}: expected a configuration error, got {:?}",
+                other.map(|_| ())
+            ),
+        }
+    }
+    // The TOML spelling.
+    let config = short("zoomout")
+        .with_toml("directions = \"target_to_source\"")
+        .unwrap();
+    assert_eq!(config.directions, fm_match::Directions::TargetToSource);
+}
