@@ -63,6 +63,15 @@ fn bench_matching(c: &mut Criterion) {
             b.iter(|| black_box(solve(&s1, &s2, &init, &config, &mut |_| {}).unwrap()))
         });
     }
+    // Classic pyFM ZoomOut (k 20 -> 100, orthogonal coupling only, p2p_21
+    // refined alone), the algorithm pyfmaps times.
+    let classic = SolverConfig::preset("zoomout")
+        .unwrap()
+        .with_toml("directions = \"target_to_source\"\n[spectral]\ncouple = 0.0\n")
+        .unwrap();
+    group.bench_function("classic_zoomout_one_way_solve_only", |b| {
+        b.iter(|| black_box(solve(&s1, &s2, &init, &classic, &mut |_| {}).unwrap()))
+    });
     group.finish();
 }
 
