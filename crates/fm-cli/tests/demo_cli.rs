@@ -1,5 +1,6 @@
-//! `fm demo` in an empty folder, then every example of docs/cli.md that
-//! uses only `render`, `transfer` and `demo`, in that folder.
+//! `fm demo` in an empty folder, then every example of docs/cli.md for
+//! `info`, `spectrum`, `match`, `render`, `transfer` and `demo`, in that
+//! folder (the `eval` examples run in `eval_plot_cli.rs`).
 //!
 //! One test: the demo runs a full solve (about 15 s in the dev profile), so
 //! it runs once and the documented examples reuse its files.
@@ -50,7 +51,12 @@ fn documented_commands() -> Vec<Vec<String>> {
 #[test]
 fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
     let commands = documented_commands();
-    let mine = |c: &Vec<String>| matches!(c[0].as_str(), "render" | "transfer" | "demo");
+    let mine = |c: &Vec<String>| {
+        matches!(
+            c[0].as_str(),
+            "info" | "spectrum" | "match" | "render" | "transfer" | "demo"
+        )
+    };
     let (demos, others): (Vec<_>, Vec<_>) = commands
         .into_iter()
         .filter(mine)
@@ -58,6 +64,12 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
     assert_eq!(demos.len(), 1, "docs/cli.md has one fm demo example");
     assert!(others.iter().filter(|c| c[0] == "render").count() >= 2);
     assert!(others.iter().filter(|c| c[0] == "transfer").count() >= 2);
+    for command in ["info", "spectrum", "match"] {
+        assert!(
+            others.iter().any(|c| c[0] == command),
+            "docs/cli.md has an fm {command} example"
+        );
+    }
 
     let dir = tempfile::tempdir().unwrap();
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
@@ -154,6 +166,13 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
         }
     }
     // What the documented examples write.
+    let matched = std::fs::read_to_string(dir.path().join("out/src_to_tgt.txt")).unwrap();
+    assert_eq!(
+        matched.lines().count(),
+        n,
+        "fm match wrote one line per source vertex"
+    );
+    assert!(dir.path().join("out/summary.json").is_file());
     let views = read_png(&dir.path().join("views.png")).unwrap();
     assert_eq!((views.width(), views.height()), (800, 2400));
     let labels_b = std::fs::read_to_string(dir.path().join("labels_b.txt")).unwrap();
