@@ -23,6 +23,10 @@ pub struct MetricOptions {
     /// the curve.
     pub curve_max: f64,
     pub curve_steps: usize,
+    /// Keep the per-pair geodesic errors of `accuracy` in
+    /// [`Metrics::errors`] (default false: one value per ground-truth pair),
+    /// for pictures of them without computing the geodesics again.
+    pub keep_errors: bool,
 }
 
 impl Default for MetricOptions {
@@ -32,6 +36,7 @@ impl Default for MetricOptions {
             also_dijkstra: false,
             curve_max: 25.0,
             curve_steps: 100,
+            keep_errors: false,
         }
     }
 }
@@ -72,6 +77,10 @@ pub struct Metrics {
     /// Cumulative error curve of the accuracy errors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub curve: Option<CumulativeCurve>,
+    /// The accuracy's per-pair errors (x100), in the order of the ground
+    /// truth's pairs, with [`MetricOptions::keep_errors`]; never serialized.
+    #[serde(skip)]
+    pub errors: Option<Vec<f64>>,
 }
 
 /// Every metric of `p2p_12` (and of the round trip with `p2p_21` if given),
@@ -154,6 +163,7 @@ pub fn evaluate_many_processed(
             geodesics: opts.geodesics.name().to_string(),
             seconds: None,
             curve,
+            errors: opts.keep_errors.then(|| errors[i].clone()),
         });
     }
     Ok(out)

@@ -67,3 +67,39 @@ fn metrics_json_has_the_documented_keys_and_scores_the_truth_perfectly() {
     let wrong = metrics_json(&s1, &s2, &ids, &ids, &gt, &opts).unwrap();
     assert!(wrong["accuracy"].as_f64().unwrap() > 1.0);
 }
+
+/// `keep_errors` hands back the accuracy's per-pair errors (one per
+/// ground-truth pair, in its order, averaging to the accuracy); they never
+/// reach the JSON.
+#[test]
+fn kept_errors_are_the_per_pair_errors_of_the_accuracy() {
+    use fm_eval::report::to_json;
+    use fm_eval::{evaluate, EvalShape};
+    let a = blob();
+    let n = a.n_vertices();
+    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&a).unwrap());
+    let gt = GroundTruth::from_map(&(0..n).collect::<Vec<_>>(), n, n).unwrap();
+    // Every vertex sent to the next one: a nonzero error almost everywhere.
+    let shifted: Vec<usize> = (0..n).map(|v| (v + 1) % n).collect();
+    for keep_errors in [false, true] {
+        let opts = MetricOptions {
+            geodesics: GeodesicMethod::Dijkstra,
+            keep_errors,
+            ..MetricOptions::default()
+        };
+        let m = evaluate(&src, &tgt, &shifted, None, &gt, &opts).unwrap();
+        assert!(m.accuracy > 0.0);
+        assert!(to_json(&m).get("errors").is_none());
+        match m.errors {
+            None => assert!(!keep_errors),
+            Some(errors) => {
+                assert!(keep_errors);
+                assert_eq!(errors.len(), m.n_gt_points);
+                let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+                assert!((mean - m.accuracy).abs() <= 1e-12 * m.accuracy);
+                // The pair of vertex 0 is (0, 0), mapped to 1: a positive error.
+                assert!(errors[0] > 0.0);
+            }
+        }
+    }
+}

@@ -143,6 +143,7 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         .map_err(eval_error)?;
     let metric_options = MetricOptions {
         curve_steps: 0,
+        keep_errors: true,
         ..MetricOptions::default()
     };
     let evaluate = |p2p_12: &[usize], p2p_21: &[usize]| {
@@ -157,14 +158,11 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         .map_err(eval_error)
     };
     let metrics_init = evaluate(&start_maps.p2p_12, &start_maps.p2p_21)?;
-    let metrics_final = evaluate(&result.p2p_12, &result.p2p_21)?;
-    let errors = fm_eval::metrics::geodesic_errors(
-        &eval_b,
-        &result.p2p_12,
-        &gt_pairs,
-        &metric_options.geodesics,
-    )
-    .map_err(eval_error)?;
+    let mut metrics_final = evaluate(&result.p2p_12, &result.p2p_21)?;
+    let errors = metrics_final
+        .errors
+        .take()
+        .expect("keep_errors keeps the per-pair errors");
 
     progress(&start, "colouring and rendering");
     let (src_colors, tgt_colors) =

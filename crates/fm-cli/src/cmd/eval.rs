@@ -9,7 +9,7 @@ use crate::cmd::render::{parse_size, parse_views, viz_error, ViewList};
 use crate::error::CliError;
 use crate::output::{self, emit, print_json};
 use fm_eval::ground_truth::{read_map_file, IdBase};
-use fm_eval::metrics::{cumulative_curve, default_thresholds, geodesic_errors};
+use fm_eval::metrics::{cumulative_curve, default_thresholds};
 use fm_eval::viz::plot::{self, CurvePlotOptions, ErrorMapOptions};
 use fm_eval::viz::RgbImage;
 use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
@@ -206,6 +206,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         geodesics,
         also_dijkstra: args.also_dijkstra,
         curve_steps: 0,
+        keep_errors: !outputs.is_empty(),
         ..MetricOptions::default()
     };
     let t = Instant::now();
@@ -221,7 +222,8 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     if !outputs.is_empty() {
         let t = Instant::now();
         let spinner = output::spinner("fm eval: pictures");
-        let pictures = draw_pictures(args, &src_mesh, &src, &tgt, &map_12, &gt, &geodesics);
+        let errors = metrics.errors.take().unwrap_or_default();
+        let pictures = draw_pictures(args, &src_mesh, &errors, &gt);
         spinner.finish_and_clear();
         write_pictures(&outputs, pictures?)?;
         output::detail(&format!(
@@ -284,23 +286,15 @@ fn plot_outputs(args: &EvalArgs) -> Result<Vec<PathBuf>, CliError> {
     Ok(outputs)
 }
 
-/// The curve and/or the error map, in the order of [`plot_outputs`].
+/// The curve and/or the error map, in the order of [`plot_outputs`], from
+/// the accuracy's per-pair `errors` (in the order of `gt`'s pairs, as
+/// [`report::evaluate`] keeps them with `keep_errors`).
 fn draw_pictures(
     args: &EvalArgs,
     src_mesh: &fm_mesh::TriMesh,
-    src: &EvalShape,
-    tgt: &EvalShape,
-    map_12: &[usize],
+    errors: &[f64],
     gt: &GroundTruth,
-    geodesics: &GeodesicMethod,
 ) -> Result<Vec<RgbImage>, CliError> {
-    let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
-    // The per-pair errors, in the pairs' order (original ids in `gt`).
-    let p2p_12 = src
-        .map_from_original(map_12, tgt, "source-to-target map")
-        .map_err(input)?;
-    let gt_pairs = src.pairs_to_processed(gt.as_pairs(), tgt).map_err(input)?;
-    let errors = geodesic_errors(tgt, &p2p_12, &gt_pairs, geodesics).map_err(input)?;
     let (width, height) = args.plot_size;
     let name = |p: &Path| {
         p.file_name().map_or_else(
@@ -310,11 +304,11 @@ fn draw_pictures(
     };
     let mut pictures = Vec::new();
     if args.plot.is_some() {
-        let curve = cumulative_curve(&errors, &default_thresholds(args.plot_max, 500));
+        let curve = cumulative_curve(errors, &default_thresholds(args.plot_max, 500));
         let label = format!(
             "{} (mean {:.2})",
             name(&args.map),
-            fm_eval::metrics::mean(&errors)
+            fm_eval::metrics::mean(errors)
         );
         let options = CurvePlotOptions {
             width,
@@ -331,8 +325,8 @@ fn draw_pictures(
             .push(plot::plot_cumulative_curves(&[(label, curve)], &options).map_err(viz_error)?);
     }
     if args.plot_mesh.is_some() {
-        let per_vertex = plot::vertex_errors(src_mesh.n_vertices(), gt.as_pairs(), &errors)
-            .map_err(viz_error)?;
+        let per_vertex =
+            plot::vertex_errors(src_mesh.n_vertices(), gt.as_pairs(), errors).map_err(viz_error)?;
         let options = ErrorMapOptions {
             width,
             height,
@@ -341,7 +335,7 @@ fn draw_pictures(
             title: format!(
                 "{}: error of each vertex (mean {:.2})",
                 name(&args.src),
-                fm_eval::metrics::mean(&errors)
+                fm_eval::metrics::mean(errors)
             ),
             ..ErrorMapOptions::default()
         };
