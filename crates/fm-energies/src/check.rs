@@ -103,20 +103,11 @@ pub(crate) fn finite(what: &str, a: &ArrayView2<'_, f64>) -> Result<(), EnergyEr
     Ok(())
 }
 
-/// `Pi a`: row `j` of the result is row `map[j]` of `a` (indices checked by the caller).
+/// `Pi a`: row `j` of the result is row `map[j]` of `a`
+/// ([`fm_spectral::maps::pull_back_p2p`]); every caller has checked the ids
+/// against `a`'s rows first, with the error naming its own argument.
 pub(crate) fn gather_rows(a: ArrayView2<'_, f64>, map: &[usize]) -> Array2<f64> {
-    // Contiguous rows (a basis truncated to k columns has them) are copied
-    // as slices: several times faster than row-by-row assignment.
-    let c = a.ncols();
-    let mut data = Vec::with_capacity(map.len() * c);
-    for &src in map {
-        let row = a.row(src);
-        match row.as_slice() {
-            Some(values) => data.extend_from_slice(values),
-            None => data.extend(row.iter().copied()),
-        }
-    }
-    Array2::from_shape_vec((map.len(), c), data).expect("map.len() rows of c values")
+    fm_spectral::maps::pull_back_p2p(map, a).expect("ids checked by the caller")
 }
 
 /// Each row `j` of `a` multiplied by `w[j]`.

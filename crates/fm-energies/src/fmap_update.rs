@@ -101,27 +101,13 @@ fn bijective_from_pullbacks(
     mass_2: &[f64],
     w: f64,
 ) -> Result<Array2<f64>, EnergyError> {
-    let k2 = phi_2.ncols();
     // Right-hand side, k2 x k1.
     let weighted_1 = check::scale_rows(pulled_1, mass_2);
     let mut rhs = check::matmul_tn(phi_2, weighted_1.view());
     let weighted_2 = check::scale_rows(pulled_2.clone(), mass_1);
     rhs.scaled_add(w, &check::matmul_tn(weighted_2.view(), phi_1));
-    let mut lhs = check::matmul_tn(weighted_2.view(), pulled_2.view());
-    lhs *= w;
-    for i in 0..k2 {
-        lhs[[i, i]] += 1.0;
-    }
-    let lhs_view = lhs.view();
-    let lhs_f = faer_view(&lhs_view);
-    let rhs_view = rhs.view();
-    let rhs_f = faer_view(&rhs_view);
-    // I + PSD is SPD; fall back on LU only if rounding broke Cholesky.
-    let solution: Mat<f64> = match lhs_f.llt(Side::Lower) {
-        Ok(llt) => llt.solve(rhs_f),
-        Err(_) => lhs_f.partial_piv_lu().solve(rhs_f),
-    };
-    let c_12 = to_ndarray(solution.as_ref());
+    let gram = check::matmul_tn(weighted_2.view(), pulled_2.view());
+    let c_12 = spd_solve(gram, w, rhs)?;
     check::finite("fmap_bijective: C_12", &c_12.view())?;
     Ok(c_12)
 }
@@ -191,29 +177,15 @@ pub fn fmap_bijective_pair(
     Ok((c_12, c_21))
 }
 
-/// `Phi_b^T H Phi_b` (k x k) with `H = Pi_ab^T A_a Pi_ab` diagonal: entry i
-/// of H is the total `mass_a` of the vertices that `p2p_ab` sends to i.
-/// Only the hit rows of `phi_b` take part.
+/// `Phi_b^T H Phi_b` (k x k) with `H = Pi_ab^T A_a Pi_ab` diagonal
+/// ([`fm_spectral::maps::pull_back_gram`]); the caller has checked the ids
+/// and the masses.
 fn hit_gram(phi_b: ArrayView2<f64>, p2p_ab: &[usize], mass_a: &[f64]) -> Array2<f64> {
-    let k = phi_b.ncols();
-    let mut hit_area = vec![0.0; phi_b.nrows()];
-    for (&i, &a) in p2p_ab.iter().zip(mass_a) {
-        hit_area[i] += a;
-    }
-    let mut rows = Vec::new();
-    for (row, &h) in phi_b.rows().into_iter().zip(&hit_area) {
-        if h > 0.0 {
-            let s = h.sqrt();
-            rows.extend(row.iter().map(|v| s * v));
-        }
-    }
-    let weighted =
-        Array2::from_shape_vec((rows.len() / k.max(1), k), rows).expect("whole rows of k values");
-    check::matmul_tn(weighted.view(), weighted.view())
+    fm_spectral::maps::pull_back_gram(p2p_ab, phi_b, mass_a).expect("ids and masses checked")
 }
 
-/// `(I + w gram)^-1 rhs` for a PSD `gram` (Cholesky; LU only if rounding
-/// broke it).
+/// `(I + w gram)^-1 rhs` for a PSD `gram`: I + PSD is SPD, so Cholesky,
+/// with LU only if rounding broke it.
 fn spd_solve(gram: Array2<f64>, w: f64, rhs: Array2<f64>) -> Result<Array2<f64>, EnergyError> {
     let mut lhs = gram;
     lhs *= w;

@@ -36,6 +36,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
 use fm_energies::spectral::{spectral_blocks_21, stack_blocks, EmbeddingBlock, SpectralTerms};
 use fm_mesh::linalg::{faer_view, to_ndarray};
+use fm_spectral::maps::{pull_back_gram, pull_back_p2p};
 use ndarray::{concatenate, Array2, ArrayView2, Axis};
 
 fn matmul_nn(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> Array2<f64> {
@@ -270,20 +271,6 @@ pub(crate) fn stacked_block_energies(
         .collect()
 }
 
-/// Row `j` of the result is row `map[j]` of `a` (ids checked by the caller).
-fn gather_rows(a: ArrayView2<'_, f64>, map: &[usize]) -> Array2<f64> {
-    let c = a.ncols();
-    let mut data = Vec::with_capacity(map.len() * c);
-    for &src in map {
-        let row = a.row(src);
-        match row.as_slice() {
-            Some(values) => data.extend_from_slice(values),
-            None => data.extend(row.iter().copied()),
-        }
-    }
-    Array2::from_shape_vec((map.len(), c), data).expect("map.len() rows of c values")
-}
-
 /// `phi^T phi` (k x k) of a basis (n x k), the Euclidean Gram matrix that
 /// [`block_energies`] takes for the query side: it depends on k only, not
 /// on the maps.
@@ -298,38 +285,24 @@ pub(crate) fn euclidean_gram(phi: ArrayView2<'_, f64>) -> Array2<f64> {
 /// `gram_a` is [`euclidean_gram`] of `phi_a`.
 ///
 /// `Phi_b[p2p]^T Phi_b[p2p] = Phi_b^T diag(hits) Phi_b` is formed from the
-/// vertices of b that the map hits, each once with the square root of its
-/// hit count as weight, so the work is about `2 n k^2` multiply-adds for
-/// the cross term and at most that for the b term.
+/// vertices of b that the map hits, each once
+/// (`fm_spectral::maps::pull_back_gram`), so the work is about `2 n k^2`
+/// multiply-adds for the cross term and at most that for the b term.
 pub(crate) fn block_energies(
     coefficients: &[EmbeddingBlock],
     phi_b: ArrayView2<'_, f64>,
     phi_a: ArrayView2<'_, f64>,
     gram_a: ArrayView2<'_, f64>,
     p2p_ab: &[usize],
-) -> Vec<(&'static str, f64)> {
+) -> Result<Vec<(&'static str, f64)>, MatchError> {
     if coefficients.is_empty() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
-    let k = phi_a.ncols();
-    let pulled = gather_rows(phi_b, p2p_ab);
+    let pulled = pull_back_p2p(p2p_ab, phi_b)?;
     let s_ab = matmul_tn(phi_a, pulled.view());
-    let mut hits = vec![0u32; phi_b.nrows()];
-    for &i in p2p_ab {
-        hits[i] += 1;
-    }
-    let hit_rows = hits.iter().filter(|&&h| h > 0).count();
-    let mut weighted = Vec::with_capacity(hit_rows * k);
-    for (row, &h) in phi_b.rows().into_iter().zip(&hits) {
-        if h > 0 {
-            let w = f64::from(h).sqrt();
-            weighted.extend(row.iter().map(|v| w * v));
-        }
-    }
-    let weighted = Array2::from_shape_vec((hit_rows, k), weighted).expect("hit_rows x k values");
-    let s_bb = matmul_tn(weighted.view(), weighted.view());
+    let s_bb = pull_back_gram(p2p_ab, phi_b, &vec![1.0; p2p_ab.len()])?;
     let inner = |x: &Array2<f64>, s: ArrayView2<'_, f64>| (x * &s).sum();
-    coefficients
+    Ok(coefficients
         .iter()
         .map(|b| {
             let (m_b, m_a) = (&b.emb_1, &b.emb_2);
@@ -338,7 +311,7 @@ pub(crate) fn block_energies(
             let ab = inner(&m_a.dot(&m_b.t()), s_ab.view());
             (b.name, (b.weight * (aa + bb - 2.0 * ab)).max(0.0))
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]
@@ -397,7 +370,8 @@ mod tests {
         assert_eq!(real.len(), coeffs.len());
         let p2p: Vec<usize> = (0..n_a).map(|j| (j * 7) % n_b).collect();
         let gram_a = euclidean_gram(phi_a.view());
-        let energies = block_energies(&coeffs, phi_b.view(), phi_a.view(), gram_a.view(), &p2p);
+        let energies =
+            block_energies(&coeffs, phi_b.view(), phi_a.view(), gram_a.view(), &p2p).unwrap();
         for ((r, c), (name, e)) in real.iter().zip(&coeffs).zip(&energies) {
             assert_eq!((r.name, r.weight), (c.name, c.weight));
             assert_eq!(r.name, *name);
@@ -490,7 +464,8 @@ mod tests {
         let p2p: Vec<usize> = (0..40).map(|j| (j * 3) % 50).collect();
         let direct = stacked_block_energies(&coeffs, &e, &p2p);
         let gram_a = euclidean_gram(phi_a.view());
-        let gram = block_energies(&coeffs, phi_b.view(), phi_a.view(), gram_a.view(), &p2p);
+        let gram =
+            block_energies(&coeffs, phi_b.view(), phi_a.view(), gram_a.view(), &p2p).unwrap();
         assert!((direct[0].1 - gram[0].1).abs() <= 1e-9 * gram[0].1);
         let (b, a) = (e.emb_b, e.emb_a);
         let real = spectral_blocks_21(

@@ -31,6 +31,75 @@ pub fn validate_p2p(p2p: &[usize], n_target: usize, what: &str) -> Result<(), Sp
     }
 }
 
+/// `Pi_21 f_1` for a vertex map: row j of the result (n2 x d) is row
+/// `p2p_21[j]` of `f_1` (n1 x d). `p2p_21` has n2 entries `< n1`.
+pub fn pull_back_p2p(
+    p2p_21: &[usize],
+    f_1: ArrayView2<'_, f64>,
+) -> Result<Array2<f64>, SpectralError> {
+    validate_p2p(p2p_21, f_1.nrows(), "pull_back_p2p: p2p_21")?;
+    Ok(gather_rows(p2p_21, f_1))
+}
+
+/// [`pull_back_p2p`] for validated ids. Contiguous rows (a basis truncated
+/// to its first k columns has them) are copied as slices: several times
+/// faster than row-by-row assignment.
+fn gather_rows(p2p_21: &[usize], f_1: ArrayView2<'_, f64>) -> Array2<f64> {
+    let d = f_1.ncols();
+    let mut data = Vec::with_capacity(p2p_21.len() * d);
+    for &i in p2p_21 {
+        let row = f_1.row(i);
+        match row.as_slice() {
+            Some(values) => data.extend_from_slice(values),
+            None => data.extend(row.iter().copied()),
+        }
+    }
+    Array2::from_shape_vec((p2p_21.len(), d), data).expect("n2 rows of d values")
+}
+
+/// `(Pi_21 f_1)^T diag(weights_2) (Pi_21 f_1)` (d x d) for a vertex map,
+/// without forming the pull-back: it is `f_1^T H f_1` with H diagonal,
+/// `H_ii` the total weight of the vertices of S2 that `p2p_21` sends to i,
+/// so only the rows of `f_1` the map hits take part (each once).
+///
+/// `p2p_21`: n2 entries `< n1`; `f_1`: n1 x d; `weights_2`: n2 finite
+/// values `>= 0` (e.g. the lumped areas of S2, or ones).
+pub fn pull_back_gram(
+    p2p_21: &[usize],
+    f_1: ArrayView2<'_, f64>,
+    weights_2: &[f64],
+) -> Result<Array2<f64>, SpectralError> {
+    validate_p2p(p2p_21, f_1.nrows(), "pull_back_gram: p2p_21")?;
+    if weights_2.len() != p2p_21.len() {
+        return Err(SpectralError::ShapeMismatch(format!(
+            "pull_back_gram: {} weights for a map of {} entries (one weight per entry)",
+            weights_2.len(),
+            p2p_21.len()
+        )));
+    }
+    if let Some(j) = weights_2.iter().position(|w| !(w.is_finite() && *w >= 0.0)) {
+        return Err(SpectralError::Numerical(format!(
+            "pull_back_gram: weight {j} is {}; weights must be finite and >= 0",
+            weights_2[j]
+        )));
+    }
+    let d = f_1.ncols();
+    let mut hit_weight = vec![0.0; f_1.nrows()];
+    for (&i, &w) in p2p_21.iter().zip(weights_2) {
+        hit_weight[i] += w;
+    }
+    let mut rows = Vec::new();
+    for (row, &h) in f_1.rows().into_iter().zip(&hit_weight) {
+        if h > 0.0 {
+            let scale = h.sqrt();
+            rows.extend(row.iter().map(|v| scale * v));
+        }
+    }
+    let hit_rows = rows.len().checked_div(d).unwrap_or(0);
+    let weighted = Array2::from_shape_vec((hit_rows, d), rows).expect("whole rows of d values");
+    Ok(transpose_times(weighted.view(), weighted.view()))
+}
+
 /// Composition of vertex maps: `p2p_31[k] = p2p_21[p2p_32[k]]` (n3 entries,
 /// the vertex of S1 for each vertex of S3). `p2p_21` has n2 entries, `p2p_32`
 /// n3 entries with values `< n2`.
@@ -145,15 +214,10 @@ impl PointMap {
     /// `Pi_21 f_1`: pull back `f_1` (n1 x d, functions on S1) to S2 (n2 x d).
     pub fn pull_back(&self, f_1: ArrayView2<'_, f64>) -> Result<Array2<f64>, SpectralError> {
         self.validate(f_1.nrows(), "PointMap::pull_back")?;
-        let d = f_1.ncols();
-        let mut out = Array2::<f64>::zeros((self.n_rows(), d));
         match self {
-            PointMap::Vertex(p2p) => {
-                for (mut row, &i) in out.rows_mut().into_iter().zip(p2p) {
-                    row.assign(&f_1.row(i));
-                }
-            }
+            PointMap::Vertex(p2p) => Ok(gather_rows(p2p, f_1)),
             PointMap::Precise(map) => {
+                let mut out = Array2::<f64>::zeros((map.n_rows(), f_1.ncols()));
                 for ((mut row, tri), w) in out
                     .rows_mut()
                     .into_iter()
@@ -164,9 +228,9 @@ impl PointMap {
                         row.scaled_add(w[k], &f_1.row(tri[k]));
                     }
                 }
+                Ok(out)
             }
         }
-        Ok(out)
     }
 
     /// `Pi_21` as a sparse n2 x n1 matrix in CSC storage (the project's

@@ -1,8 +1,8 @@
 //! Pointwise <-> functional map conversions, against dense naive formulas.
 
 use fm_spectral::maps::{
-    compose_p2p, fmap_from_p2p, fmap_from_point_map, p2p_from_fmap, validate_p2p, PointMap,
-    PrecisePointMap,
+    compose_p2p, fmap_from_p2p, fmap_from_point_map, p2p_from_fmap, pull_back_gram, pull_back_p2p,
+    validate_p2p, PointMap, PrecisePointMap,
 };
 use fm_spectral::SpectralError;
 use ndarray::{s, Array2};
@@ -270,4 +270,51 @@ fn composition_and_validation() {
     });
     assert!(bad.pull_back(phi.view()).is_err());
     assert!(bad.to_sparse(3).is_err());
+}
+
+/// The vertex-map pull-back and its weighted Gram matrix equal the dense
+/// `Pi_21 f_1` and `(Pi_21 f_1)^T diag(w) (Pi_21 f_1)`, also for a map that
+/// misses vertices, on a column-strided view (a truncated basis); bad ids,
+/// lengths and weights are errors.
+#[test]
+fn pull_back_and_its_gram_match_the_dense_formulas() {
+    let mut rng = Rng(23);
+    let (n1, n2, d) = (40, 55, 9);
+    let full = Array2::from_shape_fn((n1, d + 3), |_| rng.uniform() - 0.5);
+    let f_1 = full.slice(s![.., ..d]);
+    // Only the first 15 vertices of S1 are hit.
+    let p2p_21: Vec<usize> = (0..n2).map(|_| rng.below(15)).collect();
+    let weights: Vec<f64> = (0..n2).map(|_| rng.uniform()).collect();
+    let dense = dense_pi(&p2p_21, n1).dot(&f_1);
+    let pulled = pull_back_p2p(&p2p_21, f_1).unwrap();
+    assert_eq!(pulled, dense);
+    assert_eq!(
+        PointMap::Vertex(p2p_21.clone()).pull_back(f_1).unwrap(),
+        dense
+    );
+    let weighted = Array2::from_shape_fn((n2, d), |(j, c)| weights[j] * dense[[j, c]]);
+    let expected = dense.t().dot(&weighted);
+    let gram = pull_back_gram(&p2p_21, f_1, &weights).unwrap();
+    assert!(max_abs_diff(&gram, &expected) < 1e-12);
+
+    let mut bad = p2p_21.clone();
+    bad[7] = n1;
+    assert!(matches!(
+        pull_back_p2p(&bad, f_1),
+        Err(SpectralError::IndexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        pull_back_gram(&bad, f_1, &weights),
+        Err(SpectralError::IndexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        pull_back_gram(&p2p_21, f_1, &weights[1..]),
+        Err(SpectralError::ShapeMismatch(_))
+    ));
+    let mut negative = weights.clone();
+    negative[3] = -1.0;
+    assert!(matches!(
+        pull_back_gram(&p2p_21, f_1, &negative),
+        Err(SpectralError::Numerical(_))
+    ));
 }
