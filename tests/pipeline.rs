@@ -79,6 +79,15 @@ fn run(
     (s1, s2, start, result)
 }
 
+/// `||x||_A = sqrt(sum_v mass[v] x[v]^2)`.
+fn a_norm(x: &ndarray::Array1<f64>, mass: &[f64]) -> f64 {
+    x.iter()
+        .zip(mass)
+        .map(|(v, m)| m * v * v)
+        .sum::<f64>()
+        .sqrt()
+}
+
 fn metrics(map_12: &[usize], map_21: &[usize]) -> Metrics {
     let (a, b) = (mesh("creature_a.off"), mesh("creature_b.off"));
     let gt = GroundTruth::read_map(
@@ -234,28 +243,12 @@ fn fmap_12_from_p2p_21_transfers_functions_from_source_to_target() {
     let transferred = phi_2.dot(&c_12.dot(&a));
     // (Pi_21 f)(v) = f(p2p_21[v]).
     let pulled = ndarray::Array1::from_iter(p2p_21.iter().map(|&i| f[i]));
-    let norm_2 = |x: &ndarray::Array1<f64>| {
-        x.iter()
-            .zip(s2.mass())
-            .map(|(v, m)| m * v * v)
-            .sum::<f64>()
-            .sqrt()
-    };
-    let error = norm_2(&(&transferred - &pulled)) / norm_2(&pulled);
+    let error = a_norm(&(&transferred - &pulled), s2.mass()) / a_norm(&pulled, s2.mass());
     assert!(error < 0.05, "relative transfer error {error}");
-    // A functional map from the map of the other direction, used as if it
-    // went from S1 to S2, transfers along the inverse map: far off unless
-    // the map is its own inverse, which a re-posed, re-ordered copy is not.
-    let inverse = fmap_from_p2p(&p2p_12, phi_2, phi_1, s1.mass()).unwrap();
-    let via_inverse = phi_1.dot(&inverse.dot(&c_12.dot(&a)));
-    let norm_1 = |x: &ndarray::Array1<f64>| {
-        x.iter()
-            .zip(s1.mass())
-            .map(|(v, m)| m * v * v)
-            .sum::<f64>()
-            .sqrt()
-    };
-    // C_21 C_12 is about the identity on these coefficients: there and back.
-    let round_trip = norm_1(&(&via_inverse - &f)) / norm_1(&f);
+    // C_21, from the map of the other direction, brings the transferred
+    // coefficients back: C_21 C_12 is about the identity on them.
+    let c_21 = fmap_from_p2p(&p2p_12, phi_2, phi_1, s1.mass()).unwrap();
+    let round_trip_f = phi_1.dot(&c_21.dot(&c_12.dot(&a)));
+    let round_trip = a_norm(&(&round_trip_f - &f), s1.mass()) / a_norm(&f, s1.mass());
     assert!(round_trip < 0.02, "round trip error {round_trip}");
 }

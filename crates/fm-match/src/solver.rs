@@ -243,7 +243,7 @@ fn update_direction(
     let mut energies = if embedding.stacked {
         stacked_block_energies(&coefficients, &embedding, &p2p)
     } else {
-        block_energies(&coefficients, side.phi_b, side.phi_a, side.gram_a, &p2p)
+        block_energies(&coefficients, side.phi_b, side.phi_a, side.gram_a, &p2p)?
     };
     energies.extend(primal.iter().map(|b| (b.name, block_energy(b, &p2p))));
     Ok((p2p, energies))
@@ -425,30 +425,33 @@ pub fn solve(
                 y_12.as_ref().map(|y| y.view()),
                 y_21.as_ref().map(|y| y.view()),
             );
-            if config.precise_final && outer + 1 == ks.len() && inner + 1 == config.n_inner {
+            let last = outer + 1 == ks.len() && inner + 1 == config.n_inner;
+            if config.precise_final && last {
                 // The final maps are projected in the embedding that produced them.
                 last_blocks = Some((
                     full_blocks(config, &side_12, c_21.view(), c_12.view(), y_12_view, gamma)?,
                     full_blocks(config, &side_21, c_12.view(), c_21.view(), y_21_view, gamma)?,
                 ));
             }
-            let last = outer + 1 == ks.len() && inner + 1 == config.n_inner;
+            // One way, p2p_12 keeps its start until the last iteration.
+            let update_12 = !one_way || last;
             let (res_12, res_21) = both(
                 parallel,
                 || {
-                    if one_way && !last {
-                        return Ok((p2p_12.clone(), Vec::new()));
-                    }
-                    update_direction(
-                        config,
-                        &side_12,
-                        c_21.view(),
-                        c_12.view(),
-                        y_12_view,
-                        gamma,
-                        &p2p_12,
-                        &mut memory_12,
-                    )
+                    update_12
+                        .then(|| {
+                            update_direction(
+                                config,
+                                &side_12,
+                                c_21.view(),
+                                c_12.view(),
+                                y_12_view,
+                                gamma,
+                                &p2p_12,
+                                &mut memory_12,
+                            )
+                        })
+                        .transpose()
                 },
                 || {
                     update_direction(
@@ -463,9 +466,14 @@ pub fn solve(
                     )
                 },
             );
-            let (new_12, energies_12) = res_12?;
+            let energies_12 = match res_12? {
+                Some((new_12, energies_12)) => {
+                    p2p_12 = new_12;
+                    energies_12
+                }
+                None => Vec::new(),
+            };
             let (new_21, energies_21) = res_21?;
-            p2p_12 = new_12;
             p2p_21 = new_21;
             for (energies, suffix) in [(energies_12, "12"), (energies_21, "21")] {
                 record_energies.extend(

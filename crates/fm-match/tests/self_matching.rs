@@ -68,12 +68,14 @@ fn self_match(name: &str) {
     check_preset(name, &s, &s, &init, &identity, &identity);
 }
 
-/// The shape matched to a copy with shuffled vertex ids, from the jittered
-/// ground truth in one direction (the other derived).
-fn permutation_match(name: &str) {
+/// The creature (S1) and a copy with its vertex ids shuffled by the
+/// permutation of `seed` (S2), with the jittered ground truth as the start
+/// in one direction (the other derived). Vertex q of S2 is vertex perm[q]
+/// of S1: the ground truth is p2p_21 = perm, p2p_12 = its inverse.
+/// Returns the shapes, the start, `perm` and its inverse.
+fn permuted_pair(seed: u64) -> (Shape, Shape, InitialMaps, Vec<usize>, Vec<usize>) {
     let mesh = creature();
-    let perm = permutation(mesh.n_vertices(), 11);
-    // Vertex q of S2 is vertex perm[q] of S1: p2p_21 = perm, p2p_12 = its inverse.
+    let perm = permutation(mesh.n_vertices(), seed);
     let s1 = shape(mesh.clone(), 30);
     let s2 = shape(permuted(&mesh, &perm), 30);
     let mut inverse = vec![0; perm.len()];
@@ -85,6 +87,12 @@ fn permutation_match(name: &str) {
     let init =
         init::from_map(&s1, &s2, Some(&start_12), None, DeriveMissing::NearestImage).unwrap();
     assert_eq!(agreement(&init.p2p_12, &inverse), 0.0);
+    (s1, s2, init, perm, inverse)
+}
+
+/// The shape matched to a copy with shuffled vertex ids (see [`permuted_pair`]).
+fn permutation_match(name: &str) {
+    let (s1, s2, init, perm, inverse) = permuted_pair(11);
     check_preset(name, &s1, &s2, &init, &inverse, &perm);
 }
 
@@ -124,18 +132,7 @@ preset_tests!(
 /// the mode with a configuration error.
 #[test]
 fn one_way_zoomout_refines_p2p_21_exactly_as_the_two_way_run() {
-    let mesh = creature();
-    let perm = permutation(mesh.n_vertices(), 5);
-    let s1 = shape(mesh.clone(), 30);
-    let s2 = shape(permuted(&mesh, &perm), 30);
-    let mut inverse = vec![0; perm.len()];
-    for (q, &i) in perm.iter().enumerate() {
-        inverse[i] = q;
-    }
-    let jitter = jittered_identity(&mesh);
-    let start_12: Vec<usize> = jitter.iter().map(|&i| inverse[i]).collect();
-    let init =
-        init::from_map(&s1, &s2, Some(&start_12), None, DeriveMissing::NearestImage).unwrap();
+    let (s1, s2, init, perm, inverse) = permuted_pair(5);
     for couple in [0.0, 1.0] {
         let mut two_way = short("zoomout");
         two_way.spectral.couple = couple;
