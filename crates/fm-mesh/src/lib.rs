@@ -6,7 +6,11 @@
 //!   errors that name the file and the line or element;
 //! - [`report`]: what is unusual about a valid mesh (components, boundaries,
 //!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
-//!   clean-up (unreferenced vertices, largest component, centering, unit area);
+//!   clean-up (welding coincident vertices, collapsed and duplicate faces,
+//!   unreferenced vertices, largest component, centering, unit area);
+//! - [`damage`]: damaged copies of clean meshes (collapsed faces, holes,
+//!   noise, non-manifold fins, slivers, unwelded seams, debris, extreme
+//!   coordinates) with their correspondence to the clean vertices, for tests;
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
@@ -15,6 +19,7 @@
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
 //!   to faer, which computes inside.
 
+pub mod damage;
 mod error;
 pub mod geodesic;
 pub mod geometry;
@@ -26,6 +31,7 @@ mod mesh;
 pub mod preprocess;
 pub mod primitives;
 pub mod report;
+mod spatial;
 pub mod topology;
 
 pub use error::MeshError;

@@ -1,24 +1,49 @@
-//! Recorded clean-up before matching: drop unreferenced vertices, keep the
+//! Recorded clean-up before matching: weld coincident vertices, drop
+//! collapsed and duplicate faces, drop unreferenced vertices, keep the
 //! largest component, center, scale to unit area, and remember how to map
 //! every result back to the user's original vertex ids and coordinates.
 //!
 //! Matching is done on the processed mesh; [`Preprocessed`] carries the
-//! processed-to-original vertex ids and the similarity transform, so a map
+//! original-to-processed vertex ids and the similarity transform, so a map
 //! computed on processed meshes can be written out in the ids of the files
-//! the user gave.
+//! the user gave: a welded vertex takes the match of the vertex it was
+//! welded to, a dropped vertex (another component, unreferenced) that of its
+//! nearest kept vertex ([`Preprocessed::original_to_processed_nearest`]).
+//! [`Preprocessed::warnings`] says in words what was done.
 
-use crate::geometry::{area_weighted_centroid, face_areas, total_area};
-use crate::topology::{connected_components, unreferenced_vertices};
+use crate::geometry::{area_weighted_centroid, bounding_box, face_areas, total_area};
+use crate::spatial::{clusters_within, dist2, KdTree};
+use crate::topology::connected_components;
 use crate::{MeshError, TriMesh};
 
+/// Default [`PreprocessOptions::weld_tolerance`]: vertices closer than
+/// `1e-6` times the bounding-box diagonal are one point. Exporters write
+/// the copies of a seam vertex bit for bit the same, and collapsed faces put
+/// their vertices on one point, so any tolerance would find those; `1e-6`
+/// is far below the edge length of any mesh one would match (a
+/// 10^8-vertex scan of a body still has edges ~1e-4 of its diagonal), and
+/// far above the rounding of coordinates written with 7 significant digits
+/// around the mesh's own scale.
+pub const DEFAULT_WELD_TOLERANCE: f64 = 1e-6;
+
 /// Which clean-up steps [`preprocess`] applies, in this order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreprocessOptions {
+    /// Merge vertices closer than this fraction of the bounding-box
+    /// diagonal into one (the lowest id of each cluster), so unwelded seams
+    /// join and collapsed faces become single points; `None` keeps every
+    /// vertex. Default `Some(`[`DEFAULT_WELD_TOLERANCE`]`)`.
+    pub weld_tolerance: Option<f64>,
+    /// Drop faces repeating the vertex set of an earlier face (default
+    /// true). Faces that welding collapsed (a vertex used twice) are always
+    /// dropped: they are no longer triangles.
+    pub drop_duplicate_faces: bool,
     /// Remove vertices no face uses (default true).
     pub drop_unreferenced: bool,
-    /// Keep only the connected component of largest area (default false).
-    /// This also drops every unreferenced vertex, as they belong to no
-    /// component.
+    /// Keep only the connected component of largest area (default true:
+    /// floating debris would otherwise make the spectrum start with one
+    /// zero eigenvalue per piece). This also drops every unreferenced
+    /// vertex, as they belong to no component.
     pub largest_component: bool,
     /// Translate the area-weighted centroid to the origin (default true).
     pub center: bool,
@@ -29,7 +54,23 @@ pub struct PreprocessOptions {
 impl Default for PreprocessOptions {
     fn default() -> Self {
         PreprocessOptions {
+            weld_tolerance: Some(DEFAULT_WELD_TOLERANCE),
+            drop_duplicate_faces: true,
             drop_unreferenced: true,
+            largest_component: true,
+            center: true,
+            unit_area: true,
+        }
+    }
+}
+
+impl PreprocessOptions {
+    /// Only center and scale: every vertex and face is kept as given.
+    pub fn keep_everything() -> Self {
+        PreprocessOptions {
+            weld_tolerance: None,
+            drop_duplicate_faces: false,
+            drop_unreferenced: false,
             largest_component: false,
             center: true,
             unit_area: true,
@@ -41,6 +82,17 @@ impl Default for PreprocessOptions {
 /// they removed something; `Centered` and `Scaled` whenever enabled.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Step {
+    /// `merged` vertices lay within `tolerance` (absolute, in the input's
+    /// units) of a lower-numbered one and were merged into it, leaving
+    /// `clusters` points where there were several.
+    Welded {
+        merged: usize,
+        clusters: usize,
+        tolerance: f64,
+    },
+    /// `collapsed` faces used one point twice after welding (zero area) and
+    /// `duplicates` repeated the vertices of an earlier face; both removed.
+    DroppedDegenerateFaces { collapsed: usize, duplicates: usize },
     /// `count` vertices used by no face were removed.
     DroppedUnreferenced { count: usize },
     /// Of `components` connected components, only the one of largest area
@@ -70,7 +122,7 @@ pub struct Preprocessed {
     /// The processed mesh, `n_kept` vertices.
     pub mesh: TriMesh,
     /// `n_kept` entries, strictly increasing: the original vertex id of each
-    /// processed vertex.
+    /// processed vertex (for a welded cluster, its lowest id).
     pub original_ids: Vec<usize>,
     /// Number of vertices of the original mesh.
     pub n_original: usize,
@@ -80,14 +132,84 @@ pub struct Preprocessed {
     pub scale: f64,
     /// The steps applied, in order.
     pub steps: Vec<Step>,
+    /// `n_original` entries: the processed id of each original vertex (a
+    /// welded vertex has its cluster's), `usize::MAX` if it was dropped.
+    processed_of: Vec<usize>,
 }
 
 impl Preprocessed {
-    /// Processed id of original vertex `original`, or `None` if it was dropped
-    /// (or is out of range).
+    /// Processed id of original vertex `original` (a welded vertex has the
+    /// id of the vertex it was welded to), or `None` if it was dropped (or
+    /// is out of range).
     pub fn processed_id(&self, original: usize) -> Option<usize> {
-        // Vertex order is kept, so `original_ids` is sorted.
-        self.original_ids.binary_search(&original).ok()
+        self.processed_of
+            .get(original)
+            .copied()
+            .filter(|&p| p != usize::MAX)
+    }
+
+    /// Number of original vertices that were welded to another one.
+    pub fn n_welded(&self) -> usize {
+        self.steps
+            .iter()
+            .map(|s| match s {
+                Step::Welded { merged, .. } => *merged,
+                _ => 0,
+            })
+            .sum()
+    }
+
+    /// Original vertices with no processed vertex of their own or of their
+    /// weld cluster (other components, unreferenced): they take the match of
+    /// their nearest kept vertex.
+    pub fn n_dropped(&self) -> usize {
+        self.processed_of
+            .iter()
+            .filter(|&&p| p == usize::MAX)
+            .count()
+    }
+
+    /// One sentence per step that changed the mesh's vertices or faces,
+    /// saying what it did and what it means for the maps written in the
+    /// user's ids; empty when nothing was welded or dropped.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for step in &self.steps {
+            match *step {
+                Step::Welded {
+                    merged,
+                    clusters,
+                    tolerance,
+                } => out.push(format!(
+                    "welded {merged} coincident vertices (unwelded seams or collapsed faces, within \
+                     {tolerance:.3e}) into {clusters} points; each takes the match of the vertex it \
+                     was welded to"
+                )),
+                Step::DroppedDegenerateFaces {
+                    collapsed,
+                    duplicates,
+                } => out.push(format!(
+                    "dropped {collapsed} faces collapsed to a line or point by welding and \
+                     {duplicates} duplicate faces"
+                )),
+                Step::DroppedUnreferenced { count } => out.push(format!(
+                    "dropped {count} vertices used by no face; each takes the match of its nearest \
+                     kept vertex"
+                )),
+                Step::KeptLargestComponent {
+                    dropped_vertices,
+                    dropped_faces,
+                    components,
+                } => out.push(format!(
+                    "matched the largest of {components} connected components (by area); the \
+                     other {} ({dropped_vertices} vertices, {dropped_faces} faces) take the match \
+                     of their nearest matched vertex",
+                    components - 1
+                )),
+                Step::Centered { .. } | Step::Scaled { .. } => {}
+            }
+        }
+        out
     }
 
     /// Original coordinates of a processed position: undoes scale, then
@@ -156,11 +278,8 @@ impl Preprocessed {
     ) -> Result<Vec<usize>, MeshError> {
         self.check_original(original_mesh)?;
         let v = original_mesh.vertices();
-        let mut nearest = vec![usize::MAX; self.n_original];
-        for (p, &o) in self.original_ids.iter().enumerate() {
-            nearest[o] = p;
-        }
-        if self.original_ids.len() == self.n_original {
+        let mut nearest = self.processed_of.clone();
+        if !nearest.contains(&usize::MAX) {
             return Ok(nearest);
         }
         let kept: Vec<[f64; 3]> = self.original_ids.iter().map(|&o| v[o]).collect();
@@ -174,39 +293,118 @@ impl Preprocessed {
     }
 }
 
-/// Clean `mesh` as `opts` asks, in the order: drop unreferenced vertices,
-/// keep the largest component (by area; ties by vertex count, then lowest
-/// vertex id), center at the area-weighted centroid, scale to total area 1.
-/// Kept vertices and faces keep their relative order, so a mesh with nothing
-/// dropped keeps its vertex ids.
+/// Clean `mesh` as `opts` asks, in the order: weld coincident vertices,
+/// drop collapsed and duplicate faces, drop unreferenced vertices, keep the
+/// largest component (by area; ties by vertex count, then lowest vertex
+/// id), center at the area-weighted centroid, scale to total area 1. Kept
+/// vertices and faces keep their relative order, so a mesh with nothing
+/// dropped keeps its vertex ids. Linear time and memory (welding hashes a
+/// grid of the tolerance's size).
 ///
 /// Errors: [`MeshError::DegenerateArea`] if unit-area scaling is asked for
-/// and the total area is 0 or not finite.
+/// and the total area is 0 or not finite (also when welding leaves no face);
+/// [`MeshError::InvalidArgument`] for a negative or non-finite weld
+/// tolerance.
 pub fn preprocess(mesh: &TriMesh, opts: &PreprocessOptions) -> Result<Preprocessed, MeshError> {
     let n = mesh.n_vertices();
-    let mut keep_vertex = vec![true; n];
-    let mut keep_face = vec![true; mesh.n_faces()];
     let mut steps = Vec::new();
 
-    if opts.drop_unreferenced {
-        let unreferenced = unreferenced_vertices(mesh);
-        for &v in &unreferenced {
-            keep_vertex[v] = false;
+    // 1. Weld: every vertex stands for the lowest id of its cluster.
+    let cluster_of: Vec<usize> = match opts.weld_tolerance {
+        Some(rel) => {
+            if !(rel.is_finite() && rel >= 0.0) {
+                return Err(MeshError::InvalidArgument(format!(
+                    "PreprocessOptions::weld_tolerance is {rel}; use a finite fraction of the \
+                     bounding-box diagonal >= 0 (default {DEFAULT_WELD_TOLERANCE}), or None to keep \
+                     coincident vertices apart"
+                )));
+            }
+            let tolerance = rel * bounding_box(mesh).diagonal();
+            let clusters = clusters_within(mesh.vertices(), tolerance);
+            let merged = clusters
+                .iter()
+                .enumerate()
+                .filter(|&(v, &c)| c != v)
+                .count();
+            if merged > 0 {
+                let mut is_target = vec![false; n];
+                for (v, &c) in clusters.iter().enumerate() {
+                    if c != v {
+                        is_target[c] = true;
+                    }
+                }
+                steps.push(Step::Welded {
+                    merged,
+                    clusters: is_target.iter().filter(|&&t| t).count(),
+                    tolerance,
+                });
+            }
+            clusters
         }
-        if !unreferenced.is_empty() {
-            steps.push(Step::DroppedUnreferenced {
-                count: unreferenced.len(),
-            });
+        None => (0..n).collect(),
+    };
+
+    // 2. Faces on the welded vertices, without collapsed or repeated ones.
+    let mut collapsed = 0;
+    let mut duplicates = 0;
+    let mut seen = std::collections::HashSet::with_capacity(mesh.n_faces());
+    let mut faces = Vec::with_capacity(mesh.n_faces());
+    for f in mesh.faces() {
+        let [a, b, c] = f.map(|v| cluster_of[v]);
+        if a == b || b == c || a == c {
+            collapsed += 1;
+            continue;
+        }
+        if opts.drop_duplicate_faces {
+            let mut key = [a, b, c];
+            key.sort_unstable();
+            if !seen.insert(key) {
+                duplicates += 1;
+                continue;
+            }
+        }
+        faces.push([a, b, c]);
+    }
+    if collapsed > 0 || duplicates > 0 {
+        steps.push(Step::DroppedDegenerateFaces {
+            collapsed,
+            duplicates,
+        });
+    }
+    if faces.is_empty() {
+        return Err(MeshError::DegenerateArea { area: 0.0 });
+    }
+    let welded = TriMesh::new(mesh.vertices().to_vec(), faces)?;
+
+    // 3. Unreferenced vertices (welded-away vertices are not counted: they
+    //    live on in their cluster).
+    let mut referenced = vec![false; n];
+    for f in welded.faces() {
+        for &v in f {
+            referenced[v] = true;
+        }
+    }
+    let mut keep_vertex: Vec<bool> = (0..n).map(|v| cluster_of[v] == v).collect();
+    let mut keep_face = vec![true; welded.n_faces()];
+    if opts.drop_unreferenced {
+        let mut count = 0;
+        for v in 0..n {
+            if keep_vertex[v] && !referenced[v] {
+                keep_vertex[v] = false;
+                count += 1;
+            }
+        }
+        if count > 0 {
+            steps.push(Step::DroppedUnreferenced { count });
         }
     }
 
+    // 4. The largest component.
     if opts.largest_component {
-        // Components do not depend on unreferenced vertices, so the original
-        // mesh gives the same ones as the mesh after the first step.
-        let components = connected_components(mesh);
+        let components = connected_components(&welded);
         let mut area = vec![0.0; components.count];
         let mut n_vertices = vec![0usize; components.count];
-        for (&label, a) in components.face_label.iter().zip(face_areas(mesh)) {
+        for (&label, a) in components.face_label.iter().zip(face_areas(&welded)) {
             area[label] += a;
         }
         for &label in &components.vertex_label {
@@ -248,8 +446,11 @@ pub fn preprocess(mesh: &TriMesh, opts: &PreprocessOptions) -> Result<Preprocess
     for (p, &o) in original_ids.iter().enumerate() {
         processed_of[o] = p;
     }
+    for o in 0..n {
+        processed_of[o] = processed_of[cluster_of[o]];
+    }
     let vertices: Vec<[f64; 3]> = original_ids.iter().map(|&o| mesh.vertices()[o]).collect();
-    let faces: Vec<[usize; 3]> = mesh
+    let faces: Vec<[usize; 3]> = welded
         .faces()
         .iter()
         .zip(&keep_face)
@@ -295,141 +496,6 @@ pub fn preprocess(mesh: &TriMesh, opts: &PreprocessOptions) -> Result<Preprocess
         translation,
         scale,
         steps,
+        processed_of,
     })
-}
-
-fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
-}
-
-/// Static 3-d tree over a point set, laid out implicitly: the median of each
-/// range sits at its middle index, and `axis[mid]` is the coordinate it
-/// splits on.
-struct KdTree<'a> {
-    points: &'a [[f64; 3]],
-    order: Vec<usize>,
-    axis: Vec<u8>,
-}
-
-const KD_LEAF: usize = 8;
-
-impl<'a> KdTree<'a> {
-    fn new(points: &'a [[f64; 3]]) -> Self {
-        let mut tree = KdTree {
-            points,
-            order: (0..points.len()).collect(),
-            axis: vec![0; points.len()],
-        };
-        tree.build(0, points.len());
-        tree
-    }
-
-    fn build(&mut self, lo: usize, hi: usize) {
-        if hi - lo <= KD_LEAF {
-            return;
-        }
-        // Split on the widest axis of this range, so flat or elongated
-        // shapes still get balanced cells.
-        let mut min = [f64::INFINITY; 3];
-        let mut max = [f64::NEG_INFINITY; 3];
-        for &i in &self.order[lo..hi] {
-            for d in 0..3 {
-                min[d] = min[d].min(self.points[i][d]);
-                max[d] = max[d].max(self.points[i][d]);
-            }
-        }
-        let axis = (0..3)
-            .max_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b])))
-            .unwrap_or(0);
-        let mid = lo + (hi - lo) / 2;
-        let points = self.points;
-        self.order[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| {
-            points[a][axis].total_cmp(&points[b][axis])
-        });
-        self.axis[mid] = axis as u8;
-        self.build(lo, mid);
-        self.build(mid + 1, hi);
-    }
-
-    /// Index of the point nearest to `q` (ties to the lowest index).
-    fn nearest(&self, q: [f64; 3]) -> usize {
-        let mut best = (f64::INFINITY, usize::MAX);
-        self.search(0, self.points.len(), q, &mut best);
-        best.1
-    }
-
-    fn consider(&self, i: usize, q: [f64; 3], best: &mut (f64, usize)) {
-        let d2 = dist2(self.points[i], q);
-        if d2 < best.0 || (d2 == best.0 && i < best.1) {
-            *best = (d2, i);
-        }
-    }
-
-    fn search(&self, lo: usize, hi: usize, q: [f64; 3], best: &mut (f64, usize)) {
-        if hi - lo <= KD_LEAF {
-            for &i in &self.order[lo..hi] {
-                self.consider(i, q, best);
-            }
-            return;
-        }
-        let mid = lo + (hi - lo) / 2;
-        let i = self.order[mid];
-        let axis = self.axis[mid] as usize;
-        let diff = q[axis] - self.points[i][axis];
-        let (near, far) = if diff < 0.0 {
-            ((lo, mid), (mid + 1, hi))
-        } else {
-            ((mid + 1, hi), (lo, mid))
-        };
-        self.search(near.0, near.1, q, best);
-        self.consider(i, q, best);
-        // `<=` so points tied with the best are still seen (lowest index wins).
-        if diff * diff <= best.0 {
-            self.search(far.0, far.1, q, best);
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn xorshift(state: &mut u64) -> f64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        (*state >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn brute(points: &[[f64; 3]], q: [f64; 3]) -> usize {
-        let mut best = (f64::INFINITY, 0);
-        for (i, &p) in points.iter().enumerate() {
-            let d = dist2(p, q);
-            if d < best.0 {
-                best = (d, i);
-            }
-        }
-        best.1
-    }
-
-    #[test]
-    fn kd_tree_agrees_with_brute_force() {
-        let mut s = 0x9e3779b97f4a7c15u64;
-        // A flat, elongated cloud plus duplicated points stress splitting and ties.
-        let mut points: Vec<[f64; 3]> = (0..3000)
-            .map(|_| [xorshift(&mut s) * 10.0, xorshift(&mut s), 0.0])
-            .collect();
-        points.extend_from_within(0..50);
-        let tree = KdTree::new(&points);
-        for _ in 0..500 {
-            let q = [
-                xorshift(&mut s) * 14.0 - 2.0,
-                xorshift(&mut s) * 3.0 - 1.0,
-                xorshift(&mut s) - 0.5,
-            ];
-            assert_eq!(tree.nearest(q), brute(&points, q));
-        }
-        // A duplicated point resolves to the lower index.
-        assert_eq!(tree.nearest(points[3010]), 10);
-    }
 }

@@ -173,7 +173,11 @@ fn ids_map_back_after_dropping_unused_vertices_and_a_small_component() {
 #[test]
 fn only_dropping_unused_vertices_keeps_the_small_component() {
     let (mesh, _) = messy_mesh();
-    let p = preprocess(&mesh, &PreprocessOptions::default()).unwrap();
+    let opts = PreprocessOptions {
+        largest_component: false,
+        ..PreprocessOptions::default()
+    };
+    let p = preprocess(&mesh, &opts).unwrap();
     assert_eq!(p.mesh.n_vertices(), mesh.n_vertices() - 2);
     assert_eq!(p.mesh.n_faces(), mesh.n_faces());
     assert_eq!(p.processed_id(5), None);
@@ -286,10 +290,9 @@ fn result_does_not_depend_on_scale_or_position() {
 fn disabled_steps_leave_coordinates_alone() {
     let mesh = bumpy_sphere(5, 6, [2.0, 0.0, 0.0]);
     let opts = PreprocessOptions {
-        drop_unreferenced: false,
-        largest_component: false,
         center: false,
         unit_area: false,
+        ..PreprocessOptions::keep_everything()
     };
     let p = preprocess(&mesh, &opts).unwrap();
     assert_eq!(p.mesh, mesh);
@@ -303,6 +306,7 @@ fn disabled_steps_leave_coordinates_alone() {
         &with_unused,
         &PreprocessOptions {
             drop_unreferenced: false,
+            largest_component: false,
             ..PreprocessOptions::default()
         },
     )
@@ -337,4 +341,79 @@ fn zero_area_mesh_is_a_typed_error() {
     )
     .unwrap();
     assert_eq!(p.translation, [-1.5, 0.0, 0.0]);
+}
+
+/// Two triangles of a square written with their own copies of the shared
+/// diagonal (an unwelded seam), the copies `gap` apart.
+fn split_square(gap: f64) -> TriMesh {
+    TriMesh::new(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [gap, 0.0, 0.0],
+            [1.0, 1.0, gap],
+        ],
+        vec![[0, 1, 2], [4, 5, 3]],
+    )
+    .unwrap()
+}
+
+#[test]
+fn welding_joins_copies_within_the_relative_tolerance_only() {
+    let near = split_square(1e-8);
+    let p = preprocess(&near, &PreprocessOptions::default()).unwrap();
+    assert_eq!(p.original_ids, vec![0, 1, 2, 3]);
+    assert_eq!(p.mesh.faces(), &[[0, 1, 2], [0, 2, 3]]);
+    // The copies take their cluster's processed vertex.
+    assert_eq!((p.processed_id(4), p.processed_id(5)), (Some(0), Some(2)));
+    assert_eq!(p.n_welded(), 2);
+    let Step::Welded { tolerance, .. } = p.steps[0] else {
+        panic!("{:?}", p.steps)
+    };
+    // Relative to the bounding-box diagonal, sqrt(2) here.
+    assert!((tolerance - 1e-6 * 2.0f64.sqrt()).abs() < 1e-12);
+    assert!(p.warnings()[0].contains("welded 2 coincident vertices"));
+    // Copies farther apart than the tolerance stay apart (two components:
+    // the largest, by area then vertex count, is kept).
+    let far = split_square(1e-3);
+    let p = preprocess(&far, &PreprocessOptions::default()).unwrap();
+    assert_eq!(p.n_welded(), 0);
+    assert_eq!(p.mesh.n_faces(), 1);
+    // No welding at all when asked.
+    let p = preprocess(
+        &near,
+        &PreprocessOptions {
+            weld_tolerance: None,
+            largest_component: false,
+            ..PreprocessOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(p.mesh.n_vertices(), 6);
+    assert!(p.warnings().is_empty());
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let opts = PreprocessOptions {
+            weld_tolerance: Some(bad),
+            ..PreprocessOptions::default()
+        };
+        assert!(matches!(
+            preprocess(&near, &opts),
+            Err(MeshError::InvalidArgument(_))
+        ));
+    }
+}
+
+#[test]
+fn a_mesh_whose_faces_all_collapse_is_a_typed_error() {
+    let mesh = TriMesh::new(
+        vec![[0.0; 3], [0.0; 3], [0.0; 3], [1.0, 0.0, 0.0]],
+        vec![[0, 1, 2], [0, 1, 3]],
+    )
+    .unwrap();
+    assert!(matches!(
+        preprocess(&mesh, &PreprocessOptions::default()),
+        Err(MeshError::DegenerateArea { .. })
+    ));
 }
