@@ -43,6 +43,11 @@ pub(crate) struct LanczosParams {
     /// is the one that matters: `S^{-1}` is the original, unbounded
     /// operator, and a residual small for `S` can be large for it.)
     pub tolerance: f64,
+    /// The smallest `||S^{-1} y - y / theta||` rounding lets a unit vector
+    /// reach (about machine epsilon times `||S^{-1}||`, see `robust.rs`): the
+    /// second condition above is relaxed to `||S^{-1} r|| <= max(tolerance,
+    /// theta * inverse_residual_floor)`. 0 keeps it strict.
+    pub inverse_residual_floor: f64,
     /// Restarts before giving up.
     pub max_restarts: usize,
     /// Seed of the start block.
@@ -203,7 +208,10 @@ pub(crate) fn largest_eigenpairs(
                 inverse_sq += residual[(i, c)] * gram_residual[(i, c)];
             }
             norm <= params.tolerance * ritz_value(t).abs()
-                && inverse_sq.max(0.0).sqrt() <= params.tolerance
+                && inverse_sq.max(0.0).sqrt()
+                    <= params
+                        .tolerance
+                        .max(params.inverse_residual_floor * ritz_value(t).abs())
         };
 
         // The active pairs among the global nev largest (locked or active).
@@ -573,6 +581,7 @@ mod tests {
             block_size: 4,
             max_dim: 48,
             tolerance: 1e-10,
+            inverse_residual_floor: 0.0,
             max_restarts: 200,
             seed: 7,
         };
@@ -635,6 +644,7 @@ mod tests {
             block_size: 4,
             max_dim: 40,
             tolerance: 1e-10,
+            inverse_residual_floor: 0.0,
             max_restarts: 50,
             seed: 3,
         };

@@ -19,13 +19,15 @@
 //! degenerate eigenspace may rotate.
 //!
 //! Guarantees checked on every call of [`eigen_basis`]: every returned pair
-//! meets the residual tolerance, and the vectors are orthonormal to 1e-8
+//! meets the residual tolerance (up to the accuracy rounding allows on an
+//! ill-conditioned Laplacian, see `robust.rs`), and the vectors are orthonormal to 1e-8
 //! (a duplicated eigenvector would fail this); `guard_pairs` extra pairs are
 //! converged so that none below the K-th is missing.
 
 mod dense;
 mod lanczos;
 mod random;
+mod robust;
 mod shift_invert;
 
 pub use dense::{dense_eigen, DENSE_MAX_VERTICES};
@@ -84,7 +86,11 @@ impl Default for EigenOptions {
 /// thick-restart block Lanczos with full reorthogonalization finds the
 /// `k + guard_pairs` largest eigenvalues `theta = 1 / (lambda - shift)` of the
 /// symmetrized shift-inverted operator (see `shift_invert.rs`,
-/// `lanczos.rs`). Memory: O(n k) dense plus the Cholesky factor.
+/// `lanczos.rs`). On an ill-conditioned Laplacian (slivers, mollified
+/// near-zero edges) the residual test stops at the accuracy rounding
+/// allows, and a run that still does not converge is retried once with a
+/// basis twice as large (see `robust.rs`). Memory: O(n k) dense plus the
+/// Cholesky factor.
 ///
 /// When `k` is too close to `n` for a Krylov method (its basis of about
 /// `1.5 (k + guard_pairs)` vectors must stay below n / 2), meshes of at most
@@ -133,15 +139,11 @@ pub fn eigen_basis(
         block_size: b,
         max_dim,
         tolerance: opts.tolerance,
+        inverse_residual_floor: 0.0,
         max_restarts: opts.max_restarts,
         seed: opts.seed,
     };
-    let pairs = lanczos::largest_eigenpairs(
-        n,
-        |x, y| operator.apply(x, y),
-        |x, y| operator.apply_inverse(x, y),
-        &params,
-    )?;
+    let pairs = robust::eigenpairs_with_fallback(n, laplacian, &operator, opts.shift, params)?;
     let inv_sqrt_mass: Vec<f64> = laplacian.mass.iter().map(|a| 1.0 / a.sqrt()).collect();
     let eigenvalues: Vec<f64> = pairs.values[..k]
         .iter()
