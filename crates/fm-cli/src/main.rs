@@ -10,6 +10,7 @@
 mod cmd;
 mod error;
 mod output;
+mod signals;
 
 use clap::{Parser, Subcommand};
 
@@ -60,6 +61,7 @@ enum Command {
 }
 
 fn main() {
+    signals::install();
     let cli = Cli::parse();
     output::set_verbosity(output::Verbosity::from_flags(cli.quiet, cli.verbose));
     let result = match &cli.command {

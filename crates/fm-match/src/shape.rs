@@ -1,5 +1,6 @@
 //! A shape ready for matching: the user's mesh, its recorded preprocessing
-//! (unreferenced vertices dropped, centered, unit area), its Laplacian and
+//! (coincident vertices welded, collapsed and duplicate faces, unreferenced
+//! vertices and other components dropped, centered, unit area), its Laplacian and
 //! its spectral basis, computed once and shared by every initialization and
 //! solver run.
 //!
@@ -17,7 +18,8 @@ use std::time::Instant;
 /// How to build a [`Shape`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShapeOptions {
-    /// Cotangent (default) or intrinsic-Delaunay Laplacian.
+    /// Intrinsic-Delaunay (default: robust on damaged and poorly
+    /// triangulated meshes, see `docs/robustness.md`) or cotangent Laplacian.
     pub laplacian: LaplacianKind,
     /// Size K of the spectral basis (default 200, as the reference). Every
     /// k of a solver schedule must be <= K.
@@ -32,7 +34,7 @@ pub struct ShapeOptions {
 impl Default for ShapeOptions {
     fn default() -> Self {
         ShapeOptions {
-            laplacian: LaplacianKind::Cotan,
+            laplacian: LaplacianKind::Intrinsic,
             n_eigen: 200,
             preprocess: PreprocessOptions::default(),
             eigen: EigenOptions::default(),

@@ -293,6 +293,31 @@ impl Preprocessed {
     }
 }
 
+/// The label of the component of largest area (ties: more vertices, then
+/// the lowest label) and the vertex count of every component.
+pub(crate) fn largest_component(
+    mesh: &TriMesh,
+    components: &crate::topology::Components,
+) -> (usize, Vec<usize>) {
+    let mut area = vec![0.0; components.count];
+    let mut n_vertices = vec![0usize; components.count];
+    for (&label, a) in components.face_label.iter().zip(face_areas(mesh)) {
+        area[label] += a;
+    }
+    for &label in &components.vertex_label {
+        if label != usize::MAX {
+            n_vertices[label] += 1;
+        }
+    }
+    let mut best = 0;
+    for c in 1..components.count {
+        if (area[c], n_vertices[c]) > (area[best], n_vertices[best]) {
+            best = c;
+        }
+    }
+    (best, n_vertices)
+}
+
 /// Clean `mesh` as `opts` asks, in the order: weld coincident vertices,
 /// drop collapsed and duplicate faces, drop unreferenced vertices, keep the
 /// largest component (by area; ties by vertex count, then lowest vertex
@@ -402,22 +427,7 @@ pub fn preprocess(mesh: &TriMesh, opts: &PreprocessOptions) -> Result<Preprocess
     // 4. The largest component.
     if opts.largest_component {
         let components = connected_components(&welded);
-        let mut area = vec![0.0; components.count];
-        let mut n_vertices = vec![0usize; components.count];
-        for (&label, a) in components.face_label.iter().zip(face_areas(&welded)) {
-            area[label] += a;
-        }
-        for &label in &components.vertex_label {
-            if label != usize::MAX {
-                n_vertices[label] += 1;
-            }
-        }
-        let mut best = 0;
-        for c in 1..components.count {
-            if (area[c], n_vertices[c]) > (area[best], n_vertices[best]) {
-                best = c;
-            }
-        }
+        let (best, _) = largest_component(&welded, &components);
         let mut dropped_vertices = 0;
         for (v, keep) in keep_vertex.iter_mut().enumerate() {
             if *keep && components.vertex_label[v] != best {

@@ -1,5 +1,6 @@
 use crate::error::CliError;
 use crate::output::{emit, print_json};
+use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::report::MeshReport;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -15,12 +16,23 @@ pub struct InfoArgs {
     pub json: bool,
 }
 
+/// What `fm match`'s default preprocessing would do to `mesh`, one sentence
+/// per step (the same code runs in `fm match`, so this is what it does).
+fn match_preprocessing(mesh: &fm_mesh::TriMesh) -> Vec<String> {
+    match preprocess(mesh, &PreprocessOptions::default()) {
+        Ok(p) => p.warnings(),
+        Err(e) => vec![format!("fm match refuses this mesh: {e}")],
+    }
+}
+
 /// Print the mesh report. Every valid mesh, however unusual, exits 0; its
-/// oddities are listed as warnings.
+/// oddities are listed as warnings, followed by what `fm match` does about
+/// them.
 pub fn run(args: &InfoArgs) -> Result<(), CliError> {
     let start = std::time::Instant::now();
     let mesh = fm_mesh::io::read_mesh(&args.mesh)?;
     let r = MeshReport::of(&mesh);
+    let will = match_preprocessing(&mesh);
     crate::output::detail(&format!(
         "fm info: read and analysed {} in {:.3} s",
         args.mesh.display(),
@@ -40,6 +52,13 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
             "degenerate_faces": r.n_degenerate_faces,
             "duplicate_faces": r.n_duplicate_faces,
             "unreferenced_vertices": r.n_unreferenced_vertices,
+            "coincident_vertices": r.n_coincident_vertices,
+            "seam_vertices": r.n_seam_vertices,
+            "collapsed_faces": r.n_collapsed_faces,
+            "debris_components": r.n_debris_components,
+            "debris_vertices": r.n_debris_vertices,
+            "needles": r.n_needles,
+            "caps": r.n_caps,
             "area": r.area,
             "mean_edge_length": r.mean_edge_length,
             "bbox_min": r.bbox_min,
@@ -48,6 +67,7 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
             "manifold": r.is_manifold,
             "closed": r.is_closed,
             "warnings": r.warnings(),
+            "fm_match_preprocessing": will,
         }))
     } else {
         let mut text = String::new();
@@ -70,11 +90,30 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
             "  unreferenced vertices  {}",
             r.n_unreferenced_vertices
         );
+        let _ = writeln!(
+            text,
+            "  coincident vertices    {} ({} on seams)",
+            r.n_coincident_vertices, r.n_seam_vertices
+        );
+        let _ = writeln!(text, "  collapsed faces        {}", r.n_collapsed_faces);
+        let _ = writeln!(
+            text,
+            "  debris components      {} ({} vertices)",
+            r.n_debris_components, r.n_debris_vertices
+        );
+        let _ = writeln!(
+            text,
+            "  slivers                {} needles, {} caps",
+            r.n_needles, r.n_caps
+        );
         let _ = writeln!(text, "  area                   {:.6}", r.area);
         let _ = writeln!(text, "  mean edge length       {:.6}", r.mean_edge_length);
         let _ = writeln!(text, "  euler characteristic   {}", r.euler_characteristic);
         for w in r.warnings() {
             let _ = writeln!(text, "  warning: {w}");
+        }
+        for w in &will {
+            let _ = writeln!(text, "  fm match will: {w}");
         }
         emit(&text)
     }

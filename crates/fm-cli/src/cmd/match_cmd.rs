@@ -96,7 +96,7 @@ pub struct MatchArgs {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Laplacian discretization: cotan or intrinsic.
-    #[arg(long, default_value = "cotan")]
+    #[arg(long, default_value = "intrinsic")]
     pub laplacian: LaplacianKind,
     /// Size K of each shape's spectral basis (every k of the preset's schedule must fit).
     #[arg(short = 'k', long = "n-eigen", default_value_t = 200)]
@@ -611,6 +611,21 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let shape_2 = shape_2.map_err(|e| name_shape_error(e, &args.tgt))?;
     shape_details("source", &args.src, &shape_1);
     shape_details("target", &args.tgt, &shape_2);
+    // What preprocessing repaired (welds, dropped faces, debris): said on
+    // stderr and kept in summary.json.
+    let warnings: Vec<String> = [("source", &args.src, &shape_1), ("target", &args.tgt, &shape_2)]
+        .iter()
+        .flat_map(|(role, path, shape)| {
+            shape
+                .prep
+                .warnings()
+                .into_iter()
+                .map(move |w| format!("{role} {}: {w}", path.display()))
+        })
+        .collect();
+    for w in &warnings {
+        bar.suspend(|| output::note(&format!("fm match: {w}")));
+    }
 
     bar.set_message("initial maps");
     let t = Instant::now();
@@ -801,6 +816,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             "total": start.elapsed().as_secs_f64(),
         },
         "metrics": metrics,
+        "warnings": warnings,
         "iterations": result.iterations.iter().map(iteration_json).collect::<Vec<_>>(),
         "outputs": outputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
     });

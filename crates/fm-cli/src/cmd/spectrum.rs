@@ -18,7 +18,7 @@ pub struct SpectrumArgs {
     #[arg(short = 'k', long, default_value_t = 200)]
     pub k: usize,
     /// Laplacian discretization: cotan or intrinsic.
-    #[arg(long, default_value = "cotan")]
+    #[arg(long, default_value = "intrinsic")]
     pub laplacian: fm_mesh::LaplacianKind,
     /// Print JSON on stdout instead of text.
     #[arg(long)]

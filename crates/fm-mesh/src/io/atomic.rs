@@ -1,11 +1,60 @@
 //! Writing a file so that readers only ever see the old or the complete new
 //! content: write a temporary file next to the target, then rename it over.
+//!
+//! A process killed by a signal runs no destructors, so a temporary file
+//! being written would stay behind. Every temporary file is therefore
+//! registered while it exists, and [`abandon_pending_writes`] (called by a
+//! program's signal handler, e.g. the `fm` tool's) removes them all and
+//! stops any later rename: after it, the directory holds only the old files
+//! and the complete new ones.
 
 use crate::MeshError;
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, MutexGuard};
+
+/// The temporary files of writes in progress, and whether writing was
+/// abandoned. Creating, renaming and removing happen under this lock, so a
+/// file is either registered or gone.
+struct Pending {
+    paths: Vec<PathBuf>,
+    abandoned: bool,
+}
+
+static PENDING: Mutex<Pending> = Mutex::new(Pending {
+    paths: Vec::new(),
+    abandoned: false,
+});
+
+fn pending() -> MutexGuard<'static, Pending> {
+    // A panic while holding the lock leaves the list valid (every update
+    // is a single push or removal).
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn abandoned_error() -> io::Error {
+    io::Error::new(
+        io::ErrorKind::Interrupted,
+        "writing was abandoned (the program is being stopped by a signal)",
+    )
+}
+
+/// Remove the temporary file of every [`write_atomic`] in progress, in any
+/// thread, and make every later or unfinished `write_atomic` fail with
+/// [`io::ErrorKind::Interrupted`] before it renames anything. Returns the
+/// number of files removed. For signal handlers (run it on an ordinary
+/// thread, not inside the handler): after it, exit.
+pub fn abandon_pending_writes() -> usize {
+    let mut p = pending();
+    p.abandoned = true;
+    let removed = p.paths.len();
+    for path in p.paths.drain(..) {
+        let _ = fs::remove_file(&path);
+    }
+    removed
+}
 
 /// Write `path` atomically: `write` fills a temporary file in the same
 /// directory (so the final rename never crosses file systems), which is
@@ -41,7 +90,20 @@ pub fn write_atomic(
     // file under the target name on some file systems.
     file.sync_all().map_err(io_error)?;
     drop(file);
-    fs::rename(&temp.path, path).map_err(io_error)?;
+    // Rename under the lock, so an abandon either came first (no rename) or
+    // waits for it (the file is complete).
+    let mut p = pending();
+    let renamed = if p.abandoned {
+        Err(abandoned_error())
+    } else {
+        fs::rename(&temp.path, path)
+    };
+    if renamed.is_ok() {
+        p.paths.retain(|q| q != &temp.path);
+    }
+    // Unlock before `temp` may remove itself (its drop takes the lock).
+    drop(p);
+    renamed.map_err(io_error)?;
     temp.keep();
     Ok(())
 }
@@ -61,7 +123,9 @@ impl TempFile {
 impl Drop for TempFile {
     fn drop(&mut self) {
         if !self.keep {
+            let mut p = pending();
             let _ = fs::remove_file(&self.path);
+            p.paths.retain(|q| q != &self.path);
         }
     }
 }
@@ -71,11 +135,18 @@ impl Drop for TempFile {
 fn create_temp(directory: &Path, name: &str) -> io::Result<(File, TempFile)> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let pid = std::process::id();
+    let mut p = pending();
+    if p.abandoned {
+        return Err(abandoned_error());
+    }
     loop {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let path = directory.join(format!(".{name}.{pid}.{n}.tmp"));
         match OpenOptions::new().write(true).create_new(true).open(&path) {
-            Ok(file) => return Ok((file, TempFile { path, keep: false })),
+            Ok(file) => {
+                p.paths.push(path.clone());
+                return Ok((file, TempFile { path, keep: false }));
+            }
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
             Err(e) => return Err(e),
         }

@@ -18,7 +18,7 @@ mod obj;
 mod off;
 mod ply;
 
-pub use atomic::write_atomic;
+pub use atomic::{abandon_pending_writes, write_atomic};
 pub use obj::parse_obj;
 pub use off::parse_off;
 pub use ply::{parse_ply, PlyEncoding};

@@ -14,12 +14,13 @@ use sprs::CsMat;
 /// Which discretization to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 pub enum LaplacianKind {
-    /// The cotangent Laplacian of the mesh as given (the default).
-    #[default]
+    /// The cotangent Laplacian of the mesh as given.
     Cotan,
     /// The intrinsic-Delaunay "tufted" Laplacian of Sharp & Crane 2020 (robust
     /// on non-manifold and poorly triangulated meshes), mollified by 1e-5 of
-    /// the mean edge length.
+    /// the mean edge length (the default: as accurate as cotan on clean
+    /// meshes, and it keeps working on damaged ones; `docs/robustness.md`).
+    #[default]
     Intrinsic,
 }
 
