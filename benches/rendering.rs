@@ -11,11 +11,11 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use fmkit::eval::ground_truth::{read_map_file, IdBase};
-use fmkit::eval::viz::{
-    push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
-};
 use fmkit::mesh::io::read_mesh;
 use fmkit::mesh::TriMesh;
+use fmkit::viz::{
+    push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
+};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 

@@ -12,9 +12,11 @@
 //! | [`energies`] | spectral and smoothness energies |
 //! | [`matching`] | ZoomOut, Discrete Optimization, the smooth method, presets |
 //! | [`eval`] | metrics, datasets, tables |
+//! | [`viz`] | colour transfer, rendering, PNG/SVG charts |
 
 pub use fm_energies as energies;
 pub use fm_eval as eval;
 pub use fm_match as matching;
 pub use fm_mesh as mesh;
 pub use fm_spectral as spectral;
+pub use fm_viz as viz;

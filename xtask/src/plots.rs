@@ -1,9 +1,9 @@
 //! Cumulative error curves per method, as SVG and PNG, both drawn by the
-//! library's `fm_eval::viz::plot` with one layout: the SVG's text is left
+//! library's `fm_viz::plot` with one layout: the SVG's text is left
 //! to the viewer's fonts, the PNG's is the built-in pixel font.
 
 use fm_eval::metrics::CumulativeCurve;
-use fm_eval::viz::plot;
+use fm_viz::plot;
 use std::path::Path;
 
 const SIZE: (u32, u32) = (800, 560);
@@ -28,14 +28,18 @@ pub fn write_curves(
         x_max: Some(x_max),
         ..plot::CurvePlotOptions::default()
     };
+    let series: Vec<plot::Series> = curves
+        .iter()
+        .map(|(method, c)| plot::Series::new(method, &c.thresholds, &c.fraction))
+        .collect();
     let svg_path = base.with_extension("svg");
-    let svg = plot::cumulative_curves_svg(curves, &options)
+    let svg = plot::cumulative_curves_svg(&series, &options)
         .map_err(|e| format!("{}: {e}", svg_path.display()))?;
     plot::write_svg(&svg_path, &svg).map_err(|e| e.to_string())?;
     let png_path = base.with_extension("png");
-    let image = plot::plot_cumulative_curves(curves, &options)
+    let image = plot::plot_cumulative_curves(&series, &options)
         .map_err(|e| format!("{}: {e}", png_path.display()))?;
-    fm_eval::viz::write_png(&png_path, &image).map_err(|e| e.to_string())
+    fm_viz::write_png(&png_path, &image).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

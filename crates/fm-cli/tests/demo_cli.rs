@@ -5,7 +5,7 @@
 //! One test: the demo runs a full solve (about 15 s in the dev profile), so
 //! it runs once and the documented examples reuse its files.
 
-use fm_eval::viz::read_png;
+use fm_viz::read_png;
 use std::path::Path;
 use std::process::{Command, Output};
 

@@ -8,8 +8,8 @@
 //! The meshes are generated here (a torus), so the tests do not depend on
 //! the bundled pair.
 
-use fm_eval::viz::plot::{error_map_layout, ErrorMapOptions, PALETTE};
-use fm_eval::viz::{read_png, RgbImage};
+use fm_viz::plot::{error_map_layout, ErrorMapOptions, PALETTE};
+use fm_viz::{read_png, RgbImage};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -75,7 +75,7 @@ fn match_with_ground_truth_colors_and_render() {
     let (mesh, colors) = fm_mesh::io::read_mesh_with_colors(&out.join("tgt_colored.ply")).unwrap();
     assert_eq!(mesh.n_vertices(), 2636);
     assert_eq!(colors.unwrap().len(), 2636);
-    let image = fm_eval::viz::read_png(&png).unwrap();
+    let image = fm_viz::read_png(&png).unwrap();
     assert_eq!((image.width(), image.height()), (1200, 1200));
 }
 

@@ -2,7 +2,7 @@
 //! follow the map, and bad maps that exit 1 naming file and line, writing
 //! nothing.
 
-use fm_eval::viz::read_png;
+use fm_viz::read_png;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

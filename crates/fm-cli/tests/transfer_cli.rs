@@ -2,8 +2,8 @@
 //! fields exactly, push-forward fills holes as documented, coloured PLYs
 //! read back, bad fields exit 1 naming file and line.
 
-use fm_eval::viz::colors::{label_colors, pair_colors, source_colors};
 use fm_mesh::primitives::{self, Diagonals};
+use fm_viz::colors::{label_colors, pair_colors, source_colors};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -15,6 +15,9 @@
 //!   described folders;
 //! - [`tables`]: per-pair result rows, CSV, Markdown and JSON summaries.
 //!
+//! Pictures of maps and errors (colours, rendering, charts) are drawn by the
+//! `fm-viz` crate from the plain arrays computed here.
+//!
 //! Conventions: SRC is the source, TGT the target; `p2p_12` has n_src
 //! entries (the TGT vertex of each SRC vertex, `fm match`'s
 //! `src_to_tgt.txt`), `p2p_21` n_tgt entries. Meshes are centered and scaled
@@ -40,7 +43,6 @@ pub mod metrics;
 pub mod report;
 pub mod shape;
 pub mod tables;
-pub mod viz;
 
 pub use error::EvalError;
 pub use ground_truth::{GroundTruth, GroundTruthKind, IdBase};

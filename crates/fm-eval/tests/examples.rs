@@ -1,16 +1,13 @@
-//! The crate's examples run their own code here (each example file is
+//! The crate's example runs its own code here (the example file is
 //! compiled in as a module): on the bundled pair with no arguments, and on
 //! generated pairs whose answers are known (a permuted copy of a mesh).
 
 #[allow(dead_code)]
 #[path = "../examples/evaluate_map.rs"]
 mod evaluate_map;
-#[allow(dead_code)]
-#[path = "../examples/transfer_texture.rs"]
-mod transfer_texture;
 
-use fm_mesh::io::{read_mesh_with_colors, write_mesh};
-use fm_mesh::primitives::{icosphere, torus};
+use fm_mesh::io::write_mesh;
+use fm_mesh::primitives::icosphere;
 use fm_mesh::TriMesh;
 use std::path::Path;
 
@@ -102,52 +99,4 @@ fn evaluate_map_runs_on_the_bundled_pair() {
     assert!(m.coverage > 0.0 && m.coverage <= 100.0 + 1e-9, "{m:?}");
     assert!(m.smoothness.is_finite() && m.smoothness > 0.0, "{m:?}");
     assert!(m.n_gt_points > 0);
-}
-
-/// Along a bijection the texture moves exactly: the target vertex a source
-/// vertex maps to gets its very colour, and the files read back.
-#[test]
-fn transfer_texture_moves_the_colours_exactly_along_a_permutation() {
-    let dir = tempfile::tempdir().unwrap();
-    let mesh = torus(16, 8, 1.0, 0.4).unwrap();
-    let [a, b, map_12, _] = permuted_pair(dir.path(), &mesh);
-    let out = dir.path().join("out");
-    let (src_ply, tgt_ply) = transfer_texture::run(&[arg(&out), a, b, map_12]).unwrap();
-    let (src_read, src_colors) = read_mesh_with_colors(&src_ply).unwrap();
-    let (tgt_read, tgt_colors) = read_mesh_with_colors(&tgt_ply).unwrap();
-    let (src_colors, tgt_colors) = (src_colors.unwrap(), tgt_colors.unwrap());
-    assert_eq!(src_read.n_vertices(), mesh.n_vertices());
-    assert_eq!(tgt_read.n_vertices(), mesh.n_vertices());
-    let perm = shuffle(mesh.n_vertices());
-    for (i, &j) in perm.iter().enumerate() {
-        assert_eq!(src_colors[i], tgt_colors[j], "source vertex {i}");
-    }
-    // The checkerboard and the UV gradient both show: many distinct colours.
-    let distinct: std::collections::HashSet<[u8; 3]> = src_colors.iter().copied().collect();
-    assert!(distinct.len() > 20, "{} colours", distinct.len());
-}
-
-#[test]
-fn transfer_texture_runs_on_the_bundled_pair() {
-    let dir = tempfile::tempdir().unwrap();
-    let (src_ply, tgt_ply) = transfer_texture::run(&[arg(dir.path())]).unwrap();
-    let (tgt, colors) = read_mesh_with_colors(&tgt_ply).unwrap();
-    assert_eq!(colors.unwrap().len(), tgt.n_vertices());
-    assert!(src_ply.exists());
-}
-
-/// The UV plane is the one of the two longest bounding-box sides.
-#[test]
-fn planar_uv_uses_the_two_longest_sides() {
-    let mesh = torus(12, 6, 1.0, 0.3).unwrap();
-    let rotated: Vec<[f64; 3]> = mesh.vertices().iter().map(|p| [p[2], p[0], p[1]]).collect();
-    let rotated = TriMesh::new(rotated, mesh.faces().to_vec()).unwrap();
-    let uv = transfer_texture::planar_uv(&rotated);
-    for (row, p) in uv.rows().into_iter().zip(mesh.vertices()) {
-        let (u, v) = (row[0], row[1]);
-        assert!(
-            (u == p[0] && v == p[1]) || (u == p[1] && v == p[0]),
-            "{u} {v} vs {p:?}"
-        );
-    }
 }

@@ -10,9 +10,9 @@ use crate::error::CliError;
 use crate::output::{self, emit, print_json};
 use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::metrics::{cumulative_curve, default_thresholds};
-use fm_eval::viz::plot::{self, CurvePlotOptions, ErrorMapOptions};
-use fm_eval::viz::RgbImage;
 use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_viz::plot::{self, CurvePlotOptions, ErrorMapOptions};
+use fm_viz::RgbImage;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -321,8 +321,8 @@ fn draw_pictures(
             x_max: Some(args.plot_max),
             ..CurvePlotOptions::default()
         };
-        pictures
-            .push(plot::plot_cumulative_curves(&[(label, curve)], &options).map_err(viz_error)?);
+        let series = plot::Series::new(&label, &curve.thresholds, &curve.fraction);
+        pictures.push(plot::plot_cumulative_curves(&[series], &options).map_err(viz_error)?);
     }
     if args.plot_mesh.is_some() {
         let per_vertex =
@@ -350,7 +350,7 @@ fn write_pictures(outputs: &[PathBuf], pictures: Vec<RgbImage>) -> Result<(), Cl
     let mut created = Vec::new();
     for (path, picture) in outputs.iter().zip(&pictures) {
         let existed = path.exists();
-        if let Err(e) = fm_eval::viz::write_png(path, picture) {
+        if let Err(e) = fm_viz::write_png(path, picture) {
             for p in &created {
                 let _ = std::fs::remove_file(p);
             }

@@ -576,9 +576,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let (init_kind, init_request) = resolve_init(args, n_src, n_tgt)?;
     let ground_truth = args.gt.load(n_src, n_tgt)?;
     let views = match &args.render {
-        Some(_) => {
-            fm_eval::viz::View::parse_list(&args.views).map_err(crate::cmd::render::viz_error)?
-        }
+        Some(_) => fm_viz::View::parse_list(&args.views).map_err(crate::cmd::render::viz_error)?,
         None => Vec::new(),
     };
 
@@ -705,7 +703,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         }
     }
     if args.colors || args.render.is_some() {
-        let (src_colors, tgt_colors) = fm_eval::viz::colors::pair_colors(
+        let (src_colors, tgt_colors) = fm_viz::colors::pair_colors(
             &shape_1.original,
             &shape_2.original,
             &src_to_tgt,
@@ -713,7 +711,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         )
         .map_err(crate::cmd::render::viz_error)?;
         if let (true, Some(dir)) = (args.colors, &args.out) {
-            let (a, b) = fm_eval::viz::write_colored_pair(
+            let (a, b) = fm_viz::write_colored_pair(
                 dir,
                 &shape_1.original,
                 &src_colors,
@@ -724,7 +722,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             outputs.extend([a, b]);
         }
         if let Some(png) = &args.render {
-            let image = fm_eval::viz::render_pair(
+            let image = fm_viz::render_pair(
                 &shape_1.original,
                 &src_colors,
                 &shape_2.original,
@@ -734,7 +732,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
                 600 * views.len() as u32,
             )
             .map_err(crate::cmd::render::viz_error)?;
-            fm_eval::viz::write_png(png, &image).map_err(crate::cmd::render::viz_error)?;
+            fm_viz::write_png(png, &image).map_err(crate::cmd::render::viz_error)?;
             outputs.push(png.clone());
         }
     }

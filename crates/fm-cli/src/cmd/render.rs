@@ -5,7 +5,7 @@
 use crate::error::CliError;
 use crate::output::{emit, print_json};
 use fm_eval::ground_truth::{read_map_file, IdBase};
-use fm_eval::viz::{self, View};
+use fm_viz::{self as viz, View};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `fm render`.

@@ -4,7 +4,7 @@
 use crate::cmd::render::{read_pair_maps, viz_error};
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_eval::viz::{self, transfer::Unhit};
+use fm_viz::{self as viz, transfer::Unhit};
 use ndarray::Array2;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -200,10 +200,7 @@ pub fn run(args: &TransferArgs) -> Result<(), CliError> {
 }
 
 /// Colours of the field on both shapes, with the source's normalization.
-fn field_colors(
-    field: &Field,
-    out: &Transferred,
-) -> Result<fm_eval::viz::colors::PairColors, CliError> {
+fn field_colors(field: &Field, out: &Transferred) -> Result<fm_viz::colors::PairColors, CliError> {
     Ok(match (field, out) {
         (Field::Labels(src), Transferred::Labels(tgt)) => {
             let src: Vec<Option<i64>> = src.iter().map(|&l| Some(l)).collect();

@@ -2,10 +2,10 @@
 //! facing the camera, a lit sphere, overlapping triangles, the grid layout,
 //! view directions, and PNG files.
 
-use fm_eval::viz::raster::{render_grid, render_pair, render_view, Camera, RenderOptions, View};
-use fm_eval::viz::{read_png, write_png, RgbImage, VizError};
 use fm_mesh::primitives::uv_sphere;
 use fm_mesh::TriMesh;
+use fm_viz::raster::{render_grid, render_pair, render_view, Camera, RenderOptions, View};
+use fm_viz::{read_png, write_png, RgbImage, VizError};
 
 const WHITE: [u8; 3] = [255, 255, 255];
 
@@ -262,7 +262,7 @@ fn a_marked_side_shows_up_where_the_view_puts_it() {
 #[test]
 fn png_files_round_trip_and_failures_leave_nothing() {
     let mesh = sphere(12, 24);
-    let colors = fm_eval::viz::source_colors(&mesh);
+    let colors = fm_viz::source_colors(&mesh);
     let image = render_view(
         &mesh,
         &colors,

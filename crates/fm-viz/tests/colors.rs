@@ -1,13 +1,13 @@
 //! Colours: the position colouring, its transfer along maps, colour maps,
 //! and the coloured PLY files.
 
-use fm_eval::viz::colors::{
+use fm_mesh::primitives::{self, Diagonals};
+use fm_mesh::TriMesh;
+use fm_viz::colors::{
     error_colors, field_colors, field_ranges, label_colors, pair_colors, push_colors,
     source_colors, transfer_colors, viridis, UNMATCHED_GREY,
 };
-use fm_eval::viz::{write_colored_pair, VizError};
-use fm_mesh::primitives::{self, Diagonals};
-use fm_mesh::TriMesh;
+use fm_viz::{write_colored_pair, VizError};
 use ndarray::array;
 
 /// A bumpy n x n grid in the xy plane (z varies), 2 (n-1)^2 triangles.

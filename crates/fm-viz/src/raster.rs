@@ -12,8 +12,8 @@
 //! World axes: `+y` is up, `+z` points from the object towards the `front`
 //! camera, `+x` to its right.
 
-use super::image::RgbImage;
-use super::{check_len, VizError};
+use crate::image::RgbImage;
+use crate::{check_len, VizError};
 use fm_mesh::TriMesh;
 use rayon::prelude::*;
 

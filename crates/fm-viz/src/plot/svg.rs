@@ -8,9 +8,9 @@
 //! runs through `x = i + 0.5` here, so 1-unit lines cover whole pixels and
 //! stay crisp at 100 % zoom.
 
-use super::{CurveLayout, CurvePlotOptions, BACKGROUND, GRID, INK, PALETTE};
-use crate::metrics::CumulativeCurve;
-use crate::viz::VizError;
+use super::curves::{curve_points, CurveLayout};
+use super::{CurvePlotOptions, Series, BACKGROUND, GRID, INK, PALETTE};
+use crate::VizError;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -51,9 +51,9 @@ const FONT_FAMILY: &str = "DejaVu Sans Mono, Menlo, Consolas, Liberation Mono, m
 /// [`plot_cumulative_curves`]: super::plot_cumulative_curves
 /// [`curve_plot_frame`]: super::curve_plot_frame
 /// [`MIN_CHART_SIZE`]: super::MIN_CHART_SIZE
-/// [`MAX_IMAGE_SIDE`]: crate::viz::raster::MAX_IMAGE_SIDE
+/// [`MAX_IMAGE_SIDE`]: crate::raster::MAX_IMAGE_SIDE
 pub fn cumulative_curves_svg(
-    curves: &[(String, CumulativeCurve)],
+    curves: &[Series<'_>],
     options: &CurvePlotOptions,
 ) -> Result<String, VizError> {
     let layout = CurveLayout::new(curves, options, "cumulative_curves_svg")?;
@@ -175,8 +175,8 @@ pub fn cumulative_curves_svg(
 
     // Curves.
     let line_width = layout.line_width() as f64;
-    for (k, (_, curve)) in curves.iter().enumerate() {
-        let mut points: Vec<(f64, f64)> = super::curve_points(curve, frame.x_max)
+    for (k, curve) in curves.iter().enumerate() {
+        let mut points: Vec<(f64, f64)> = curve_points(curve, frame.x_max)
             .map(|(x, y)| {
                 let (px, py) = frame.to_point(x, y);
                 (px + 0.5, py + 0.5)
@@ -219,7 +219,7 @@ pub fn cumulative_curves_svg(
         num(10.0 * s),
         hex(INK)
     );
-    for (k, (label, _)) in curves.iter().enumerate() {
+    for (k, curve) in curves.iter().enumerate() {
         let row = legend.row(k);
         let y = row.sample_y as f64 + 0.5;
         let color = hex(PALETTE[k % PALETTE.len()]);
@@ -233,7 +233,14 @@ pub fn cumulative_curves_svg(
             num(line_width)
         );
         let baseline = (row.text_top + 7 * si) as f64;
-        text(&mut svg, row.text_x as f64, baseline, "start", label, None);
+        text(
+            &mut svg,
+            row.text_x as f64,
+            baseline,
+            "start",
+            curve.label,
+            None,
+        );
     }
     svg.push_str("</g>\n</svg>\n");
     Ok(svg)

@@ -4,11 +4,19 @@
 //! escaped, no non-finite numbers, and the same inputs refused as the PNG.
 
 use fm_eval::metrics::{cumulative_curve, default_thresholds, CumulativeCurve};
-use fm_eval::viz::plot::{
+use fm_viz::plot::{
     cumulative_curves_svg, curve_plot_frame, plot_cumulative_curves, write_svg, CurvePlotOptions,
-    PALETTE,
+    Series, PALETTE,
 };
-use fm_eval::viz::VizError;
+use fm_viz::VizError;
+
+/// The chart's view of labelled evaluation curves.
+fn series(curves: &[(String, CumulativeCurve)]) -> Vec<Series<'_>> {
+    curves
+        .iter()
+        .map(|(label, c)| Series::new(label, &c.thresholds, &c.fraction))
+        .collect()
+}
 
 /// One tag of the document: its name, attributes (values still escaped)
 /// and kind.
@@ -167,7 +175,7 @@ fn the_document_is_well_formed_and_as_large_as_asked() {
             height,
             ..options()
         };
-        let svg = cumulative_curves_svg(&three_curves(), &options).unwrap();
+        let svg = cumulative_curves_svg(&series(&three_curves()), &options).unwrap();
         assert!(svg.starts_with("<svg"), "{:.40}", svg);
         assert!(svg.trim_end().ends_with("</svg>"));
         let tags = parse_tags(&svg);
@@ -209,7 +217,7 @@ fn the_document_is_well_formed_and_as_large_as_asked() {
 fn one_polyline_per_curve_in_the_palette_and_inside_the_plot_area() {
     let curves = three_curves();
     let options = options();
-    let svg = cumulative_curves_svg(&curves, &options).unwrap();
+    let svg = cumulative_curves_svg(&series(&curves), &options).unwrap();
     let tags = parse_tags(&svg);
     let lines = polylines(&tags);
     assert_eq!(lines.len(), curves.len());
@@ -275,7 +283,7 @@ fn labels_are_escaped() {
         (r#"a<b&"c""#.to_string(), curve.clone()),
         ("x\u{7}y".to_string(), curve),
     ];
-    let svg = cumulative_curves_svg(&curves, &options).unwrap();
+    let svg = cumulative_curves_svg(&series(&curves), &options).unwrap();
     parse_tags(&svg);
     assert!(svg.contains(">a&lt;b&amp;&quot;c&quot;</text>"));
     assert!(svg.contains(">&lt;title&gt; &amp; &apos;more&apos;</text>"));
@@ -313,7 +321,7 @@ fn non_finite_values_never_reach_the_document() {
         x_max: None,
         ..options()
     };
-    let svg = cumulative_curves_svg(&curves, &options).unwrap();
+    let svg = cumulative_curves_svg(&series(&curves), &options).unwrap();
     let lower = svg.to_lowercase();
     assert!(!lower.contains("nan") && !lower.contains("inf"), "{svg}");
     let lines = polylines(&parse_tags(&svg));
@@ -336,7 +344,7 @@ fn non_finite_values_never_reach_the_document() {
         x_max: Some(6.0),
         ..options
     };
-    let svg = cumulative_curves_svg(&clamped, &fixed).unwrap();
+    let svg = cumulative_curves_svg(&series(&clamped), &fixed).unwrap();
     let line = &polylines(&parse_tags(&svg))[0];
     let (x0, y0) = frame.to_point(0.0, 0.0);
     let (x1, y1) = frame.to_point(6.0, 1.0);
@@ -357,7 +365,7 @@ fn bad_inputs_are_refused_as_by_the_png() {
         },
     )];
     assert!(matches!(
-        cumulative_curves_svg(&ragged, &options),
+        cumulative_curves_svg(&series(&ragged), &options),
         Err(VizError::WrongLength { .. })
     ));
     assert!(cumulative_curves_svg(&[], &options).is_err());
@@ -376,8 +384,14 @@ fn bad_inputs_are_refused_as_by_the_png() {
             ..options.clone()
         },
     ] {
-        assert!(cumulative_curves_svg(&good, &bad).is_err(), "{bad:?}");
-        assert!(plot_cumulative_curves(&good, &bad).is_err(), "{bad:?}");
+        assert!(
+            cumulative_curves_svg(&series(&good), &bad).is_err(),
+            "{bad:?}"
+        );
+        assert!(
+            plot_cumulative_curves(&series(&good), &bad).is_err(),
+            "{bad:?}"
+        );
     }
 }
 
@@ -385,7 +399,7 @@ fn bad_inputs_are_refused_as_by_the_png() {
 fn the_file_is_written_whole_and_replaced() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("curves.svg");
-    let svg = cumulative_curves_svg(&three_curves(), &options()).unwrap();
+    let svg = cumulative_curves_svg(&series(&three_curves()), &options()).unwrap();
     write_svg(&path, "old").unwrap();
     write_svg(&path, &svg).unwrap();
     assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);

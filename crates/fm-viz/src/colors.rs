@@ -7,7 +7,7 @@
 //! channel, x -> red, y -> green, z -> blue. It is smooth, differs at any two
 //! distant points, and a good map shows the same gradients on both shapes.
 
-use super::{check_len, check_map, VizError};
+use crate::{check_len, check_map, VizError};
 use fm_mesh::geometry::bounding_box;
 use fm_mesh::TriMesh;
 use ndarray::ArrayView2;

@@ -1,5 +1,10 @@
+//! # fm-viz
+//!
 //! Seeing a correspondence: colours that follow a map, fields carried along
-//! it, and headless pictures of a pair.
+//! it, and headless pictures of a pair. It takes plain arrays (meshes,
+//! `&[usize]` maps, per-vertex values) and depends only on `fm-mesh`, so
+//! any layer or binary can draw; metrics and ground truth stay in
+//! `fm-eval`. It owns:
 //!
 //! - [`colors`]: a smooth colour per source vertex from its position, the
 //!   same colours carried to the target along a map, heat-map and label
@@ -20,6 +25,15 @@
 //! vertex; moving a field with it means *pushing* values forward, which
 //! leaves target vertices that no source vertex hits: the functions taking
 //! `p2p_12` say what those get.
+//!
+//! ```
+//! use fm_viz::{pair_colors, render_pair, View};
+//! let a = fm_mesh::primitives::icosphere(1).unwrap();
+//! let p2p_12: Vec<usize> = (0..a.n_vertices()).collect();
+//! let (src_colors, tgt_colors) = pair_colors(&a, &a, &p2p_12, None).unwrap();
+//! let image = render_pair(&a, &src_colors, &a, &tgt_colors, &[View::Front], 200, 100).unwrap();
+//! assert_eq!((image.width(), image.height()), (200, 100));
+//! ```
 
 pub mod colors;
 pub mod export;

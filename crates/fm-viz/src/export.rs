@@ -1,7 +1,7 @@
 //! The coloured pair as mesh files that MeshLab, Blender or any PLY viewer
 //! opens: binary PLY with per-vertex `uchar red green blue`.
 
-use super::{check_len, VizError};
+use crate::{check_len, VizError};
 use fm_mesh::TriMesh;
 use std::path::{Path, PathBuf};
 

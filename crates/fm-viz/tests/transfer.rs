@@ -1,13 +1,13 @@
 //! Field transfer along maps: pull-back along p2p_21, push-forward along
 //! p2p_12 (mean / majority vote, holes filled from the nearest hit vertex).
 
-use fm_eval::viz::transfer::{
+use fm_mesh::primitives::{self, Diagonals};
+use fm_mesh::TriMesh;
+use fm_viz::transfer::{
     hit_mask, nearest_hit, push_field, push_labels, transfer_field, transfer_field_masked,
     transfer_labels, Unhit,
 };
-use fm_eval::viz::VizError;
-use fm_mesh::primitives::{self, Diagonals};
-use fm_mesh::TriMesh;
+use fm_viz::VizError;
 use ndarray::{array, Array2};
 
 /// An n x n unit grid in the plane, vertex `i + n j` at `(i, j, 0)`,

@@ -1,6 +1,6 @@
 //! An 8-bit RGB image in memory and its PNG files.
 
-use super::VizError;
+use crate::VizError;
 use std::io::{BufReader, Cursor};
 use std::path::Path;
 

@@ -1,11 +1,11 @@
 //! Transfer a texture along a map: give the source per-vertex texture
 //! coordinates (UV, a planar projection), push them to the target along the
-//! source-to-target map with `fm_eval::viz::transfer`, colour both shapes
+//! source-to-target map with `fm_viz::transfer`, colour both shapes
 //! by their UV (red = u, green = v, darkened on the squares of a
 //! checkerboard, so stretches and tears of the map show) and write the two
 //! coloured PLY files for MeshLab or Blender.
 //!
-//! `cargo run -p fm-eval --example transfer_texture -- [OUT_DIR [A.off B.off MAP_12.txt]]`
+//! `cargo run -p fm-viz --example transfer_texture -- [OUT_DIR [A.off B.off MAP_12.txt]]`
 //!
 //! `MAP_12.txt`: one 0-based target id per source vertex (the
 //! `src_to_tgt.txt` of `fm match`). Without arguments: the bundled pair in
@@ -13,10 +13,10 @@
 //! `std::env::temp_dir()/fm_transfer_texture`.
 
 use fm_eval::ground_truth::{read_map_file, IdBase};
-use fm_eval::viz::transfer::{push_field, Unhit};
-use fm_eval::viz::{field_colors, field_ranges, write_colored_pair};
 use fm_mesh::io::read_mesh;
 use fm_mesh::TriMesh;
+use fm_viz::transfer::{push_field, Unhit};
+use fm_viz::{field_colors, field_ranges, write_colored_pair};
 use ndarray::{Array2, ArrayView2};
 use std::error::Error;
 use std::path::{Path, PathBuf};

@@ -15,7 +15,7 @@
 //! parts that touch in space but not on the surface do not mix) or "missing"
 //! (NaN, `None`).
 
-use super::{check_len, check_map, VizError};
+use crate::{check_len, check_map, VizError};
 use fm_mesh::topology::vertex_adjacency;
 use fm_mesh::TriMesh;
 use ndarray::{Array2, ArrayView2};
