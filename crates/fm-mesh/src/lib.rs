@@ -12,6 +12,8 @@
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
 //!   geometry, for tests, examples and benches;
+//! - [`subdivide`]: midpoint subdivision (1 -> 4 triangles, original vertex
+//!   ids first), to build large meshes whose ground truth is the input's;
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
 //!   to faer, which computes inside.
 
@@ -26,6 +28,7 @@ mod mesh;
 pub mod preprocess;
 pub mod primitives;
 pub mod report;
+pub mod subdivide;
 pub mod topology;
 
 pub use error::MeshError;

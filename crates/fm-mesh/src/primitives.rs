@@ -20,8 +20,8 @@
 //! non-finite or empty extents, more subdivisions than fit in memory) are
 //! [`MeshError::InvalidArgument`] errors.
 
+use crate::subdivide::split_at_midpoints;
 use crate::{MeshError, TriMesh};
-use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
 /// The most subdivisions [`icosphere`] and [`octasphere`] build: 10 * 4^10 + 2
@@ -163,22 +163,7 @@ fn subdivided_on_sphere(
     // Euler: a closed genus-0 triangulation with F faces has F / 2 + 2 vertices.
     v.reserve((f.len() << (2 * subdivisions)) / 2 + 2 - v.len());
     for _ in 0..subdivisions {
-        let mut midpoints: HashMap<(usize, usize), usize> = HashMap::with_capacity(f.len() * 3 / 2);
-        let mut midpoint = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
-            *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let m = std::array::from_fn(|d| 0.5 * (v[a][d] + v[b][d]));
-                v.push(if project_each_level { unit(m) } else { m });
-                v.len() - 1
-            })
-        };
-        let mut finer = Vec::with_capacity(4 * f.len());
-        for &[a, b, c] in &f {
-            let ab = midpoint(a, b, &mut v);
-            let bc = midpoint(b, c, &mut v);
-            let ca = midpoint(c, a, &mut v);
-            finer.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = finer;
+        f = split_at_midpoints(&mut v, &f, |m| if project_each_level { unit(m) } else { m });
     }
     if !project_each_level {
         for p in &mut v {
