@@ -18,7 +18,11 @@ use fmkit::mesh::TriMesh;
 use std::path::PathBuf;
 
 fn data(rel: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/faust_r")).join(rel)
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/faust_r"
+    ))
+    .join(rel)
 }
 
 /// The pair, its ground truth (clean original ids) and 5 landmarks.
@@ -44,6 +48,10 @@ fn pair() -> Pair {
     .unwrap();
     let picks = farthest_point_landmarks(&src, gt.as_pairs(), 5).unwrap();
     let landmarks = picks.iter().map(|&i| gt.as_pairs()[i]).collect();
+    // Every 10th template point: 500 geodesic sources per evaluation
+    // instead of 5000, the mean error within a few percent.
+    let sample = gt.as_pairs().iter().copied().step_by(10).collect();
+    let gt = GroundTruth::from_pairs(sample, src.n_vertices(), tgt.n_vertices()).unwrap();
     let (eval_src, eval_tgt) = (EvalShape::new(&src).unwrap(), EvalShape::new(&tgt).unwrap());
     Pair {
         src,
@@ -86,13 +94,15 @@ impl Run {
     /// Match `pair.src` to `target` (the clean target or a damaged one,
     /// with `landmarks` in its ids) and return the accuracy of both maps
     /// expressed on the clean meshes.
-    fn accuracy(&self, pair: &Pair, target: &Damaged, start: Start) -> f64 {
-        let options = ShapeOptions {
+    fn options(&self) -> ShapeOptions {
+        ShapeOptions {
             n_eigen: self.n_eigen,
             ..ShapeOptions::default()
-        };
-        let s1 = Shape::new(pair.src.clone(), &options).unwrap();
-        let s2 = Shape::new(target.mesh.clone(), &options).unwrap();
+        }
+    }
+
+    fn accuracy(&self, pair: &Pair, s1: &Shape, target: &Damaged, start: Start) -> f64 {
+        let s2 = Shape::new(target.mesh.clone(), &self.options()).unwrap();
         let init = match start {
             Start::Landmarks => {
                 let marks: Vec<(usize, usize)> = pair
@@ -105,15 +115,19 @@ impl Run {
                         )
                     })
                     .collect();
-                init::from_landmarks(&s1, &s2, &marks, &Default::default()).unwrap()
+                init::from_landmarks(s1, &s2, &marks, &Default::default()).unwrap()
             }
-            Start::Wks => init::from_wks(&s1, &s2, &Default::default()).unwrap(),
+            Start::Wks => init::from_wks(s1, &s2, &Default::default()).unwrap(),
         };
-        let result = solve(&s1, &s2, &init, &self.config, &mut |_| {}).unwrap();
-        assert!(result.c_12.iter().chain(result.c_21.iter()).all(|x| x.is_finite()));
+        let result = solve(s1, &s2, &init, &self.config, &mut |_| {}).unwrap();
+        assert!(result
+            .c_12
+            .iter()
+            .chain(result.c_21.iter())
+            .all(|x| x.is_finite()));
         // In the files' ids: one entry per vertex of each file as given.
         let map_12 = s1.map_to_original(&result.p2p_12, &s2).unwrap();
-        let map_21 = s2.map_to_original(&result.p2p_21, &s1).unwrap();
+        let map_21 = s2.map_to_original(&result.p2p_21, s1).unwrap();
         assert_eq!(map_12.len(), pair.src.n_vertices());
         assert_eq!(map_21.len(), target.mesh.n_vertices());
         assert!(map_12.iter().all(|&j| j < target.mesh.n_vertices()));
@@ -150,13 +164,14 @@ fn undamaged(mesh: &TriMesh) -> Damaged {
 
 fn check_every_kind(run: &Run, starts: &[Start]) {
     let pair = pair();
+    let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
     let mut failures = Vec::new();
     for &start in starts {
-        let clean = run.accuracy(&pair, &undamaged(&pair.tgt), start);
+        let clean = run.accuracy(&pair, &s1, &undamaged(&pair.tgt), start);
         let bound = (2.0 * clean).max(clean + 3.0);
         for kind in Damage::catalogue() {
             let target = damage(&pair.tgt, &kind, 2024).unwrap();
-            let acc = run.accuracy(&pair, &target, start);
+            let acc = run.accuracy(&pair, &s1, &target, start);
             let name = match start {
                 Start::Landmarks => "landmarks",
                 Start::Wks => "wks",

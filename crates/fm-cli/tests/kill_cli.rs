@@ -14,7 +14,9 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
 }
 
 fn spawn_match(src: &Path, tgt: &Path, landmarks: &Path, out: &Path, extra: &[&str]) -> Child {
@@ -80,11 +82,19 @@ fn check_folder(out: &Path, n_src: usize, n_tgt: usize) -> usize {
 
 /// Run once to learn the duration T, then kill runs at `fractions` of T
 /// with each signal, and check the folder after each.
-fn kill_at_many_moments(src: &Path, tgt: &Path, landmarks: &Path, extra: &[&str], n: (usize, usize)) {
+fn kill_at_many_moments(
+    src: &Path,
+    tgt: &Path,
+    landmarks: &Path,
+    extra: &[&str],
+    n: (usize, usize),
+) {
     let base = tempfile::tempdir().unwrap();
     let out = base.path().join("full");
     let t = Instant::now();
-    let status = spawn_match(src, tgt, landmarks, &out, extra).wait().unwrap();
+    let status = spawn_match(src, tgt, landmarks, &out, extra)
+        .wait()
+        .unwrap();
     let total = t.elapsed();
     assert!(status.success(), "a full run succeeds");
     assert_eq!(check_folder(&out, n.0, n.1), 5);
@@ -114,7 +124,10 @@ fn kill_at_many_moments(src: &Path, tgt: &Path, landmarks: &Path, extra: &[&str]
         *outcomes.entry(files).or_default() += 1;
     }
     eprintln!("result files left after each kill (count -> runs): {outcomes:?}, T = {total:?}");
-    assert!(outcomes.contains_key(&0), "some kill came before the writing");
+    assert!(
+        outcomes.contains_key(&0),
+        "some kill came before the writing"
+    );
 }
 
 #[test]
@@ -132,39 +145,22 @@ fn a_killed_match_leaves_no_partial_file() {
 /// A short ZoomOut schedule (k = 10..40) for the CI variant.
 fn write_fast_config() -> String {
     let path = std::env::temp_dir().join(format!("fm_kill_cli_{}.toml", std::process::id()));
-    std::fs::write(&path, "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 6\n").unwrap();
+    std::fs::write(
+        &path,
+        "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 6\n",
+    )
+    .unwrap();
     path.to_string_lossy().into_owned()
-}
-
-/// `mesh` with every triangle split in four at its edge midpoints.
-fn subdivide(vertices: &mut Vec<[f64; 3]>, faces: &[[usize; 3]]) -> Vec<[usize; 3]> {
-    let mut midpoint: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut mid = |a: usize, b: usize, vertices: &mut Vec<[f64; 3]>| {
-        *midpoint.entry((a.min(b), a.max(b))).or_insert_with(|| {
-            let (p, q) = (vertices[a], vertices[b]);
-            vertices.push(std::array::from_fn(|d| 0.5 * (p[d] + q[d])));
-            vertices.len() - 1
-        })
-    };
-    let mut out = Vec::with_capacity(4 * faces.len());
-    for &[a, b, c] in faces {
-        let (ab, bc, ca) = (mid(a, b, vertices), mid(b, c, vertices), mid(c, a, vertices));
-        out.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-    }
-    out
 }
 
 /// A FAUST_r shape subdivided twice (~80K vertices), as an OFF file.
 fn write_80k(name: &str, dir: &Path) -> (PathBuf, usize) {
     let source = repo(&format!("../shared/data/faust_r/{name}.off"));
     let mesh = fm_mesh::io::read_mesh(&source).unwrap();
-    let (mut v, f) = mesh.into_parts();
-    let f = subdivide(&mut v, &f);
-    let f = subdivide(&mut v, &f);
-    let n = v.len();
+    let fine = fm_mesh::subdivide::midpoint_subdivide(&mesh, 2).unwrap();
     let path = dir.join(format!("{name}_80k.off"));
-    fm_mesh::io::write_mesh(&path, &fm_mesh::TriMesh::new(v, f).unwrap(), None).unwrap();
-    (path, n)
+    fm_mesh::io::write_mesh(&path, &fine, None).unwrap();
+    (path, fine.n_vertices())
 }
 
 #[test]
@@ -176,7 +172,11 @@ fn a_killed_match_on_an_80k_pair_leaves_no_partial_file() {
     assert!(n_src > 75_000 && n_tgt > 75_000);
     // Any valid landmarks do: this test is about the files, not the map.
     let marks = dir.path().join("landmarks.txt");
-    std::fs::write(&marks, "412 412\n3011 3011\n1500 1500\n4000 4000\n2500 2500\n").unwrap();
+    std::fs::write(
+        &marks,
+        "412 412\n3011 3011\n1500 1500\n4000 4000\n2500 2500\n",
+    )
+    .unwrap();
     kill_at_many_moments(
         &src,
         &tgt,

@@ -99,7 +99,9 @@ impl MeshReport {
             on_boundary[e.vertices[0]] = true;
             on_boundary[e.vertices[1]] = true;
         }
-        let coincident: Vec<usize> = (0..mesh.n_vertices()).filter(|&v| cluster[v] != v).collect();
+        let coincident: Vec<usize> = (0..mesh.n_vertices())
+            .filter(|&v| cluster[v] != v)
+            .collect();
         let n_collapsed_faces = mesh
             .faces()
             .iter()
@@ -116,7 +118,10 @@ impl MeshReport {
         for (angles, &area) in corner_angles(mesh).iter().zip(&areas) {
             let smallest = angles.iter().copied().fold(f64::INFINITY, f64::min);
             if area > DEFAULT_ZERO_AREA_REL_TOL * mean_area && smallest < SLIVER_ANGLE {
-                if angles.iter().any(|&a| a > 2.0 * std::f64::consts::FRAC_PI_3) {
+                if angles
+                    .iter()
+                    .any(|&a| a > 2.0 * std::f64::consts::FRAC_PI_3)
+                {
                     n_caps += 1;
                 } else {
                     n_needles += 1;

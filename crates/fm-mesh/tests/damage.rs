@@ -296,3 +296,51 @@ fn bad_sizes_are_errors_not_panics() {
         assert!(damage(&clean, &kind, 1).is_err(), "{kind:?}");
     }
 }
+
+#[test]
+fn the_report_detects_each_kind_it_can() {
+    let clean = faust();
+    let r = MeshReport::of(&clean);
+    assert_eq!(
+        (
+            r.n_coincident_vertices,
+            r.n_collapsed_faces,
+            r.n_debris_components
+        ),
+        (0, 0, 0)
+    );
+    let report = |kind: Damage| MeshReport::of(&damaged(&clean, &kind).mesh);
+    let r = report(Damage::CollapsedFaces { count: 60 });
+    assert_eq!((r.n_coincident_vertices, r.n_seam_vertices), (120, 0));
+    assert_eq!(r.n_collapsed_faces, 240);
+    let seams = damaged(
+        &clean,
+        &Damage::UnweldedSeams {
+            count: 4,
+            radius: 6.0,
+            jitter: 0.0,
+        },
+    );
+    let r = MeshReport::of(&seams.mesh);
+    let copies = seams.mesh.n_vertices() - clean.n_vertices();
+    assert_eq!(
+        (r.n_coincident_vertices, r.n_seam_vertices),
+        (copies, copies)
+    );
+    assert_eq!(r.n_collapsed_faces, 0);
+    let r = report(Damage::Debris {
+        count: 5,
+        size: 0.5,
+    });
+    assert_eq!((r.n_debris_components, r.n_debris_vertices), (5, 30));
+    let r = report(Damage::Slivers { count: 60 });
+    // 30 edge splits make 60 slivers (a needle or, when the split corner's
+    // angle exceeds 60 degrees, a cap) and 30 inserted vertices 30 caps.
+    assert!(
+        r.n_needles + r.n_caps >= 90 && r.n_caps >= 30,
+        "{} {}",
+        r.n_needles,
+        r.n_caps
+    );
+    assert!(r.warnings().iter().any(|w| w.contains("needle triangles")));
+}

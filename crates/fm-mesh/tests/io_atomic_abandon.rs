@@ -40,7 +40,9 @@ fn abandoning_removes_the_temporary_file_and_stops_every_rename() {
     wait_started.recv().unwrap();
     let names = entries(dir.path());
     assert_eq!(names.len(), 2, "{names:?}");
-    assert!(names.iter().any(|n| n.starts_with(".map.txt.") && n.ends_with(".tmp")));
+    assert!(names
+        .iter()
+        .any(|n| n.starts_with(".map.txt.") && n.ends_with(".tmp")));
     assert_eq!(abandon_pending_writes(), 1);
     // The temporary file is gone at once, before the writer goes on.
     assert_eq!(entries(dir.path()), vec!["done.txt"]);

@@ -94,7 +94,7 @@ fn unusual_properties_are_each_counted_and_explained() {
     assert_eq!(r.genus(), None);
     let w = r.warnings().join("\n");
     for needle in [
-        "4 connected components (matching assumes one; consider --largest-component)",
+        "4 connected components (3 small ones with 15 vertices: debris)",
         "1 vertex is used by no face",
         "3 edges are shared by more than two faces",
         "1 face has zero area",

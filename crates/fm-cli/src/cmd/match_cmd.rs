@@ -611,16 +611,19 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     shape_details("target", &args.tgt, &shape_2);
     // What preprocessing repaired (welds, dropped faces, debris): said on
     // stderr and kept in summary.json.
-    let warnings: Vec<String> = [("source", &args.src, &shape_1), ("target", &args.tgt, &shape_2)]
-        .iter()
-        .flat_map(|(role, path, shape)| {
-            shape
-                .prep
-                .warnings()
-                .into_iter()
-                .map(move |w| format!("{role} {}: {w}", path.display()))
-        })
-        .collect();
+    let warnings: Vec<String> = [
+        ("source", &args.src, &shape_1),
+        ("target", &args.tgt, &shape_2),
+    ]
+    .iter()
+    .flat_map(|(role, path, shape)| {
+        shape
+            .prep
+            .warnings()
+            .into_iter()
+            .map(move |w| format!("{role} {}: {w}", path.display()))
+    })
+    .collect();
     for w in &warnings {
         bar.suspend(|| output::note(&format!("fm match: {w}")));
     }
