@@ -318,6 +318,46 @@ pub(crate) fn largest_component(
     (best, n_vertices)
 }
 
+/// Keep only the weld clusters (`clusters[v]`: the lowest id of the vertices
+/// coincident with v) where the surface is torn or collapsed: a cluster with
+/// a member on a boundary edge (copies along an unwelded seam) or with two
+/// members on one face (a face collapsed to a line or point). The others are
+/// undone (each vertex its own cluster): coincident vertices inside an
+/// intact surface are a self-contact (a hand touching a thigh, a fold of a
+/// scan), and welding them would glue two distinct points of the surface.
+fn torn_or_collapsed(mesh: &TriMesh, mut clusters: Vec<usize>) -> Vec<usize> {
+    let n = mesh.n_vertices();
+    if clusters.iter().enumerate().all(|(v, &c)| c == v) {
+        return clusters;
+    }
+    let mut weld = vec![false; n];
+    let mut edge_faces: std::collections::HashMap<(usize, usize), u32> =
+        std::collections::HashMap::with_capacity(mesh.n_faces() * 3 / 2);
+    for &[a, b, c] in mesh.faces() {
+        let [ca, cb, cc] = [clusters[a], clusters[b], clusters[c]];
+        if ca == cb || cb == cc || ca == cc {
+            for cluster in [ca, cb, cc] {
+                weld[cluster] = true;
+            }
+        }
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            *edge_faces.entry((u.min(v), u.max(v))).or_insert(0) += 1;
+        }
+    }
+    for (&(u, v), &count) in &edge_faces {
+        if count == 1 {
+            weld[clusters[u]] = true;
+            weld[clusters[v]] = true;
+        }
+    }
+    for (v, c) in clusters.iter_mut().enumerate() {
+        if !weld[*c] {
+            *c = v;
+        }
+    }
+    clusters
+}
+
 /// Clean `mesh` as `opts` asks, in the order: weld coincident vertices,
 /// drop collapsed and duplicate faces, drop unreferenced vertices, keep the
 /// largest component (by area; ties by vertex count, then lowest vertex
@@ -345,7 +385,7 @@ pub fn preprocess(mesh: &TriMesh, opts: &PreprocessOptions) -> Result<Preprocess
                 )));
             }
             let tolerance = rel * bounding_box(mesh).diagonal();
-            let clusters = clusters_within(mesh.vertices(), tolerance);
+            let clusters = torn_or_collapsed(mesh, clusters_within(mesh.vertices(), tolerance));
             let merged = clusters
                 .iter()
                 .enumerate()

@@ -183,7 +183,7 @@ impl MeshReport {
         };
         if self.n_coincident_vertices > 0 {
             out.push(format!(
-                "{} on the point of a lower-numbered vertex ({} of them on a boundary: unwelded seams); fm match welds them, each takes the match of the vertex it is welded to",
+                "{} on the point of a lower-numbered vertex ({} of them on a boundary: unwelded seams); fm match welds those on a boundary or on a collapsed face (each takes the match of the vertex it is welded to) and keeps the others apart (a self-contact of an intact surface)",
                 plural(self.n_coincident_vertices, "vertex lies", "vertices lie"),
                 self.n_seam_vertices
             ));

@@ -405,6 +405,48 @@ fn welding_joins_copies_within_the_relative_tolerance_only() {
     }
 }
 
+/// Two closed surfaces touching at one point: the coincident vertices lie
+/// inside intact surfaces (no boundary, no collapsed face), a self-contact
+/// such as a hand resting on a thigh, so welding must keep them apart.
+#[test]
+fn coincident_vertices_of_intact_surfaces_are_not_welded() {
+    let first = tetrahedron_at([0.0, 0.0, 0.0], 1.0);
+    let touch = first.vertices()[0];
+    let second = tetrahedron_at([0.0; 3], 1.0);
+    let shift: [f64; 3] = std::array::from_fn(|d| 2.0 * touch[d]);
+    // The second tetrahedron is the first reflected through its vertex 0,
+    // so the two meet exactly at that vertex and nowhere else.
+    let second_vertices: Vec<[f64; 3]> = second
+        .vertices()
+        .iter()
+        .map(|p| std::array::from_fn(|d| shift[d] - p[d]))
+        .collect();
+    let mut vertices = first.vertices().to_vec();
+    vertices.extend(second_vertices);
+    let mut faces = first.faces().to_vec();
+    // Reflection reverses orientation: swap two corners to keep it outward.
+    faces.extend(second.faces().iter().map(|&[a, b, c]| [a + 4, c + 4, b + 4]));
+    let mesh = TriMesh::new(vertices, faces).unwrap();
+    assert_eq!(mesh.vertices()[0], mesh.vertices()[4]);
+    let opts = PreprocessOptions {
+        largest_component: false,
+        ..PreprocessOptions::default()
+    };
+    let p = preprocess(&mesh, &opts).unwrap();
+    assert_eq!(p.n_welded(), 0, "{:?}", p.steps);
+    assert_eq!(p.mesh.n_vertices(), 8);
+    assert_eq!(p.mesh.n_faces(), 8);
+    // The same contact with one tetrahedron torn open at the contact point
+    // (a face removed: its vertex 0 now lies on a boundary) is a seam to weld.
+    let mut torn_faces = mesh.faces().to_vec();
+    let at_contact = torn_faces.iter().position(|f| f.contains(&4)).unwrap();
+    torn_faces.remove(at_contact);
+    let torn = TriMesh::new(mesh.vertices().to_vec(), torn_faces).unwrap();
+    let p = preprocess(&torn, &opts).unwrap();
+    assert_eq!(p.n_welded(), 1, "{:?}", p.steps);
+    assert_eq!(p.processed_id(4), p.processed_id(0));
+}
+
 #[test]
 fn a_mesh_whose_faces_all_collapse_is_a_typed_error() {
     let mesh = TriMesh::new(
