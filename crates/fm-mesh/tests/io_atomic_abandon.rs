@@ -4,7 +4,6 @@
 //! abandoning is for the whole process.
 
 use fm_mesh::io::{abandon_pending_writes, write_atomic};
-use std::io::Write;
 use std::sync::mpsc;
 
 fn entries(dir: &std::path::Path) -> Vec<String> {
