@@ -119,8 +119,24 @@ pub(crate) fn clusters_within(points: &[[f64; 3]], tolerance: f64) -> Vec<usize>
             parent[ra.max(rb)] = ra.min(rb);
         }
     };
-    if tolerance > 0.0 && tolerance.is_finite() {
-        let cell = |p: [f64; 3]| p.map(|x| (x / tolerance).floor() as i64);
+    // Cells are counted from the lowest corner, so a mesh far from the
+    // origin does not saturate the cell indices into one cell; a tolerance
+    // below 1e-12 of the extent (finer than the coordinates' own rounding
+    // allows to mean anything) is exact equality, which also keeps the
+    // cell indices far from saturating.
+    let mut low = [f64::INFINITY; 3];
+    let mut high = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for d in 0..3 {
+            low[d] = low[d].min(p[d]);
+            high[d] = high[d].max(p[d]);
+        }
+    }
+    let extent = (0..3).map(|d| high[d] - low[d]).fold(0.0, f64::max);
+    if tolerance.is_finite() && tolerance > 1e-12 * extent && tolerance > 0.0 {
+        let cell = |p: [f64; 3]| -> [i64; 3] {
+            std::array::from_fn(|d| ((p[d] - low[d]) / tolerance).floor() as i64)
+        };
         let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::with_capacity(points.len());
         for (i, &p) in points.iter().enumerate() {
             let c = cell(p);
