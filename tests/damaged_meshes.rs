@@ -14,15 +14,11 @@ use fmkit::eval::{evaluate, EvalShape, GroundTruth, MetricOptions};
 use fmkit::matching::{init, solve, Shape, ShapeOptions, SolverConfig};
 use fmkit::mesh::damage::{damage, Damage, Damaged};
 use fmkit::mesh::io::read_mesh;
-use fmkit::mesh::TriMesh;
+use fmkit::mesh::{LaplacianKind, TriMesh};
 use std::path::PathBuf;
 
 fn data(rel: &str) -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/faust_r"
-    ))
-    .join(rel)
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
 }
 
 /// The pair, its ground truth (clean original ids) and 5 landmarks.
@@ -36,21 +32,25 @@ struct Pair {
 }
 
 fn pair() -> Pair {
-    let (a, b) = ("tr_reg_000", "tr_reg_010");
-    let src = read_mesh(&data(&format!("{a}.off"))).unwrap();
-    let tgt = read_mesh(&data(&format!("{b}.off"))).unwrap();
+    load_pair("faust_r", "tr_reg_000", "tr_reg_010")
+}
+
+fn load_pair(dataset: &str, a: &str, b: &str) -> Pair {
+    let src = read_mesh(&data(&format!("{dataset}/{a}.off"))).unwrap();
+    let tgt = read_mesh(&data(&format!("{dataset}/{b}.off"))).unwrap();
     let gt = GroundTruth::read_vts(
-        &data(&format!("corres/{a}.vts")),
-        &data(&format!("corres/{b}.vts")),
+        &data(&format!("{dataset}/corres/{a}.vts")),
+        &data(&format!("{dataset}/corres/{b}.vts")),
         src.n_vertices(),
         tgt.n_vertices(),
     )
     .unwrap();
     let picks = farthest_point_landmarks(&src, gt.as_pairs(), 5).unwrap();
     let landmarks = picks.iter().map(|&i| gt.as_pairs()[i]).collect();
-    // Every 10th template point: 500 geodesic sources per evaluation
-    // instead of 5000, the mean error within a few percent.
-    let sample = gt.as_pairs().iter().copied().step_by(10).collect();
+    // At most 500 template points (every 10th on FAUST_r): fewer geodesic
+    // sources per evaluation, the mean error within a few percent.
+    let stride = gt.len().div_ceil(500);
+    let sample = gt.as_pairs().iter().copied().step_by(stride).collect();
     let gt = GroundTruth::from_pairs(sample, src.n_vertices(), tgt.n_vertices()).unwrap();
     let (eval_src, eval_tgt) = (EvalShape::new(&src).unwrap(), EvalShape::new(&tgt).unwrap());
     Pair {
@@ -72,6 +72,7 @@ enum Start {
 struct Run {
     n_eigen: usize,
     config: SolverConfig,
+    laplacian: LaplacianKind,
 }
 
 impl Run {
@@ -81,6 +82,7 @@ impl Run {
         Run {
             n_eigen: 60,
             config,
+            laplacian: LaplacianKind::default(),
         }
     }
 
@@ -88,6 +90,7 @@ impl Run {
         Run {
             n_eigen: ShapeOptions::default().n_eigen,
             config: SolverConfig::preset("dirichlet").unwrap(),
+            laplacian: LaplacianKind::default(),
         }
     }
 
@@ -97,6 +100,7 @@ impl Run {
     fn options(&self) -> ShapeOptions {
         ShapeOptions {
             n_eigen: self.n_eigen,
+            laplacian: self.laplacian,
             ..ShapeOptions::default()
         }
     }
@@ -200,4 +204,61 @@ fn every_damage_kind_matches_nearly_as_well_as_the_clean_mesh() {
 #[ignore = "heavy: K = 200 and the default preset on every damage kind (minutes in release)"]
 fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
     check_every_kind(&Run::heavy(), &[Start::Landmarks, Start::Wks]);
+}
+
+/// The numbers behind the default Laplacian (docs/robustness.md): mean
+/// accuracy of the light run from 5 landmarks on the first 6 FAUST_r pairs
+/// and the 4 TOSCA pairs, cotan against intrinsic, clean and damaged
+/// (collapsed faces, slivers).
+#[test]
+#[ignore = "measurement: cargo test --release --test damaged_meshes laplacian -- --ignored --nocapture"]
+fn laplacian_choice_measurement() {
+    let read_pairs = |dataset: &str, n: usize| -> Vec<(String, String, String)> {
+        std::fs::read_to_string(data(&format!("{dataset}/pairs.txt")))
+            .unwrap()
+            .lines()
+            .take(n)
+            .map(|l| {
+                let mut w = l.split_whitespace();
+                let (a, b) = (w.next().unwrap(), w.next().unwrap());
+                (dataset.to_string(), a.to_string(), b.to_string())
+            })
+            .collect()
+    };
+    let mut pairs = read_pairs("faust_r", 6);
+    pairs.extend(read_pairs("tosca_noniso_r", 4));
+    let damages = [
+        None,
+        Some(Damage::CollapsedFaces { count: 60 }),
+        Some(Damage::Slivers { count: 60 }),
+    ];
+    for laplacian in [LaplacianKind::Intrinsic, LaplacianKind::Cotan] {
+        let run = Run {
+            laplacian,
+            ..Run::light()
+        };
+        for damage_kind in &damages {
+            let mut sums: std::collections::BTreeMap<String, (f64, usize)> = Default::default();
+            for (dataset, a, b) in &pairs {
+                let pair = load_pair(dataset, a, b);
+                let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
+                let target = match damage_kind {
+                    Some(kind) => damage(&pair.tgt, kind, 2024).unwrap(),
+                    None => undamaged(&pair.tgt),
+                };
+                let acc = run.accuracy(&pair, &s1, &target, Start::Landmarks);
+                let entry = sums.entry(dataset.clone()).or_default();
+                entry.0 += acc;
+                entry.1 += 1;
+            }
+            for (dataset, (sum, n)) in sums {
+                eprintln!(
+                    "{:9} {:16} {dataset:15} mean accuracy {:.2} over {n} pairs",
+                    laplacian.name(),
+                    damage_kind.as_ref().map_or("clean", |k| k.name()),
+                    sum / n as f64
+                );
+            }
+        }
+    }
 }
