@@ -51,7 +51,7 @@ fn bench_matching(c: &mut Criterion) {
             b.iter(|| {
                 let s1 = Shape::new(m1.clone(), &options).unwrap();
                 let s2 = Shape::new(m2.clone(), &options).unwrap();
-                black_box(solve(&s1, &s2, &init, &config, &mut |_| {}).unwrap())
+                black_box(solve(&s1, &s2, &init, &config, &mut fm_match::NoProgress).unwrap())
             })
         });
     }
@@ -60,7 +60,9 @@ fn bench_matching(c: &mut Criterion) {
     for preset in ["dirichlet", "rhm", "zoomout"] {
         let config = SolverConfig::preset(preset).unwrap();
         group.bench_function(format!("{preset}_solve_only"), |b| {
-            b.iter(|| black_box(solve(&s1, &s2, &init, &config, &mut |_| {}).unwrap()))
+            b.iter(|| {
+                black_box(solve(&s1, &s2, &init, &config, &mut fm_match::NoProgress).unwrap())
+            })
         });
     }
     // Classic pyFM ZoomOut (k 20 -> 100, orthogonal coupling only, p2p_21
@@ -70,7 +72,7 @@ fn bench_matching(c: &mut Criterion) {
         .with_toml("directions = \"target_to_source\"\n[spectral]\ncouple = 0.0\n")
         .unwrap();
     group.bench_function("classic_zoomout_one_way_solve_only", |b| {
-        b.iter(|| black_box(solve(&s1, &s2, &init, &classic, &mut |_| {}).unwrap()))
+        b.iter(|| black_box(solve(&s1, &s2, &init, &classic, &mut fm_match::NoProgress).unwrap()))
     });
     group.finish();
 }

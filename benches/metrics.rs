@@ -6,12 +6,13 @@
 //! single-thread figures). Needs `../shared` beside the repository.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fmkit::eval::ground_truth::{read_map_file, IdBase};
 use fmkit::eval::metrics::{
     bijectivity_errors, conformal_distortion, coverage, dirichlet_energy, geodesic_errors,
 };
-use fmkit::eval::{EvalShape, GeodesicMethod, GroundTruth};
+use fmkit::eval::{GeodesicMethod, GroundTruth};
 use fmkit::mesh::geodesic::{HeatGeodesics, HeatOptions};
+use fmkit::mesh::io::{ids, IdBase};
+use fmkit::spectral::{Shape, ShapeOptions};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
@@ -22,8 +23,8 @@ fn shared(rel: &str) -> PathBuf {
 }
 
 struct Pair {
-    src: EvalShape,
-    tgt: EvalShape,
+    src: Shape,
+    tgt: Shape,
     p2p_12: Vec<usize>,
     p2p_21: Vec<usize>,
     gt_pairs: Vec<(usize, usize)>,
@@ -41,25 +42,29 @@ fn load() -> Pair {
     )
     .unwrap();
     let maps = "reference/maps/faust_r_tr_reg_041_tr_reg_051_rhm";
-    let p2p_12 = read_map_file(
+    let p2p_12 = ids::read_map(
         &shared(&format!("{maps}_src_to_tgt.txt")),
         IdBase::Zero,
         n1,
         n2,
-        "target",
+        ("source", "target"),
     )
-    .unwrap();
-    let p2p_21 = read_map_file(
+    .unwrap()
+    .into_vec();
+    let p2p_21 = ids::read_map(
         &shared(&format!("{maps}_tgt_to_src.txt")),
         IdBase::Zero,
         n2,
         n1,
-        "source",
+        ("target", "source"),
     )
-    .unwrap();
-    let src = EvalShape::new(&a).unwrap();
-    let tgt = EvalShape::new(&b).unwrap();
-    let gt_pairs = src.pairs_to_processed(gt.as_pairs(), &tgt).unwrap();
+    .unwrap()
+    .into_vec();
+    let src = Shape::new(a, &ShapeOptions::default()).unwrap();
+    let tgt = Shape::new(b, &ShapeOptions::default()).unwrap();
+    let gt_pairs = src
+        .pairs_to_processed(gt.as_pairs(), &tgt, "ground truth")
+        .unwrap();
     Pair {
         src,
         tgt,
@@ -72,7 +77,7 @@ fn load() -> Pair {
 fn bench_metrics(c: &mut Criterion) {
     let pair = load();
     let heat = GeodesicMethod::default();
-    // Factor once outside the timings (cached in the EvalShapes).
+    // Factor once outside the timings (cached in the Shapes).
     pair.tgt.heat(&HeatOptions::default()).unwrap();
     pair.src.heat(&HeatOptions::default()).unwrap();
     let mut group = c.benchmark_group("metrics_faust_r_041_051");

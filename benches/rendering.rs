@@ -10,11 +10,10 @@
 //! drawn in parallel).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use fmkit::eval::ground_truth::{read_map_file, IdBase};
 use fmkit::eval::viz::{
     push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
 };
-use fmkit::mesh::io::read_mesh;
+use fmkit::mesh::io::{ids, read_mesh, IdBase};
 use fmkit::mesh::TriMesh;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -37,14 +36,15 @@ struct Pair {
 fn load() -> Pair {
     let read = |name: &str| read_mesh(&fixture(name)).unwrap_or_else(|e| panic!("{e}"));
     let (src, tgt) = (read("creature_a.off"), read("creature_b.off"));
-    let p2p_12 = read_map_file(
+    let p2p_12 = ids::read_map(
         &fixture("gt_a_to_b.txt"),
         IdBase::Zero,
         src.n_vertices(),
         tgt.n_vertices(),
-        "target",
+        ("source", "target"),
     )
-    .unwrap_or_else(|e| panic!("{e}"));
+    .unwrap_or_else(|e| panic!("{e}"))
+    .into_vec();
     Pair { src, tgt, p2p_12 }
 }
 

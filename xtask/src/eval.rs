@@ -10,9 +10,9 @@ use fm_eval::datasets::{self, Dataset, PairSpec};
 use fm_eval::landmarks::farthest_point_landmarks;
 use fm_eval::report::{evaluate_many_processed, MetricOptions};
 use fm_eval::tables::{self, ResultRow};
-use fm_eval::{EvalShape, GeodesicMethod};
-use fm_match::{init, solve, Shape, ShapeOptions, SolverConfig};
-use fm_mesh::LaplacianKind;
+use fm_eval::{GeodesicMethod, GroundTruth};
+use fm_match::{InitMethod, MatchOptions, Matcher, NoProgress, Shape, ShapeOptions, SolverConfig};
+use fm_mesh::{LaplacianKind, VertexMap};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -94,43 +94,59 @@ pub struct MergeArgs {
     pub runs: Vec<PathBuf>,
 }
 
-/// The initialization of a run.
-#[derive(Debug, Clone, PartialEq)]
-enum InitKind {
-    Landmarks,
-    Wks,
-    GtBlur(usize),
-}
-
-impl InitKind {
-    fn parse(s: &str) -> Result<InitKind, String> {
-        match s {
-            "landmarks" => Ok(InitKind::Landmarks),
-            "wks" => Ok(InitKind::Wks),
-            _ => match s.strip_prefix("gt-blur:") {
-                Some(k) => k.parse().map(InitKind::GtBlur).map_err(|_| {
-                    format!("--init {s}: K must be a positive integer, e.g. gt-blur:10")
-                }),
-                None => Err(format!(
-                    "unknown --init '{s}' (expected landmarks, wks or gt-blur:K)"
+/// The K of `--init gt-blur:K`; `None` for `landmarks` and `wks`. Errors
+/// for any other value.
+fn gt_blur_k(init: &str) -> Result<Option<usize>, String> {
+    match init {
+        "landmarks" | "wks" => Ok(None),
+        _ => match init.strip_prefix("gt-blur:") {
+            Some(k) => match k.parse() {
+                Ok(k) if k > 0 => Ok(Some(k)),
+                _ => Err(format!(
+                    "--init {init}: K must be a positive integer, e.g. gt-blur:10"
                 )),
             },
-        }
+            None => Err(format!(
+                "unknown --init '{init}' (expected landmarks, wks or gt-blur:K)"
+            )),
+        },
     }
+}
 
-    fn tag(&self) -> String {
-        match self {
-            InitKind::Landmarks => "landmarks".into(),
-            InitKind::Wks => "wks".into(),
-            InitKind::GtBlur(k) => format!("gt-blur:{k}"),
-        }
+/// The library's initialization for `--init` on one pair: `gt` in original
+/// ids, `gt_pairs` the same pairs in processed ids.
+fn init_method(
+    init: &str,
+    (s1, s2): (&Shape, &Shape),
+    gt: &GroundTruth,
+    gt_pairs: &[(usize, usize)],
+) -> Result<InitMethod, String> {
+    if let Some(k) = gt_blur_k(init)? {
+        let dense = |gt: &GroundTruth, from: &Shape, n_to: usize| {
+            let to = gt.dense_map_12(from.original().vertices());
+            to.map_err(|e| e.to_string())
+                .and_then(|to| VertexMap::new(to, n_to).map_err(|e| e.to_string()))
+        };
+        return Ok(InitMethod::GroundTruthBlur {
+            src_to_tgt: Some(dense(gt, s1, s2.n_original())?),
+            tgt_to_src: Some(dense(&gt.reversed(), s2, s1.n_original())?),
+            k,
+        });
     }
+    if init == "wks" {
+        return Ok(InitMethod::wks());
+    }
+    let picks =
+        farthest_point_landmarks(s1.mesh(), gt_pairs, N_LANDMARKS).map_err(|e| e.to_string())?;
+    Ok(InitMethod::landmarks(
+        picks.iter().map(|&k| gt.as_pairs()[k]).collect(),
+    ))
 }
 
 /// A mesh ready for matching and for evaluation.
 struct Prepared {
-    shape: Shape,
-    eval: EvalShape,
+    shape: Arc<Shape>,
+    /// Seconds of its Laplacian and basis.
     seconds: f64,
 }
 
@@ -176,10 +192,10 @@ fn load_dataset(args: &EvalArgs) -> Result<Dataset, String> {
 
 /// `OUT/cache/<settings>`: results computed with different settings never
 /// mix.
-fn cache_dir(out: &Path, args: &EvalArgs, init: &InitKind) -> PathBuf {
+fn cache_dir(out: &Path, args: &EvalArgs) -> PathBuf {
     let settings = format!(
         "{}_{}_k{}_{}",
-        init.tag().replace(':', "-"),
+        args.init.replace(':', "-"),
         args.laplacian.name(),
         args.n_eigen,
         args.geodesics
@@ -196,14 +212,12 @@ fn read_row(path: &Path) -> Option<ResultRow> {
     serde_json::from_str(&text).ok()
 }
 
-/// Write through a temporary file and a rename, so a killed run never
-/// leaves a truncated result behind.
+/// Write `text` atomically (its folder created if needed), so a killed run
+/// never leaves a truncated result behind.
 fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
-    let dir = path.parent().expect("cache files are in a folder");
+    let dir = path.parent().expect("output files are in a folder");
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    fm_mesh::io::ids::write_text(path, text).map_err(|e| e.to_string())
 }
 
 fn validate_methods(methods: &[String]) -> Result<(), String> {
@@ -224,21 +238,21 @@ fn validate_methods(methods: &[String]) -> Result<(), String> {
 /// Run `cargo xtask eval`.
 pub fn run(args: &EvalArgs) -> Result<(), String> {
     validate_methods(&args.methods)?;
-    let init_kind = InitKind::parse(&args.init)?;
+    gt_blur_k(&args.init)?;
     let geodesics: GeodesicMethod = args.geodesics.parse()?;
     let dataset = load_dataset(args)?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| repo_root().join("target/eval").join(&dataset.name));
-    let cache = cache_dir(&out, args, &init_kind);
+    let cache = cache_dir(&out, args);
     let start = Instant::now();
     eprintln!(
         "xtask eval: dataset {} ({} pairs), methods {}, init {}, out {}",
         dataset.name,
         dataset.pairs.len(),
         args.methods.join(","),
-        init_kind.tag(),
+        args.init,
         out.display()
     );
 
@@ -283,15 +297,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     let failures: Vec<String> = pending
         .par_iter()
         .filter_map(|pair| {
-            let result = run_pair(
-                &dataset,
-                pair,
-                &shapes,
-                args,
-                &init_kind,
-                &metric_opts,
-                &cache,
-            );
+            let result = run_pair(&dataset, pair, &shapes, args, &metric_opts, &cache);
             let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             match result {
                 Ok(line) => {
@@ -313,11 +319,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         .collect();
 
     let rows = collect_rows(&dataset, &args.methods, &cache);
-    write_outputs(
-        &rows,
-        &out,
-        &format!("{} ({})", dataset.name, init_kind.tag()),
-    )?;
+    write_outputs(&rows, &out, &format!("{} ({})", dataset.name, args.init))?;
     eprintln!(
         "xtask eval: {} rows, {:.1} s; wrote {}/results.csv, summary.md, summary.json, curves.svg, curves.png",
         rows.len(),
@@ -337,20 +339,21 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
 
 fn prepare(dataset: &Dataset, name: &str, args: &EvalArgs) -> Result<Prepared, String> {
     let entry = dataset.shape(name).map_err(|e| e.to_string())?;
+    let in_file = |e: &dyn std::fmt::Display| format!("{}: {e}", entry.mesh.display());
     let mesh = fm_mesh::io::read_mesh(&entry.mesh).map_err(|e| e.to_string())?;
     let opts = ShapeOptions {
         laplacian: args.laplacian,
-        n_eigen: args.n_eigen.min(mesh.n_vertices()),
         ..ShapeOptions::default()
     };
+    let shape = Shape::new(mesh, &opts).map_err(|e| in_file(&e))?;
     let t0 = Instant::now();
-    let shape = Shape::new(mesh, &opts).map_err(|e| format!("{}: {e}", entry.mesh.display()))?;
-    let seconds = t0.elapsed().as_secs_f64() - shape.timings.preprocess;
-    let eval = EvalShape::from_match_shape(&shape);
+    // K lowered on small meshes, as every match does.
+    shape
+        .basis(args.n_eigen.min(shape.n_vertices()))
+        .map_err(|e| in_file(&e))?;
     Ok(Prepared {
-        shape,
-        eval,
-        seconds,
+        shape: Arc::new(shape),
+        seconds: t0.elapsed().as_secs_f64(),
     })
 }
 
@@ -361,7 +364,6 @@ fn run_pair(
     pair: &PairSpec,
     shapes: &BTreeMap<String, Arc<Prepared>>,
     args: &EvalArgs,
-    init_kind: &InitKind,
     metric_opts: &MetricOptions,
     cache: &Path,
 ) -> Result<String, String> {
@@ -371,39 +373,18 @@ fn run_pair(
         .gt
         .load(s1.n_original(), s2.n_original())
         .map_err(|e| e.to_string())?;
-    let gt_pairs = a
-        .eval
-        .pairs_to_processed(gt.as_pairs(), &b.eval)
+    let gt_pairs = s1
+        .pairs_to_processed(gt.as_pairs(), s2, "ground truth")
         .map_err(|e| e.to_string())?;
 
-    let t0 = Instant::now();
-    let initial = match init_kind {
-        InitKind::Landmarks => {
-            let picks = farthest_point_landmarks(s1.mesh(), &gt_pairs, N_LANDMARKS)
-                .map_err(|e| e.to_string())?;
-            let landmarks: Vec<(usize, usize)> = picks.iter().map(|&k| gt_pairs[k]).collect();
-            init::from_landmarks(s1, s2, &landmarks, &Default::default())
-        }
-        InitKind::Wks => init::from_wks(s1, s2, &Default::default()),
-        InitKind::GtBlur(k) => {
-            let dense_12 = gt
-                .dense_map_12(s1.original.vertices())
-                .map_err(|e| e.to_string())?;
-            let dense_21 = gt
-                .reversed()
-                .dense_map_12(s2.original.vertices())
-                .map_err(|e| e.to_string())?;
-            let p2p_12 = s1
-                .map_from_original(&dense_12, s2, "ground truth (source to target)")
-                .map_err(|e| e.to_string())?;
-            let p2p_21 = s2
-                .map_from_original(&dense_21, s1, "ground truth (target to source)")
-                .map_err(|e| e.to_string())?;
-            init::gt_blur(s1, s2, Some(&p2p_21), Some(&p2p_12), *k)
-        }
-    }
-    .map_err(|e| format!("initialization: {e}"))?;
-    let init_seconds = t0.elapsed().as_secs_f64();
+    let init = init_method(&args.init, (s1, s2), &gt, &gt_pairs)?;
+    let options = MatchOptions {
+        laplacian: args.laplacian,
+        n_eigen: args.n_eigen,
+        ..MatchOptions::default()
+    };
+    let start = Matcher::start(s1, s2, &init, &options, &mut NoProgress)
+        .map_err(|e| format!("initialization: {e}"))?;
 
     let mut computed: Vec<(String, Vec<usize>, Vec<usize>, f64)> = Vec::new();
     for method in &args.methods {
@@ -413,22 +394,23 @@ fn run_pair(
         if method == "init" {
             computed.push((
                 method.clone(),
-                initial.p2p_12.clone(),
-                initial.p2p_21.clone(),
-                init_seconds,
+                start.maps.p2p_12.clone(),
+                start.maps.p2p_21.clone(),
+                start.timings.init,
             ));
             continue;
         }
         let config = SolverConfig::preset(method).map_err(|e| e.to_string())?;
-        let result =
-            solve(s1, s2, &initial, &config, &mut |_| {}).map_err(|e| format!("{method}: {e}"))?;
+        let outcome = Matcher::refine(&start, &config, &mut NoProgress)
+            .map_err(|e| format!("{method}: {e}"))?;
+        let result = outcome.result;
         computed.push((method.clone(), result.p2p_12, result.p2p_21, result.seconds));
     }
     let maps: Vec<(&[usize], Option<&[usize]>)> = computed
         .iter()
         .map(|(_, m12, m21, _)| (m12.as_slice(), Some(m21.as_slice())))
         .collect();
-    let metrics = evaluate_many_processed(&a.eval, &b.eval, &maps, &gt_pairs, metric_opts)
+    let metrics = evaluate_many_processed(s1, s2, &maps, &gt_pairs, metric_opts)
         .map_err(|e| e.to_string())?;
     let mut line = Vec::new();
     for ((method, _, _, seconds), mut m) in computed.iter().zip(metrics) {
@@ -439,7 +421,7 @@ fn run_pair(
             &pair.tgt,
             pair.group.as_deref(),
             method,
-            &init_kind.tag(),
+            &args.init,
             &m,
             a.seconds + b.seconds,
         );
@@ -466,10 +448,7 @@ fn collect_rows(dataset: &Dataset, methods: &[String], cache: &Path) -> Vec<Resu
 fn write_outputs(rows: &[ResultRow], out: &Path, title: &str) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     tables::write_csv(rows, &out.join("results.csv")).map_err(|e| e.to_string())?;
-    let write = |name: &str, text: String| {
-        let path = out.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
-    };
+    let write = |name: &str, text: String| write_atomic(&out.join(name), &text);
     write("summary.md", tables::summary_markdown(rows, title))?;
     write(
         "summary.json",
@@ -568,10 +547,12 @@ mod tests {
 
     #[test]
     fn init_and_shard_arguments_parse() {
-        assert_eq!(InitKind::parse("gt-blur:10").unwrap(), InitKind::GtBlur(10));
-        assert_eq!(InitKind::parse("landmarks").unwrap(), InitKind::Landmarks);
-        assert!(InitKind::parse("gt-blur:x").is_err());
-        assert!(InitKind::parse("random").is_err());
+        assert_eq!(gt_blur_k("gt-blur:10").unwrap(), Some(10));
+        assert_eq!(gt_blur_k("landmarks").unwrap(), None);
+        assert_eq!(gt_blur_k("wks").unwrap(), None);
+        assert!(gt_blur_k("gt-blur:x").is_err());
+        assert!(gt_blur_k("gt-blur:0").is_err());
+        assert!(gt_blur_k("random").is_err());
         assert_eq!(parse_shard("3/8").unwrap(), (3, 8));
         assert!(parse_shard("3").is_err());
         assert!(validate_methods(&["init".into(), "rhm".into()]).is_ok());

@@ -10,6 +10,7 @@
 mod cmd;
 mod error;
 mod output;
+mod progress;
 
 use clap::{Parser, Subcommand};
 

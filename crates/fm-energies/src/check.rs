@@ -7,28 +7,15 @@ use crate::EnergyError;
 use fm_mesh::linalg::{faer_view, to_ndarray};
 use ndarray::{Array2, ArrayView2};
 
-/// `map` must have `len` entries, each `< n_target`.
+/// `map` must have `len` entries, each `< n_target`
+/// ([`fm_mesh::vertex_map::check_map`], the one validator of vertex maps).
 pub(crate) fn map(
     what: &str,
     map: &[usize],
     len: usize,
     n_target: usize,
 ) -> Result<(), EnergyError> {
-    if map.len() != len {
-        return Err(EnergyError::ShapeMismatch(format!(
-            "{what}: has {} entries but must have {len} (one per vertex of its domain)",
-            map.len()
-        )));
-    }
-    if let Some(position) = map.iter().position(|&v| v >= n_target) {
-        return Err(EnergyError::IndexOutOfRange {
-            what: what.to_string(),
-            position,
-            index: map[position],
-            n_vertices: n_target,
-        });
-    }
-    Ok(())
+    Ok(fm_mesh::vertex_map::check_map(what, map, len, n_target)?)
 }
 
 /// `a` must be `rows x cols` (`None`: any count).

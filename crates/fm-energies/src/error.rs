@@ -37,3 +37,25 @@ pub enum EnergyError {
     #[error("{0}")]
     Numerical(String),
 }
+
+/// A vertex map error in this layer's terms: an entry out of range is
+/// [`EnergyError::IndexOutOfRange`], a wrong length
+/// [`EnergyError::ShapeMismatch`].
+impl From<fm_mesh::VertexMapError> for EnergyError {
+    fn from(e: fm_mesh::VertexMapError) -> EnergyError {
+        match e {
+            fm_mesh::VertexMapError::OutOfRange {
+                what,
+                position,
+                id,
+                n_to,
+            } => EnergyError::IndexOutOfRange {
+                what,
+                position,
+                index: id,
+                n_vertices: n_to,
+            },
+            other => EnergyError::ShapeMismatch(other.to_string()),
+        }
+    }
+}

@@ -11,10 +11,10 @@
 //! (after both shapes are centred and scaled to unit area) as the map and
 //! its counterpart as the map back: the "no matching at all" baseline.
 
-use fm_eval::ground_truth::{read_map_file, IdBase};
-use fm_eval::{evaluate, EvalShape, GroundTruth, MetricOptions, Metrics};
-use fm_mesh::io::read_mesh;
+use fm_eval::{evaluate, GroundTruth, MetricOptions, Metrics};
+use fm_mesh::io::{ids, read_mesh, IdBase};
 use fm_spectral::knn::nearest_neighbors_3d;
+use fm_spectral::{Shape, ShapeOptions};
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
@@ -55,19 +55,23 @@ pub fn run(args: &[String]) -> Result<Metrics, Box<dyn Error>> {
     let mesh_b = read_mesh(&path(1, "creature_b.off"))?;
     let (n_a, n_b) = (mesh_a.n_vertices(), mesh_b.n_vertices());
     // Centred, unit-area copies with their cached geometry (areas, heat geodesics).
-    let (src, tgt) = (EvalShape::new(&mesh_a)?, EvalShape::new(&mesh_b)?);
+    let opts = ShapeOptions::default();
+    let (src, tgt) = (Shape::new(mesh_a, &opts)?, Shape::new(mesh_b, &opts)?);
     let gt = GroundTruth::read_map(&path(3, "gt_a_to_b.txt"), IdBase::Zero, n_a, n_b)?;
     let (map_12, map_21) = match args.get(2) {
         Some(map) => (
-            read_map_file(Path::new(map), IdBase::Zero, n_a, n_b, "target")?,
+            ids::read_map(Path::new(map), IdBase::Zero, n_a, n_b, ("source", "target"))?.into_vec(),
             match args.get(4) {
-                Some(back) => Some(read_map_file(
-                    Path::new(back),
-                    IdBase::Zero,
-                    n_b,
-                    n_a,
-                    "source",
-                )?),
+                Some(back) => Some(
+                    ids::read_map(
+                        Path::new(back),
+                        IdBase::Zero,
+                        n_b,
+                        n_a,
+                        ("target", "source"),
+                    )?
+                    .into_vec(),
+                ),
                 None => None,
             },
         ),
@@ -93,7 +97,7 @@ pub fn run(args: &[String]) -> Result<Metrics, Box<dyn Error>> {
 /// For each ORIGINAL vertex of `from`, the original id of the nearest vertex
 /// of `to` in 3D, both shapes centred and at unit area (`from.n_original()`
 /// entries, ids of `to`'s mesh).
-pub fn nearest_vertex_map(from: &EvalShape, to: &EvalShape) -> Result<Vec<usize>, Box<dyn Error>> {
+pub fn nearest_vertex_map(from: &Shape, to: &Shape) -> Result<Vec<usize>, Box<dyn Error>> {
     let processed = nearest_neighbors_3d(to.mesh().vertices(), from.mesh().vertices())?;
     Ok(from
         .processed_of_original()

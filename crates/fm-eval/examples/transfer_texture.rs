@@ -12,10 +12,9 @@
 //! `fixtures/pair` and its ground-truth map, written to
 //! `std::env::temp_dir()/fm_transfer_texture`.
 
-use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::viz::transfer::{push_field, Unhit};
 use fm_eval::viz::{field_colors, field_ranges, write_colored_pair};
-use fm_mesh::io::read_mesh;
+use fm_mesh::io::{ids, read_mesh, IdBase};
 use fm_mesh::TriMesh;
 use ndarray::{Array2, ArrayView2};
 use std::error::Error;
@@ -48,13 +47,14 @@ pub fn run(args: &[String]) -> Result<(PathBuf, PathBuf), Box<dyn Error>> {
     );
     let src = read_mesh(&path(1, "creature_a.off"))?;
     let tgt = read_mesh(&path(2, "creature_b.off"))?;
-    let p2p_12 = read_map_file(
+    let p2p_12 = ids::read_map(
         &path(3, "gt_a_to_b.txt"),
         IdBase::Zero,
         src.n_vertices(),
         tgt.n_vertices(),
-        "target",
-    )?;
+        ("source", "target"),
+    )?
+    .into_vec();
 
     let uv_src = planar_uv(&src);
     // Each target vertex gets the mean UV of the source vertices mapped to

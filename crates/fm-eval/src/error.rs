@@ -12,9 +12,6 @@ pub enum EvalError {
     /// An error from the mesh layer (reading a mesh, geodesics, Laplacian).
     #[error(transparent)]
     Mesh(#[from] fm_mesh::MeshError),
-    /// An error from the matching layer (building a shape, a solver run).
-    #[error(transparent)]
-    Match(#[from] fm_match::MatchError),
     /// An error from the spectral layer.
     #[error(transparent)]
     Spectral(#[from] fm_spectral::SpectralError),
@@ -42,22 +39,6 @@ pub enum EvalError {
         line: usize,
         message: String,
     },
-    /// A vertex id in a file that is not a vertex of the mesh it refers to.
-    #[error("{path}:{line}: vertex id {id} is out of range for the {role} mesh ({n_vertices} vertices; this file's ids are {base}); check the file matches the mesh{hint}")]
-    IdOutOfRange {
-        path: PathBuf,
-        /// 1-based line number.
-        line: usize,
-        /// The id as written in the file.
-        id: i64,
-        /// "source" or "target".
-        role: &'static str,
-        n_vertices: usize,
-        /// "0-based" or "1-based".
-        base: &'static str,
-        /// Extra advice (e.g. about `--one-based`), possibly empty.
-        hint: String,
-    },
     /// A map or correspondence file with the wrong number of entries.
     #[error("{path}: {found} entries, but {expected} are needed ({why})")]
     WrongLength {
@@ -69,6 +50,9 @@ pub enum EvalError {
     /// A map given in memory that does not fit its meshes.
     #[error("{what}: {message}")]
     InvalidMap { what: String, message: String },
+    /// A vertex map of the wrong length or with an id out of range.
+    #[error(transparent)]
+    Map(#[from] fm_mesh::VertexMapError),
     /// A dataset that cannot be loaded as asked (unknown name, bad layout).
     #[error("{0}")]
     Dataset(String),

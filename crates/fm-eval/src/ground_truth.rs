@@ -14,11 +14,14 @@
 //! - sparse pairs: a file of lines `a b`.
 //!
 //! Ids are always the user's ORIGINAL vertex ids (those of the files), 0-based
-//! in memory. Every constructor validates ids and lengths; file readers name
-//! the file and the 1-based line of the first problem.
+//! in memory. Every constructor validates ids and lengths; files are read by
+//! `fm_mesh::io::ids` (one comment rule, errors naming the file and the
+//! 1-based line of the first problem).
 
 use crate::EvalError;
-use std::path::{Path, PathBuf};
+use fm_mesh::io::ids;
+pub use fm_mesh::io::IdBase;
+use std::path::Path;
 
 /// Which form the ground truth came in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -42,40 +45,6 @@ impl GroundTruthKind {
             GroundTruthKind::Map => "map",
             GroundTruthKind::Vts => "vts",
             GroundTruthKind::Pairs => "pairs",
-        }
-    }
-}
-
-/// How the ids of a file are counted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum IdBase {
-    /// The first vertex is 0 (maps written by `fm match`).
-    Zero,
-    /// The first vertex is 1 (`.vts` files, MATLAB exports).
-    One,
-}
-
-impl IdBase {
-    /// `One` when `one_based`, else `Zero`.
-    pub fn from_one_based(one_based: bool) -> IdBase {
-        if one_based {
-            IdBase::One
-        } else {
-            IdBase::Zero
-        }
-    }
-
-    fn offset(self) -> i64 {
-        match self {
-            IdBase::Zero => 0,
-            IdBase::One => 1,
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            IdBase::Zero => "0-based",
-            IdBase::One => "1-based",
         }
     }
 }
@@ -182,17 +151,17 @@ impl GroundTruth {
     }
 
     /// Read a dense map file: one TGT id per line, a line per SRC vertex
-    /// (`n_src` lines; blank lines and lines starting with `#` skipped).
+    /// (`n_src` lines; `#` comments and blank lines skipped).
     pub fn read_map(
         path: &Path,
         base: IdBase,
         n_src: usize,
         n_tgt: usize,
     ) -> Result<GroundTruth, EvalError> {
-        let p2p_12 = read_map_file(path, base, n_src, n_tgt, "target")?;
+        let p2p_12 = ids::read_map(path, base, n_src, n_tgt, ("source", "target"))?;
         Ok(GroundTruth {
             kind: GroundTruthKind::Map,
-            pairs: p2p_12.into_iter().enumerate().collect(),
+            pairs: p2p_12.iter().enumerate().collect(),
             n_src,
             n_tgt,
         })
@@ -207,8 +176,8 @@ impl GroundTruth {
         n_src: usize,
         n_tgt: usize,
     ) -> Result<GroundTruth, EvalError> {
-        let src = read_vts_file(src_vts, n_src, "source")?;
-        let tgt = read_vts_file(tgt_vts, n_tgt, "target")?;
+        let src = ids::read_vts(src_vts, n_src, "source")?;
+        let tgt = ids::read_vts(tgt_vts, n_tgt, "target")?;
         if src.len() != tgt.len() {
             return Err(EvalError::WrongLength {
                 path: tgt_vts.to_path_buf(),
@@ -246,13 +215,13 @@ impl GroundTruth {
         n_src: usize,
         n_tgt: usize,
     ) -> Result<GroundTruth, EvalError> {
-        let src = read_vts_file(src_vts, n_src, "source")?;
-        let tgt = read_vts_file(tgt_vts, n_tgt, "target")?;
+        let src = ids::read_vts(src_vts, n_src, "source")?;
+        let tgt = ids::read_vts(tgt_vts, n_tgt, "target")?;
         let (from_len, to_len, from_path, to_path) = match direction {
             CrossDirection::SrcToTgt => (src.len(), tgt.len(), src_vts, tgt_vts),
             CrossDirection::TgtToSrc => (tgt.len(), src.len(), tgt_vts, src_vts),
         };
-        let links = read_id_column(cross, IdBase::One)?;
+        let links = ids::read_column(cross)?;
         if links.len() != from_len {
             return Err(EvalError::WrongLength {
                 path: cross.to_path_buf(),
@@ -297,30 +266,9 @@ impl GroundTruth {
         n_src: usize,
         n_tgt: usize,
     ) -> Result<GroundTruth, EvalError> {
-        let text = std::fs::read_to_string(path).map_err(|e| EvalError::io(path, e))?;
-        let mut pairs = Vec::new();
-        for (line, content) in data_lines(&text) {
-            let fields: Vec<&str> = content.split_whitespace().collect();
-            if fields.len() != 2 {
-                return Err(EvalError::Parse {
-                    path: path.to_path_buf(),
-                    line,
-                    message: format!(
-                        "expected two vertex ids \"source target\", found {} field(s): '{content}'",
-                        fields.len()
-                    ),
-                });
-            }
-            let a = parse_id(path, line, fields[0])?;
-            let b = parse_id(path, line, fields[1])?;
-            pairs.push((
-                check_id(path, line, a, base, n_src, "source")?,
-                check_id(path, line, b, base, n_tgt, "target")?,
-            ));
-        }
         Ok(GroundTruth {
             kind: GroundTruthKind::Pairs,
-            pairs,
+            pairs: ids::read_pairs(path, base, n_src, n_tgt)?,
             n_src,
             n_tgt,
         })
@@ -425,127 +373,6 @@ pub enum CrossDirection {
     TgtToSrc,
 }
 
-/// Read a pointwise map file as `fm match` writes it (`src_to_tgt.txt`): one
-/// id per line, a line per vertex of its domain (`n_domain` lines), each id
-/// a vertex of the image mesh (`n_image` vertices, `image_role` "target" or
-/// "source" names it in errors). Blank lines and `#` comments are skipped.
-pub fn read_map_file(
-    path: &Path,
-    base: IdBase,
-    n_domain: usize,
-    n_image: usize,
-    image_role: &'static str,
-) -> Result<Vec<usize>, EvalError> {
-    let ids = read_id_column(path, base)?;
-    if ids.len() != n_domain {
-        let domain = if image_role == "target" {
-            "source"
-        } else {
-            "target"
-        };
-        return Err(EvalError::WrongLength {
-            path: path.to_path_buf(),
-            found: ids.len(),
-            expected: n_domain,
-            why: format!("one line per {domain} vertex"),
-        });
-    }
-    ids.into_iter()
-        .map(|(line, id)| check_id(path, line, id, base, n_image, image_role))
-        .collect()
-}
-
-/// Read a `.vts` file: 1-based ids, one per line, each a vertex of a mesh of
-/// `n_vertices` vertices (`role` names it in errors). Returns 0-based ids.
-pub fn read_vts_file(
-    path: &Path,
-    n_vertices: usize,
-    role: &'static str,
-) -> Result<Vec<usize>, EvalError> {
-    read_id_column(path, IdBase::One)?
-        .into_iter()
-        .map(|(line, id)| check_id(path, line, id, IdBase::One, n_vertices, role))
-        .collect()
-}
-
-/// `(1-based line, id as written)` for every data line of a one-column file.
-fn read_id_column(path: &Path, base: IdBase) -> Result<Vec<(usize, i64)>, EvalError> {
-    let text = std::fs::read_to_string(path).map_err(|e| EvalError::io(path, e))?;
-    let mut out = Vec::new();
-    for (line, content) in data_lines(&text) {
-        let mut fields = content.split_whitespace();
-        let first = fields.next().unwrap_or("");
-        if fields.next().is_some() {
-            return Err(EvalError::Parse {
-                path: path.to_path_buf(),
-                line,
-                message: format!(
-                    "expected one vertex id per line ({}), found '{content}'",
-                    base.name()
-                ),
-            });
-        }
-        out.push((line, parse_id(path, line, first)?));
-    }
-    Ok(out)
-}
-
-/// Non-blank lines that are not `#` comments, with their 1-based numbers.
-fn data_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
-}
-
-fn parse_id(path: &Path, line: usize, field: &str) -> Result<i64, EvalError> {
-    // Some tools write ids as floats ("12.0"); accept integral values only.
-    if let Ok(id) = field.parse::<i64>() {
-        return Ok(id);
-    }
-    match field.parse::<f64>() {
-        Ok(x) if x.fract() == 0.0 && x.abs() < 9.0e15 => Ok(x as i64),
-        _ => Err(EvalError::Parse {
-            path: path.to_path_buf(),
-            line,
-            message: format!("'{field}' is not a vertex id (an integer)"),
-        }),
-    }
-}
-
-fn check_id(
-    path: &Path,
-    line: usize,
-    id: i64,
-    base: IdBase,
-    n_vertices: usize,
-    role: &'static str,
-) -> Result<usize, EvalError> {
-    let zero_based = id - base.offset();
-    if zero_based >= 0 && (zero_based as u64) < n_vertices as u64 {
-        return Ok(zero_based as usize);
-    }
-    let hint = match base {
-        IdBase::Zero if id as u64 == n_vertices as u64 => {
-            "; an id equal to the vertex count suggests a 1-based file (use --gt-one-based)"
-                .to_string()
-        }
-        IdBase::One if id == 0 => {
-            "; an id 0 suggests a 0-based file (drop --gt-one-based)".to_string()
-        }
-        _ => String::new(),
-    };
-    Err(EvalError::IdOutOfRange {
-        path: PathBuf::from(path),
-        line,
-        id,
-        role,
-        n_vertices,
-        base: base.name(),
-        hint,
-    })
-}
-
 fn check_pairs_in_memory(
     pairs: &[(usize, usize)],
     n_src: usize,
@@ -581,7 +408,7 @@ mod tests {
     use super::*;
     use std::io::Write;
 
-    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
         let path = dir.join(name);
         std::fs::File::create(&path)
             .unwrap()
@@ -597,15 +424,15 @@ mod tests {
         let e = GroundTruth::read_map(&path, IdBase::Zero, 3, 5).unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains("m.txt:5"), "{msg}");
-        assert!(msg.contains("vertex id 7"), "{msg}");
+        assert!(msg.contains("target vertex 7"), "{msg}");
         let e = GroundTruth::read_map(&path, IdBase::Zero, 4, 8).unwrap_err();
         assert!(matches!(
             e,
-            EvalError::WrongLength {
+            EvalError::Mesh(fm_mesh::MeshError::IdCount {
                 found: 3,
                 expected: 4,
                 ..
-            }
+            })
         ));
         let bad = write(dir.path(), "b.txt", "0\nx\n");
         let msg = GroundTruth::read_map(&bad, IdBase::Zero, 2, 2)
@@ -623,7 +450,7 @@ mod tests {
         let msg = GroundTruth::read_map(&path, IdBase::Zero, 3, 3)
             .unwrap_err()
             .to_string();
-        assert!(msg.contains("--gt-one-based"), "{msg}");
+        assert!(msg.contains("suggests the file is 1-based"), "{msg}");
         let zero = write(dir.path(), "z.txt", "0\n1\n2\n");
         let msg = GroundTruth::read_map(&zero, IdBase::One, 3, 3)
             .unwrap_err()

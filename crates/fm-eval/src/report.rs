@@ -7,8 +7,9 @@ use crate::metrics::{
     bijectivity_errors_many, conformal_distortion, coverage, cumulative_curve, default_thresholds,
     dirichlet_energy, geodesic_errors_many, identity_dirichlet_energy, mean, CumulativeCurve,
 };
-use crate::shape::{EvalShape, GeodesicMethod};
 use crate::EvalError;
+use fm_mesh::geodesic::GeodesicMethod;
+use fm_spectral::Shape;
 
 /// What [`evaluate`] computes besides the always-computed metrics.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,8 +89,8 @@ pub struct Metrics {
 /// processed SRC vertex), `p2p_21` n_tgt entries, `gt_pairs` processed
 /// `(SRC vertex, TGT vertex)` pairs.
 pub fn evaluate_processed(
-    src: &EvalShape,
-    tgt: &EvalShape,
+    src: &Shape,
+    tgt: &Shape,
     p2p_12: &[usize],
     p2p_21: Option<&[usize]>,
     gt_pairs: &[(usize, usize)],
@@ -106,8 +107,8 @@ pub fn evaluate_processed(
 /// method's output): each distinct geodesic source is solved once for all
 /// of them. One record per `(p2p_12, p2p_21)` entry, in order.
 pub fn evaluate_many_processed(
-    src: &EvalShape,
-    tgt: &EvalShape,
+    src: &Shape,
+    tgt: &Shape,
     maps: &[(&[usize], Option<&[usize]>)],
     gt_pairs: &[(usize, usize)],
     opts: &MetricOptions,
@@ -177,8 +178,8 @@ pub fn evaluate_many_processed(
 /// on the processed meshes (vertices dropped by preprocessing are
 /// represented by their nearest kept vertex).
 pub fn evaluate(
-    src: &EvalShape,
-    tgt: &EvalShape,
+    src: &Shape,
+    tgt: &Shape,
     map_12: &[usize],
     map_21: Option<&[usize]>,
     gt: &GroundTruth,
@@ -198,36 +199,41 @@ pub fn evaluate(
         Some(m) => Some(tgt.map_from_original(m, src, "target-to-source map")?),
         None => None,
     };
-    let gt_pairs = src.pairs_to_processed(gt.as_pairs(), tgt)?;
-    evaluate_processed(src, tgt, &p2p_12, p2p_21.as_deref(), &gt_pairs, opts)
+    let gt_pairs = src.pairs_to_processed(gt.as_pairs(), tgt, "ground truth")?;
+    evaluate_processed(
+        src,
+        tgt,
+        p2p_12.as_slice(),
+        p2p_21.as_ref().map(|m| m.as_slice()),
+        &gt_pairs,
+        opts,
+    )
 }
 
 /// The metrics JSON object of `fm eval --json` and of the `metrics` entry of
-/// `fm match`'s `summary.json`, for maps computed by `fm_match::solve`.
+/// `fm match`'s `summary.json`, for the maps of a match.
 ///
 /// `shape_1` (SRC) and `shape_2` (TGT) are the matching shapes;
 /// `p2p_12` (n1 entries) and `p2p_21` (n2 entries) are in their *processed*
-/// ids, as `MatchResult` holds them; `gt` is in original ids. Keys:
+/// ids, as the solver returns them; `gt` is in original ids. Keys:
 /// `accuracy`, `bijectivity`, `coverage`, `smoothness`, `smoothness_ratio`,
 /// `conformal`, `n_gt_points`, plus `conformal_median`, `conformal_mips`,
 /// `conformal_collapsed_fraction`, `geodesics` and (with
 /// `opts.also_dijkstra`) `accuracy_dijkstra`.
 pub fn metrics_json(
-    shape_1: &fm_match::Shape,
-    shape_2: &fm_match::Shape,
+    shape_1: &Shape,
+    shape_2: &Shape,
     p2p_12: &[usize],
     p2p_21: &[usize],
     gt: &GroundTruth,
     opts: &MetricOptions,
 ) -> Result<serde_json::Value, EvalError> {
-    let src = EvalShape::from_match_shape(shape_1);
-    let tgt = EvalShape::from_match_shape(shape_2);
-    let gt_pairs = src.pairs_to_processed(gt.as_pairs(), &tgt)?;
+    let gt_pairs = shape_1.pairs_to_processed(gt.as_pairs(), shape_2, "ground truth")?;
     let opts = MetricOptions {
         curve_steps: 0,
         ..opts.clone()
     };
-    let metrics = evaluate_processed(&src, &tgt, p2p_12, Some(p2p_21), &gt_pairs, &opts)?;
+    let metrics = evaluate_processed(shape_1, shape_2, p2p_12, Some(p2p_21), &gt_pairs, &opts)?;
     Ok(to_json(&metrics))
 }
 

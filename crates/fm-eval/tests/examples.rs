@@ -86,8 +86,12 @@ fn the_nearest_vertex_baseline_recovers_a_permutation() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = icosphere(2).unwrap();
     let [_, b, _, _] = permuted_pair(dir.path(), &mesh);
-    let src = fm_eval::EvalShape::new(&mesh).unwrap();
-    let tgt = fm_eval::EvalShape::new(&fm_mesh::io::read_mesh(Path::new(&b)).unwrap()).unwrap();
+    let src = fm_spectral::Shape::new(mesh.clone(), &fm_spectral::ShapeOptions::default()).unwrap();
+    let tgt = fm_spectral::Shape::new(
+        fm_mesh::io::read_mesh(Path::new(&b)).unwrap(),
+        &fm_spectral::ShapeOptions::default(),
+    )
+    .unwrap();
     let baseline = evaluate_map::nearest_vertex_map(&src, &tgt).unwrap();
     assert_eq!(baseline, shuffle(mesh.n_vertices()));
 }

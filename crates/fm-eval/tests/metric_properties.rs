@@ -7,9 +7,10 @@ use fm_eval::metrics::{
     bijectivity, conformal_distortion, coverage, geodesic_errors, identity_dirichlet_energy, mean,
     smoothness_ratio,
 };
-use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_eval::{report, GeodesicMethod, GroundTruth, MetricOptions};
 use fm_mesh::primitives::{self, Diagonals};
 use fm_mesh::TriMesh;
+use fm_spectral::{Shape, ShapeOptions};
 use std::f64::consts::PI;
 
 /// An `n x n` vertex grid of spacing `h` in the xy plane, vertex `i + n j` at
@@ -81,7 +82,10 @@ fn the_ground_truth_of_a_permuted_copy_scores_zero_and_full_coverage() {
     let a = uv_sphere(24, 12, 1.3);
     let perm = shuffle(a.n_vertices(), 7);
     let (b, old_to_new) = permuted(&a, &perm);
-    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&b).unwrap());
+    let (src, tgt) = (
+        Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
+        Shape::new(b.clone(), &ShapeOptions::default()).unwrap(),
+    );
     let gt = GroundTruth::from_map(&old_to_new, a.n_vertices(), b.n_vertices()).unwrap();
     for geodesics in [heat(), GeodesicMethod::Dijkstra] {
         let opts = MetricOptions {
@@ -105,7 +109,7 @@ fn the_ground_truth_of_a_permuted_copy_scores_zero_and_full_coverage() {
 fn a_shift_along_a_plane_grid_has_error_equal_to_the_shift() {
     let (n, h, shift) = (81, 0.05, 24);
     let mesh = grid(n, h);
-    let shape = EvalShape::new(&mesh).unwrap();
+    let shape = Shape::new(mesh.clone(), &ShapeOptions::default()).unwrap();
     let side = (n - 1) as f64 * h;
     // x -> x + shift * h along the x axis, where it stays on the grid.
     let p2p_12: Vec<usize> = (0..n * n)
@@ -154,7 +158,7 @@ fn a_shift_along_a_plane_grid_has_error_equal_to_the_shift() {
 fn a_rotated_sphere_has_the_great_circle_error_at_every_point() {
     let (n_lon, n_lat, steps) = (48, 24, 12);
     let mesh = uv_sphere(n_lon, n_lat, 2.0);
-    let shape = EvalShape::new(&mesh).unwrap();
+    let shape = Shape::new(mesh.clone(), &ShapeOptions::default()).unwrap();
     let p2p_12 = rotate_ids(n_lon, n_lat, steps);
     let theta = 2.0 * PI * steps as f64 / n_lon as f64;
     let radius = 1.0 / (4.0 * PI).sqrt(); // after unit-area scaling (up to discretization)
@@ -227,7 +231,10 @@ fn vts_composition_recovers_a_vertex_permutation() {
     for &(x, y) in gt.as_pairs() {
         assert_eq!(y, old_to_new[x]);
     }
-    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&b).unwrap());
+    let (src, tgt) = (
+        Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
+        Shape::new(b.clone(), &ShapeOptions::default()).unwrap(),
+    );
     let opts = MetricOptions {
         geodesics: GeodesicMethod::Dijkstra,
         ..MetricOptions::default()
@@ -243,7 +250,7 @@ fn vts_composition_recovers_a_vertex_permutation() {
 #[test]
 fn smoothness_of_the_identity_is_one_and_of_a_collapse_is_zero() {
     for mesh in [uv_sphere(16, 8, 0.7), grid(7, 0.3)] {
-        let shape = EvalShape::new(&mesh).unwrap();
+        let shape = Shape::new(mesh.clone(), &ShapeOptions::default()).unwrap();
         let ids: Vec<usize> = (0..mesh.n_vertices()).collect();
         assert!((smoothness_ratio(&shape, &shape, &ids).unwrap() - 1.0).abs() < 1e-12);
         let constant = vec![3; mesh.n_vertices()];
@@ -252,18 +259,22 @@ fn smoothness_of_the_identity_is_one_and_of_a_collapse_is_zero() {
         assert!((coverage(&shape, &constant).unwrap() - only).abs() < 1e-9);
     }
     // Twice the area on a closed surface (the reference's 2.000).
-    let sphere = EvalShape::new(&uv_sphere(32, 16, 5.0)).unwrap();
+    let sphere = Shape::new(uv_sphere(32, 16, 5.0), &ShapeOptions::default()).unwrap();
     assert!((identity_dirichlet_energy(&sphere) - 2.0).abs() < 1e-9);
 }
 
 #[test]
 fn conformal_distortion_of_similarities_is_one_and_of_a_stretch_its_ratio() {
     let src_mesh = grid(6, 0.2);
-    let src = EvalShape::new(&src_mesh).unwrap();
+    let src = Shape::new(src_mesh.clone(), &ShapeOptions::default()).unwrap();
     let ids: Vec<usize> = (0..src_mesh.n_vertices()).collect();
     let moved = |f: &dyn Fn([f64; 3]) -> [f64; 3]| {
         let vertices = src_mesh.vertices().iter().map(|&p| f(p)).collect();
-        EvalShape::new(&TriMesh::new(vertices, src_mesh.faces().to_vec()).unwrap()).unwrap()
+        Shape::new(
+            TriMesh::new(vertices, src_mesh.faces().to_vec()).unwrap(),
+            &ShapeOptions::default(),
+        )
+        .unwrap()
     };
     let identity = conformal_distortion(&src, &src, &ids).unwrap();
     assert!((identity.mean - 1.0).abs() < 1e-12 && (identity.median - 1.0).abs() < 1e-12);
@@ -307,7 +318,10 @@ fn maps_and_ground_truth_in_original_ids_survive_dropped_vertices() {
     let perm = shuffle(base.n_vertices(), 3);
     let (b_inner, old_to_new) = permuted(&base, &perm);
     let b = with_stray(&b_inner, [0.0, 0.0, 1.01]);
-    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&b).unwrap());
+    let (src, tgt) = (
+        Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
+        Shape::new(b.clone(), &ShapeOptions::default()).unwrap(),
+    );
     assert_eq!(src.n_vertices() + 1, src.n_original());
     // In original ids: the stray vertex maps to the stray vertex, vertex
     // i + 1 to old_to_new[i] + 1.

@@ -8,12 +8,13 @@
 //! (relative; the conformal mean of lion_cat `bijective_zoomout` is
 //! dominated by one nearly collapsed face, so it gets 1e-5).
 
-use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::metrics::{
     bijectivity_errors_many, conformal_distortion, coverage, dirichlet_energy,
     geodesic_errors_many, identity_dirichlet_energy, mean,
 };
-use fm_eval::{EvalShape, GeodesicMethod, GroundTruth};
+use fm_eval::{GeodesicMethod, GroundTruth};
+use fm_mesh::io::{ids, IdBase};
+use fm_spectral::{Shape, ShapeOptions};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -43,8 +44,8 @@ fn close(ours: f64, theirs: f64, rel: f64, what: &str) {
 
 struct Case {
     name: String,
-    src: EvalShape,
-    tgt: EvalShape,
+    src: Shape,
+    tgt: Shape,
     gt: GroundTruth,
     json: Value,
 }
@@ -72,8 +73,8 @@ fn load(case: &Value) -> Case {
     };
     Case {
         name: case["name"].as_str().unwrap().to_string(),
-        src: EvalShape::new(&a).unwrap(),
-        tgt: EvalShape::new(&b).unwrap(),
+        src: Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
+        tgt: Shape::new(b.clone(), &ShapeOptions::default()).unwrap(),
         gt,
         json: case.clone(),
     }
@@ -82,17 +83,20 @@ fn load(case: &Value) -> Case {
 fn maps(case: &Case, method: &str) -> (Vec<usize>, Option<Vec<usize>>) {
     let entry = &case.json["ref"][method];
     let (n1, n2) = (case.src.n_vertices(), case.tgt.n_vertices());
-    let p2p_12 = read_map_file(
-        &shared(entry["src_to_tgt"].as_str().unwrap()),
-        IdBase::Zero,
+    let read = |path: &str, n_from, n_to, roles| {
+        ids::read_map(&shared(path), IdBase::Zero, n_from, n_to, roles)
+            .unwrap()
+            .into_vec()
+    };
+    let p2p_12 = read(
+        entry["src_to_tgt"].as_str().unwrap(),
         n1,
         n2,
-        "target",
-    )
-    .unwrap();
+        ("source", "target"),
+    );
     let p2p_21 = entry["tgt_to_src"]
         .as_str()
-        .map(|p| read_map_file(&shared(p), IdBase::Zero, n2, n1, "source").unwrap());
+        .map(|p| read(p, n2, n1, ("target", "source")));
     (p2p_12, p2p_21)
 }
 
@@ -177,7 +181,7 @@ fn coverage_smoothness_and_conformal_match_on_every_stored_map() {
 fn check_geodesic_metrics(case: &Case, geodesics: &GeodesicMethod, suffix: &str, tol: f64) {
     let gt_pairs = case
         .src
-        .pairs_to_processed(case.gt.as_pairs(), &case.tgt)
+        .pairs_to_processed(case.gt.as_pairs(), &case.tgt, "ground truth")
         .unwrap();
     assert_eq!(
         gt_pairs.len() as u64,
@@ -257,7 +261,7 @@ fn farthest_point_landmarks_are_the_reference_lines() {
             .collect();
         let pairs = case
             .src
-            .pairs_to_processed(case.gt.as_pairs(), &case.tgt)
+            .pairs_to_processed(case.gt.as_pairs(), &case.tgt, "ground truth")
             .unwrap();
         let picks =
             fm_eval::landmarks::farthest_point_landmarks(case.src.mesh(), &pairs, 5).unwrap();

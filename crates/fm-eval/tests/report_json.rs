@@ -2,9 +2,9 @@
 //! `summary.json`: keys, and the values of a perfect map on a permuted copy.
 
 use fm_eval::{metrics_json, GeodesicMethod, GroundTruth, MetricOptions};
-use fm_match::{Shape, ShapeOptions};
 use fm_mesh::primitives::octasphere;
 use fm_mesh::TriMesh;
+use fm_spectral::{Shape, ShapeOptions};
 
 /// An octahedron refined twice (66 vertices), projected to a sphere and
 /// squashed so it has no symmetry a map could hide behind.
@@ -28,10 +28,7 @@ fn metrics_json_has_the_documented_keys_and_scores_the_truth_perfectly() {
         a.faces().iter().map(|f| f.map(|v| n - 1 - v)).collect(),
     )
     .unwrap();
-    let opts = ShapeOptions {
-        n_eigen: 10,
-        ..ShapeOptions::default()
-    };
+    let opts = ShapeOptions::default();
     let s1 = Shape::new(a, &opts).unwrap();
     let s2 = Shape::new(b, &opts).unwrap();
     // Nothing is dropped, so processed ids are original ids.
@@ -73,11 +70,15 @@ fn metrics_json_has_the_documented_keys_and_scores_the_truth_perfectly() {
 /// reach the JSON.
 #[test]
 fn kept_errors_are_the_per_pair_errors_of_the_accuracy() {
+    use fm_eval::evaluate;
     use fm_eval::report::to_json;
-    use fm_eval::{evaluate, EvalShape};
+    use fm_spectral::{Shape, ShapeOptions};
     let a = blob();
     let n = a.n_vertices();
-    let (src, tgt) = (EvalShape::new(&a).unwrap(), EvalShape::new(&a).unwrap());
+    let (src, tgt) = (
+        Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
+        Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
+    );
     let gt = GroundTruth::from_map(&(0..n).collect::<Vec<_>>(), n, n).unwrap();
     // Every vertex sent to the next one: a nonzero error almost everywhere.
     let shifted: Vec<usize> = (0..n).map(|v| (v + 1) % n).collect();

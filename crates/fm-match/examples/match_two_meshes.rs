@@ -1,11 +1,11 @@
-//! Match two meshes with the smooth Dirichlet method from 5 landmarks and
-//! print the source-to-target map (original vertex ids).
+//! Match two meshes with the smooth Dirichlet method from landmarks and
+//! print the start of the source-to-target map (original vertex ids).
 //!
 //! `cargo run --release -p fm-match --example match_two_meshes -- A.off B.off LANDMARKS.txt`
 //! (without arguments: the bundled pair in `fixtures/pair`).
 
-use fm_match::{init, solve, Shape, ShapeOptions, SolverConfig};
-use fm_mesh::io::read_mesh;
+use fm_match::{InitMethod, MatchOptions, MatchRequest, Matcher, MeshSource, NoProgress};
+use fm_mesh::io::{ids, read_mesh, IdBase};
 use std::path::Path;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -19,40 +19,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             fixture("landmarks.txt"),
         ),
     };
-    let opts = ShapeOptions {
-        n_eigen: 100,
-        ..Default::default()
-    };
-    let s1 = Shape::new(read_mesh(Path::new(&a))?, &opts)?;
-    let s2 = Shape::new(read_mesh(Path::new(&b))?, &opts)?;
-    // Lines "i j": source vertex i <-> target vertex j (0-based, original ids).
-    let landmarks: Vec<(usize, usize)> = std::fs::read_to_string(&lm)?
-        .lines()
-        .filter_map(|l| {
-            let mut it = l
-                .split('#')
-                .next()?
-                .split_whitespace()
-                .map(|x| x.parse().ok());
-            Some((
-                s1.processed_vertex(it.next()??)?,
-                s2.processed_vertex(it.next()??)?,
-            ))
-        })
-        .collect();
-    let start = init::from_landmarks(&s1, &s2, &landmarks, &Default::default())?;
-    let result = solve(
-        &s1,
-        &s2,
-        &start,
-        &SolverConfig::preset("dirichlet")?,
-        &mut |_| {},
+    let (mesh_a, mesh_b) = (read_mesh(Path::new(&a))?, read_mesh(Path::new(&b))?);
+    // Lines "i j": source vertex i <-> target vertex j (0-based, the files' ids).
+    let landmarks = ids::read_pairs(
+        Path::new(&lm),
+        IdBase::Zero,
+        mesh_a.n_vertices(),
+        mesh_b.n_vertices(),
     )?;
-    let src_to_tgt = s1.map_to_original(&result.p2p_12, &s2)?;
+    let request = MatchRequest {
+        source: MeshSource::Mesh {
+            mesh: mesh_a,
+            name: a,
+        },
+        target: MeshSource::Mesh {
+            mesh: mesh_b,
+            name: b,
+        },
+        init: InitMethod::landmarks(landmarks),
+        options: MatchOptions {
+            n_eigen: 100,
+            ..MatchOptions::default()
+        },
+    };
+    let outcome = Matcher::run(&request, &mut NoProgress)?;
+    let src_to_tgt = outcome.src_to_tgt.as_slice();
     println!(
         "matched {} source vertices in {:.2} s; first: {:?}",
         src_to_tgt.len(),
-        result.seconds,
+        outcome.timings.solve,
         &src_to_tgt[..5]
     );
     Ok(())

@@ -10,26 +10,25 @@
 //! and summarized by a checksum. Run under `valgrind --tool=callgrind` or
 //! `perf record` to see where the time goes.
 
-use fm_match::{solve, InitialMaps, Shape, ShapeOptions, SolverConfig};
-use fm_mesh::io::read_mesh;
-use fm_mesh::LaplacianKind;
+use fm_match::init::DeriveMissing;
+use fm_match::{InitMethod, MatchOptions, Matcher, NoProgress, Shape, SolverConfig};
+use fm_mesh::io::{ids, read_mesh, IdBase};
+use fm_mesh::{LaplacianKind, VertexMap};
 use std::path::Path;
-use std::time::Instant;
+use std::sync::Arc;
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
 const CASE: &str = "reference/maps/faust_r_tr_reg_041_tr_reg_051";
 
-fn read_map(suffix: &str) -> Result<Vec<usize>, Box<dyn std::error::Error>> {
+fn read_map(suffix: &str, n_from: usize, n_to: usize) -> Result<VertexMap, fm_mesh::MeshError> {
     let path = format!("{SHARED}/{CASE}_{suffix}.txt");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| {
-            l.trim()
-                .parse::<usize>()
-                .map_err(|e| format!("{path}:{}: {e}", i + 1).into())
-        })
-        .collect()
+    ids::read_map(
+        Path::new(&path),
+        IdBase::Zero,
+        n_from,
+        n_to,
+        ("source", "target"),
+    )
 }
 
 /// CPU seconds (user + system, all threads) of this process so far, from
@@ -57,26 +56,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let runs: usize = args.next().map_or(Ok(1), |r| r.parse())?;
     let maps_out = args.next();
     let config = SolverConfig::preset(&preset)?;
-    let opts = ShapeOptions {
+    let options = MatchOptions {
         laplacian: LaplacianKind::Intrinsic,
-        ..ShapeOptions::default()
+        ..MatchOptions::with_config(config.clone())
     };
     let mesh = |name: &str| read_mesh(Path::new(&format!("{SHARED}/data/faust_r/{name}.off")));
-    let t = Instant::now();
-    let s1 = Shape::new(mesh("tr_reg_041")?, &opts)?;
-    let s2 = Shape::new(mesh("tr_reg_051")?, &opts)?;
-    println!(
-        "shapes (2 bases, K = 200): {:.3} s",
-        t.elapsed().as_secs_f64()
-    );
-    let initial = InitialMaps {
-        p2p_12: s1.map_from_original(&read_map("init_src_to_tgt")?, &s2, "init")?,
-        p2p_21: s2.map_from_original(&read_map("init_tgt_to_src")?, &s1, "init")?,
+    let shape = |name: &str| -> Result<Arc<Shape>, Box<dyn std::error::Error>> {
+        Ok(Arc::new(Shape::new(mesh(name)?, &options.shape_options())?))
     };
+    let (s1, s2) = (shape("tr_reg_041")?, shape("tr_reg_051")?);
+    let (n1, n2) = (s1.n_original(), s2.n_original());
+    let init = InitMethod::Maps {
+        src_to_tgt: Some(read_map("init_src_to_tgt", n1, n2)?),
+        tgt_to_src: Some(read_map("init_tgt_to_src", n2, n1)?),
+        derive: DeriveMissing::NearestImage,
+    };
+    // The bases (K = 200) and the given maps in processed ids.
+    let start = Matcher::start(&s1, &s2, &init, &options, &mut NoProgress)?;
+    println!(
+        "shapes (2 bases, K = {}): {:.3} s",
+        start.n_eigen, start.timings.shapes_wall
+    );
     let mut last = None;
     for run in 0..runs {
         let cpu = cpu_seconds();
-        let result = solve(&s1, &s2, &initial, &config, &mut |_| {})?;
+        let result = Matcher::refine(&start, &config, &mut NoProgress)?.result;
         let cpu = cpu_seconds() - cpu;
         let mut per_k: Vec<(usize, f64)> = Vec::new();
         for r in &result.iterations {

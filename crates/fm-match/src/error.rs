@@ -34,21 +34,10 @@ pub enum MatchError {
         #[source]
         source: std::io::Error,
     },
-    /// A map whose length is not the vertex count of its domain.
-    #[error("{what} has {len} entries but must have one per vertex of its domain ({expected})")]
-    MapLength {
-        what: String,
-        len: usize,
-        expected: usize,
-    },
-    /// A map entry that is not a vertex of the shape it points into.
-    #[error("{what}: entry {position} is vertex {index}, out of range (the shape has {n_vertices} vertices; ids are 0-based)")]
-    MapIndexOutOfRange {
-        what: String,
-        position: usize,
-        index: usize,
-        n_vertices: usize,
-    },
+    /// A vertex map whose length is not the vertex count of its domain, or
+    /// with an entry that is not a vertex of the shape it points into.
+    #[error(transparent)]
+    Map(#[from] fm_mesh::VertexMapError),
     /// A landmark pair with a vertex outside its shape.
     #[error("landmark pair {pair} (0-based): {shape} vertex {vertex} is out of range (the {shape} shape has {n_vertices} vertices; ids are 0-based)")]
     LandmarkOutOfRange {
@@ -60,12 +49,14 @@ pub enum MatchError {
     /// Not enough landmark pairs to fit an initial map.
     #[error("{given} distinct landmark pair(s) given but at least {needed} are needed to fit the initial functional map (the paper uses 5)")]
     TooFewLandmarks { given: usize, needed: usize },
-    /// A spectral size above what the computed basis (or the mesh) has.
+    /// A spectral size above what a basis of the mesh can have (one
+    /// function per vertex).
     #[error(
-        "k={k} exceeds the basis size K={basis_k}{which}; compute a larger basis or lower nit/step"
+        "k={k} exceeds the largest basis K={basis_k}{which} (at most one basis function per vertex after preprocessing); lower k (nit/step/k_max of the schedule, or the fit size)"
     )]
     BasisTooSmall {
         k: usize,
+        /// The largest possible basis size: the processed vertex count.
         basis_k: usize,
         /// Which shape, e.g. " of the target", or empty.
         which: String,
@@ -73,4 +64,15 @@ pub enum MatchError {
     /// Any other argument outside what is allowed.
     #[error("{0}")]
     InvalidArgument(String),
+    /// An error while processing one mesh of a match, naming it.
+    #[error("{name}: {source}")]
+    InShape {
+        /// The mesh's name (its path, for a file).
+        name: String,
+        #[source]
+        source: Box<MatchError>,
+    },
+    /// The caller's [`crate::Progress`] asked the match to stop.
+    #[error("cancelled")]
+    Cancelled,
 }

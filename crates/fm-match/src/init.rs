@@ -14,13 +14,16 @@
 //! All vertex ids here are processed ids of the [`Shape`]s.
 
 use crate::lbfgs::{self, LbfgsOptions};
-use crate::shape::{check_map, Shape};
 use crate::MatchError;
 use faer::linalg::solvers::Solve;
+use fm_mesh::vertex_map::check_map;
+use fm_spectral::basis::Basis;
 use fm_spectral::descriptors::{hks_auto, hks_landmarks_auto, wks_auto, wks_landmarks_auto};
 use fm_spectral::knn::nearest_neighbors_3d;
 use fm_spectral::maps::{fmap_from_p2p, p2p_from_fmap};
+use fm_spectral::Shape;
 use ndarray::{s, Array2, ArrayView2, Axis};
+use std::sync::Arc;
 
 /// Pointwise maps in both directions between S1 (source) and S2 (target).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -282,32 +285,32 @@ pub fn from_map(
 /// The ground truth blurred through a k x k functional map (evaluation
 /// only, the reference's "gt-blur-k").
 ///
-/// `gt_p2p_21`: n2 entries; `gt_p2p_12`: n1 entries (processed ids); at least
+/// `gt_p2p_12`: n1 entries; `gt_p2p_21`: n2 entries (processed ids); at least
 /// one. `C_12` from `gt_p2p_21` gives `p2p_21 = NN(Phi_1 C_12^T, Phi_2)`,
 /// `C_21` from `gt_p2p_12` gives `p2p_12`; a missing direction uses the
 /// transpose of the other's functional map.
 pub fn gt_blur(
     shape_1: &Shape,
     shape_2: &Shape,
-    gt_p2p_21: Option<&[usize]>,
     gt_p2p_12: Option<&[usize]>,
+    gt_p2p_21: Option<&[usize]>,
     k: usize,
 ) -> Result<InitialMaps, MatchError> {
     let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
-    check_k(shape_1, shape_2, k)?;
-    let phi_1 = shape_1.basis.truncated(k)?;
-    let phi_2 = shape_2.basis.truncated(k)?;
+    let (basis_1, basis_2) = bases(shape_1, shape_2, k)?;
+    let phi_1 = basis_1.truncated(k)?;
+    let phi_2 = basis_2.truncated(k)?;
     let c_12 = match gt_p2p_21 {
         Some(m) => {
             check_map("gt_p2p_21", m, n2, n1)?;
-            Some(fmap_from_p2p(m, phi_1, phi_2, shape_2.mass())?)
+            Some(fmap_from_p2p(m, phi_1, phi_2, shape_2.mass()?)?)
         }
         None => None,
     };
     let c_21 = match gt_p2p_12 {
         Some(m) => {
             check_map("gt_p2p_12", m, n1, n2)?;
-            Some(fmap_from_p2p(m, phi_2, phi_1, shape_1.mass())?)
+            Some(fmap_from_p2p(m, phi_2, phi_1, shape_1.mass()?)?)
         }
         None => None,
     };
@@ -327,22 +330,29 @@ pub fn gt_blur(
     maps_from_fmaps(shape_1, shape_2, &c_12, &c_21)
 }
 
-fn check_k(shape_1: &Shape, shape_2: &Shape, k: usize) -> Result<(), MatchError> {
+/// The bases of both shapes with at least `k` functions each (computed on
+/// first use, see [`Shape::basis`]). Errors: `k == 0`, or `k` above a vertex
+/// count (no basis is that large).
+pub(crate) fn bases(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    k: usize,
+) -> Result<(Arc<Basis>, Arc<Basis>), MatchError> {
     if k == 0 {
         return Err(MatchError::InvalidArgument(
             "the functional map size k must be at least 1".into(),
         ));
     }
     for (shape, which) in [(shape_1, " of the source"), (shape_2, " of the target")] {
-        if k > shape.basis_size() {
+        if k > shape.n_vertices() {
             return Err(MatchError::BasisTooSmall {
                 k,
-                basis_k: shape.basis_size(),
+                basis_k: shape.n_vertices(),
                 which: which.into(),
             });
         }
     }
-    Ok(())
+    Ok((shape_1.basis(k)?, shape_2.basis(k)?))
 }
 
 /// `p2p_21` from C_12 and `p2p_12` from C_21, both by the orthogonal-coupling
@@ -353,8 +363,10 @@ fn maps_from_fmaps(
     c_12: &Array2<f64>,
     c_21: &Array2<f64>,
 ) -> Result<InitialMaps, MatchError> {
-    let phi_1 = shape_1.basis.vectors.view();
-    let phi_2 = shape_2.basis.vectors.view();
+    let k = c_12.nrows().max(c_12.ncols());
+    let (basis_1, basis_2) = bases(shape_1, shape_2, k)?;
+    let phi_1 = basis_1.vectors.view();
+    let phi_2 = basis_2.vectors.view();
     let (p2p_21, p2p_12) = rayon::join(
         || p2p_from_fmap(c_12.view(), phi_1, phi_2),
         || p2p_from_fmap(c_21.view(), phi_2, phi_1),
@@ -365,27 +377,29 @@ fn maps_from_fmaps(
     })
 }
 
-/// From `p2p_ab` (n_a entries into b), a map `p2p_ba` (n_b entries into a).
+/// From `p2p_12` (n1 entries, vertices of S2), a map `p2p_21` (n2 entries,
+/// vertices of S1) as `derive` says. Callers with the other direction pass
+/// the shapes swapped.
 fn derive_inverse(
-    shape_a: &Shape,
-    shape_b: &Shape,
-    p2p_ab: &[usize],
+    shape_1: &Shape,
+    shape_2: &Shape,
+    p2p_12: &[usize],
     derive: DeriveMissing,
 ) -> Result<Vec<usize>, MatchError> {
     match derive {
         DeriveMissing::NearestImage => {
-            let x_b = shape_b.mesh().vertices();
-            let images: Vec<[f64; 3]> = p2p_ab.iter().map(|&j| x_b[j]).collect();
-            Ok(nearest_neighbors_3d(&images, x_b)?)
+            let x_2 = shape_2.mesh().vertices();
+            let images: Vec<[f64; 3]> = p2p_12.iter().map(|&j| x_2[j]).collect();
+            Ok(nearest_neighbors_3d(&images, x_2)?)
         }
         DeriveMissing::Spectral { k } => {
-            check_k(shape_a, shape_b, k)?;
-            let phi_a = shape_a.basis.truncated(k)?;
-            let phi_b = shape_b.basis.truncated(k)?;
-            // C_ab = Phi_a^T A_a Pi_ab Phi_b (k x k) transfers functions from
-            // b to a; p2p_ba = NN(Phi_a C_ab, Phi_b) = p2p_from_fmap(C_ab^T).
-            let c_ab = fmap_from_p2p(p2p_ab, phi_b, phi_a, shape_a.mass())?;
-            Ok(p2p_from_fmap(c_ab.t(), phi_a, phi_b)?)
+            let (basis_1, basis_2) = bases(shape_1, shape_2, k)?;
+            let phi_1 = basis_1.truncated(k)?;
+            let phi_2 = basis_2.truncated(k)?;
+            // C_21 = Phi_1^T A_1 Pi_12 Phi_2 (k x k) transfers functions from
+            // S2 to S1; p2p_21 = NN(Phi_1 C_21, Phi_2) = p2p_from_fmap(C_21^T).
+            let c_21 = fmap_from_p2p(p2p_12, phi_2, phi_1, shape_1.mass()?)?;
+            Ok(p2p_from_fmap(c_21.t(), phi_1, phi_2)?)
         }
     }
 }
@@ -398,8 +412,9 @@ fn shape_descriptors(
     fit: &FitOptions,
     descriptor_k: usize,
 ) -> Result<Array2<f64>, MatchError> {
-    let evals = shape.basis.eigenvalues_truncated(descriptor_k)?;
-    let vecs = shape.basis.truncated(descriptor_k)?;
+    let basis = shape.basis(descriptor_k)?;
+    let evals = basis.eigenvalues_truncated(descriptor_k)?;
+    let vecs = basis.truncated(descriptor_k)?;
     let whole = match fit.descriptor {
         DescriptorKind::Wks => wks_auto(evals, vecs, fit.n_descr)?,
         DescriptorKind::Hks => hks_auto(evals, vecs, fit.n_descr)?,
@@ -680,9 +695,9 @@ fn fit_problem(
     fit: &FitOptions,
 ) -> Result<FitProblem, MatchError> {
     let k = fit.fmap_size;
-    check_k(shape_1, shape_2, k)?;
     let descriptor_k = fit.descriptor_k.unwrap_or(k);
-    check_k(shape_1, shape_2, descriptor_k)?;
+    let (basis_1, basis_2) = bases(shape_1, shape_2, k.max(descriptor_k))?;
+    let (mass_1, mass_2) = (shape_1.mass()?, shape_2.mass()?);
     if descriptor_k < 2 {
         return Err(MatchError::InvalidArgument(
             "descriptors need at least 2 eigenpairs (fmap_size or descriptor_k >= 2)".into(),
@@ -695,18 +710,18 @@ fn fit_problem(
     }
     let raw_1 = shape_descriptors(shape_1, landmarks.map(|l| l.0), fit, descriptor_k)?;
     let raw_2 = shape_descriptors(shape_2, landmarks.map(|l| l.1), fit, descriptor_k)?;
-    let (d1, d2) = normalize_descriptor_pair(raw_1, shape_1.mass(), raw_2, shape_2.mass());
+    let (d1, d2) = normalize_descriptor_pair(raw_1, mass_1, raw_2, mass_2);
     if d1.ncols() == 0 {
         return Err(MatchError::Spectral(fm_spectral::SpectralError::Numerical(
             "every descriptor vanishes; cannot fit an initial functional map".into(),
         )));
     }
-    let phi_1 = shape_1.basis.truncated(k)?;
-    let phi_2 = shape_2.basis.truncated(k)?;
-    let red_1 = shape_1.basis.project(d1.view(), shape_1.mass(), k)?;
-    let red_2 = shape_2.basis.project(d2.view(), shape_2.mass(), k)?;
-    let mu_1 = shape_1.basis.eigenvalues_truncated(k)?;
-    let mu_2 = shape_2.basis.eigenvalues_truncated(k)?;
+    let phi_1 = basis_1.truncated(k)?;
+    let phi_2 = basis_2.truncated(k)?;
+    let red_1 = basis_1.project(d1.view(), mass_1, k)?;
+    let red_2 = basis_2.project(d2.view(), mass_2, k)?;
+    let mu_1 = basis_1.eigenvalues_truncated(k)?;
+    let mu_2 = basis_2.eigenvalues_truncated(k)?;
     let mut ev_sqdiff = Array2::from_shape_fn((k, k), |(i, j)| (mu_1[j] - mu_2[i]).powi(2));
     let total = ev_sqdiff.sum();
     if total > 0.0 {
@@ -716,15 +731,15 @@ fn fit_problem(
         (0..d1.ncols())
             .map(|c| {
                 (
-                    multiplication_operator(phi_1, shape_1.mass(), d1.slice(s![.., c..c + 1])),
-                    multiplication_operator(phi_2, shape_2.mass(), d2.slice(s![.., c..c + 1])),
+                    multiplication_operator(phi_1, mass_1, d1.slice(s![.., c..c + 1])),
+                    multiplication_operator(phi_2, mass_2, d2.slice(s![.., c..c + 1])),
                 )
             })
             .collect()
     } else {
         Vec::new()
     };
-    let area = |shape: &Shape| shape.mass().iter().sum::<f64>();
+    let area = |mass: &[f64]| mass.iter().sum::<f64>();
     let sign = (phi_1[[0, 0]] * phi_2[[0, 0]]).signum();
     Ok(FitProblem {
         k,
@@ -735,7 +750,7 @@ fn fit_problem(
         d2: red_2,
         ev_sqdiff,
         ops,
-        c00: sign * (area(shape_2) / area(shape_1)).sqrt(),
+        c00: sign * (area(mass_2) / area(mass_1)).sqrt(),
     })
 }
 

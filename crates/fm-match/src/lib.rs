@@ -1,8 +1,12 @@
 //! # fm-match
 //!
-//! The matching solvers. It owns:
-//! - [`shape`]: [`Shape`], a mesh with its recorded preprocessing, Laplacian
-//!   and spectral basis, computed once and shared by every method;
+//! The matching layer. It owns:
+//! - [`pipeline`]: the one entry that runs a match, [`Matcher`]
+//!   ([`MatchRequest`] with an [`InitMethod`] and [`MatchOptions`] ->
+//!   [`MatchOutcome`]: both maps in the user's original ids, the functional
+//!   maps, records, timings, warnings, `summary.json`, the output folder);
+//! - [`progress`]: the [`Progress`] trait (stages, iterations,
+//!   cancellation) through which a match reports and can be stopped;
 //! - [`config`]: the typed solver configuration, the named presets
 //!   (`zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`, `arap`, `nicp`,
 //!   `shells`) and TOML overrides;
@@ -13,21 +17,28 @@
 //! - [`solver`]: one configurable solver for ZoomOut, Discrete Optimization
 //!   and the smooth method.
 //!
+//! Shapes are [`fm_spectral::Shape`] (re-exported as [`Shape`]): one type
+//! for matching and evaluation, computing its Laplacian and basis on first
+//! use.
+//!
 //! Directions: S1 is the source, S2 the target; `p2p_12` has n1 entries (a
 //! vertex of S2 for each vertex of S1, the CLI's `src_to_tgt`), `p2p_21` n2
-//! entries; `C_12` (k2 x k1) comes from `p2p_21`. Inside this crate vertex ids
+//! entries; `C_12` (k2 x k1) comes from `p2p_21`. Functions taking both
+//! directions take them as `(p2p_12, p2p_21)`. Below the pipeline vertex ids
 //! are those of the *processed* meshes; [`Shape`] converts from and to the
-//! user's original ids.
+//! user's original ids, and [`MatchOutcome`] holds both.
 //!
 //! ```no_run
-//! use fm_match::{init, solve, Shape, ShapeOptions, SolverConfig};
-//! let read = |p: &str| fm_mesh::io::read_mesh(std::path::Path::new(p)).unwrap();
-//! let opts = ShapeOptions::default();
-//! let s1 = Shape::new(read("a.off"), &opts).unwrap();
-//! let s2 = Shape::new(read("b.off"), &opts).unwrap();
-//! let start = init::from_landmarks(&s1, &s2, &[(0, 0), (10, 12), (20, 25)], &Default::default()).unwrap();
-//! let result = solve(&s1, &s2, &start, &SolverConfig::preset("dirichlet").unwrap(), &mut |_| {}).unwrap();
-//! let src_to_tgt = s1.map_to_original(&result.p2p_12, &s2).unwrap();
+//! use fm_match::{InitMethod, MatchOptions, MatchRequest, Matcher, MeshSource, NoProgress};
+//! let request = MatchRequest {
+//!     source: MeshSource::Path("a.off".into()),
+//!     target: MeshSource::Path("b.off".into()),
+//!     init: InitMethod::landmarks(vec![(0, 0), (10, 12), (20, 25)]),
+//!     options: MatchOptions::default(), // the dirichlet preset, K = 200
+//! };
+//! let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
+//! println!("vertex 0 of a.off -> vertex {} of b.off", outcome.src_to_tgt[0]);
+//! outcome.write_to(std::path::Path::new("out")).unwrap();
 //! ```
 
 pub mod config;
@@ -35,11 +46,14 @@ mod embedding;
 mod error;
 pub mod init;
 pub mod lbfgs;
-pub mod shape;
+pub mod pipeline;
+pub mod progress;
 pub mod solver;
 
 pub use config::{preset_names, Directions, SolverConfig};
 pub use error::MatchError;
+pub use fm_spectral::{Shape, ShapeOptions};
 pub use init::{InitialMaps, LandmarkInitOptions};
-pub use shape::{Shape, ShapeOptions};
+pub use pipeline::{InitMethod, MatchOptions, MatchOutcome, MatchRequest, Matcher, MeshSource};
+pub use progress::{NoProgress, Progress, Stage};
 pub use solver::{solve, IterationRecord, MatchResult};

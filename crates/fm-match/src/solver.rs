@@ -18,16 +18,18 @@ use crate::config::{Directions, FmapConfig, FmapUpdateKind, SolverConfig};
 use crate::embedding::{
     block_energies, coefficient_blocks, euclidean_gram, reduced_embeddings, stacked_block_energies,
 };
-use crate::shape::{check_map, Shape};
+use crate::progress::Progress;
 use crate::{InitialMaps, MatchError};
 use fm_energies::fmap_update::{fmap_bijective_pair, fmap_single, try_orthogonalize};
 use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
 use fm_energies::spectral::{
     block_energy, primal_block, spectral_blocks_21, stack_blocks, EmbeddingBlock,
 };
+use fm_mesh::vertex_map::check_map;
 use fm_spectral::knn::{nearest_neighbors_with_memory, SearchMemory};
 use fm_spectral::maps::PrecisePointMap;
 use fm_spectral::projection::{precise_map_from_embeddings, PreciseOptions};
+use fm_spectral::Shape;
 use ndarray::{Array2, ArrayView2};
 use std::time::Instant;
 
@@ -146,33 +148,40 @@ fn update_fmaps(
     }
 }
 
-/// One direction's view of the two shapes: "a" is the domain of the map
-/// being updated (`p2p_ab`, n_a entries into b).
+/// One direction's view of the two shapes, written as the update of
+/// `p2p_21`: "2" is the domain of the map being updated (its rows query),
+/// "1" the shape it points into (searched), as in
+/// `fm_energies::spectral::spectral_blocks_21`. The update of `p2p_12`
+/// takes S1 as "2" and S2 as "1" (see `solve`).
 struct Side<'a> {
-    phi_a: ArrayView2<'a, f64>,
-    phi_b: ArrayView2<'a, f64>,
-    evals_a: &'a [f64],
-    evals_b: &'a [f64],
-    points_b: ArrayView2<'a, f64>,
-    mass_a: &'a [f64],
-    /// [`euclidean_gram`] of `phi_a`, for the block energies.
-    gram_a: ArrayView2<'a, f64>,
+    /// Basis of the domain, n_2 x k.
+    phi_2: ArrayView2<'a, f64>,
+    /// Basis of the image, n_1 x k.
+    phi_1: ArrayView2<'a, f64>,
+    evals_2: &'a [f64],
+    evals_1: &'a [f64],
+    /// Vertex positions of the image, n_1 x 3.
+    points_1: ArrayView2<'a, f64>,
+    /// Lumped mass of the domain, n_2 entries.
+    mass_2: &'a [f64],
+    /// [`euclidean_gram`] of `phi_2`, for the block energies.
+    gram_2: ArrayView2<'a, f64>,
 }
 
-/// The primal block of the update of `p2p_ab`: `[X_b ; y_ab]` times
+/// The primal block of the update of `p2p_21`: `[X_1 ; y_21]` times
 /// `gamma_t` (empty without a smoothness energy).
 fn primal_blocks(
     config: &SolverConfig,
     side: &Side<'_>,
-    y_ab: Option<ArrayView2<'_, f64>>,
+    y_21: Option<ArrayView2<'_, f64>>,
     gamma: Option<f64>,
 ) -> Result<Vec<EmbeddingBlock>, MatchError> {
     let mut primal = Vec::new();
-    if let (Some(sm), Some(y), Some(gamma)) = (&config.smooth, y_ab, gamma) {
+    if let (Some(sm), Some(y), Some(gamma)) = (&config.smooth, y_21, gamma) {
         primal.push(primal_block(
-            side.points_b,
+            side.points_1,
             y,
-            side.mass_a,
+            side.mass_2,
             sm.couple_weight,
             sm.normalize_terms,
             gamma,
@@ -181,37 +190,36 @@ fn primal_blocks(
     Ok(primal)
 }
 
-/// Every embedding block of the update of `p2p_ab`, materialized (n_b and
-/// n_a rows): for the precise projection, which needs the real embedding.
+/// Every embedding block of the update of `p2p_21`, materialized (n_1 and
+/// n_2 rows): for the precise projection, which needs the real embedding.
 fn full_blocks(
     config: &SolverConfig,
     side: &Side<'_>,
-    c_ba: ArrayView2<'_, f64>,
-    c_ab: ArrayView2<'_, f64>,
-    y_ab: Option<ArrayView2<'_, f64>>,
+    c_12: ArrayView2<'_, f64>,
+    c_21: ArrayView2<'_, f64>,
+    y_21: Option<ArrayView2<'_, f64>>,
     gamma: Option<f64>,
 ) -> Result<Vec<EmbeddingBlock>, MatchError> {
-    // spectral_blocks_21 updates p2p_21 (domain S2): here S2 := a, S1 := b.
     let mut blocks = spectral_blocks_21(
         &config.spectral,
-        side.phi_b,
-        side.phi_a,
-        side.evals_b,
-        side.evals_a,
-        c_ba,
-        c_ab,
+        side.phi_1,
+        side.phi_2,
+        side.evals_1,
+        side.evals_2,
+        c_12,
+        c_21,
         None,
     )?;
-    blocks.extend(primal_blocks(config, side, y_ab, gamma)?);
+    blocks.extend(primal_blocks(config, side, y_21, gamma)?);
     Ok(blocks)
 }
 
 /// Energies by block name.
 type NamedEnergies = Vec<(&'static str, f64)>;
 
-/// The update of `p2p_ab` (n_a entries): exact nearest neighbours of the
-/// spectral blocks (`c_ba` k x k from `p2p_ab`, `c_ab`) and the primal block
-/// of `y_ab` (n_a x 3), queried in the narrower equivalent embedding of
+/// The update of `p2p_21` (n_2 entries): exact nearest neighbours of the
+/// spectral blocks (`c_12` k x k from `p2p_21`, `c_21`) and the primal block
+/// of `y_21` (n_2 x 3), queried in the narrower equivalent embedding of
 /// [`crate::embedding`] with the `previous` map as the search's hint (same
 /// answer, tighter pruning from the start) and this direction's `memory`
 /// of the search's partitions (same answer, less partitioning). Also
@@ -220,22 +228,22 @@ type NamedEnergies = Vec<(&'static str, f64)>;
 fn update_direction(
     config: &SolverConfig,
     side: &Side<'_>,
-    c_ba: ArrayView2<'_, f64>,
-    c_ab: ArrayView2<'_, f64>,
-    y_ab: Option<ArrayView2<'_, f64>>,
+    c_12: ArrayView2<'_, f64>,
+    c_21: ArrayView2<'_, f64>,
+    y_21: Option<ArrayView2<'_, f64>>,
     gamma: Option<f64>,
     previous: &[usize],
     memory: &mut SearchMemory,
 ) -> Result<(Vec<usize>, NamedEnergies), MatchError> {
-    let k = side.phi_a.ncols();
+    let k = side.phi_2.ncols();
     let coefficients =
-        coefficient_blocks(&config.spectral, k, side.evals_b, side.evals_a, c_ba, c_ab)?;
-    let primal = primal_blocks(config, side, y_ab, gamma)?;
-    let embedding = reduced_embeddings(&coefficients, &primal, side.phi_b, side.phi_a)?;
+        coefficient_blocks(&config.spectral, k, side.evals_1, side.evals_2, c_12, c_21)?;
+    let primal = primal_blocks(config, side, y_21, gamma)?;
+    let embedding = reduced_embeddings(&coefficients, &primal, side.phi_1, side.phi_2)?;
     let hint = config.knn.warm_start.then_some(previous);
     let p2p = nearest_neighbors_with_memory(
-        embedding.emb_b.view(),
-        embedding.emb_a.view(),
+        embedding.emb_1.view(),
+        embedding.emb_2.view(),
         hint,
         &config.knn.options(),
         memory,
@@ -243,36 +251,38 @@ fn update_direction(
     let mut energies = if embedding.stacked {
         stacked_block_energies(&coefficients, &embedding, &p2p)
     } else {
-        block_energies(&coefficients, side.phi_b, side.phi_a, side.gram_a, &p2p)?
+        block_energies(&coefficients, side.phi_1, side.phi_2, side.gram_2, &p2p)?
     };
     energies.extend(primal.iter().map(|b| (b.name, block_energy(b, &p2p))));
     Ok((p2p, energies))
 }
 
-/// The vertex-to-point map of `p2p_ab`: each vertex of a projected onto
-/// b's triangles in the full stacked embedding of `blocks`.
+/// The vertex-to-point map of `p2p_21` (in [`Side`] terms): each vertex of
+/// the domain projected onto the image's triangles (`faces_1`) in the full
+/// stacked embedding of `blocks`.
 fn precise_from_blocks(
     config: &SolverConfig,
-    faces_b: &[[usize; 3]],
+    faces_1: &[[usize; 3]],
     blocks: &[EmbeddingBlock],
-    p2p_ab: &[usize],
+    p2p_21: &[usize],
 ) -> Result<PrecisePointMap, MatchError> {
-    let (emb_b, emb_a) = stack_blocks(blocks)?;
+    let (emb_1, emb_2) = stack_blocks(blocks)?;
     let options = PreciseOptions {
         knn: config.knn.options(),
         ..PreciseOptions::default()
     };
     Ok(precise_map_from_embeddings(
-        emb_b.view(),
-        faces_b,
-        emb_a.view(),
-        Some(p2p_ab),
+        emb_1.view(),
+        faces_1,
+        emb_2.view(),
+        Some(p2p_21),
         &options,
     )?)
 }
 
 /// Refine `init` between `shape_1` (S1, source) and `shape_2` (S2, target)
-/// with `config`; `progress` is called after every inner iteration.
+/// with `config`; `progress` hears of every inner iteration and is asked
+/// after each whether to stop ([`MatchError::Cancelled`]).
 ///
 /// Both maps are refined at every iteration, except with
 /// [`Directions::TargetToSource`]: then `p2p_21` and `C_12` alone, and
@@ -281,14 +291,16 @@ fn precise_from_blocks(
 ///
 /// `init.p2p_12` must have n1 entries below n2 and `init.p2p_21` n2 entries
 /// below n1 (processed ids). Every k of the schedule must be at most both
-/// basis sizes. Errors (never panics): invalid configuration, map lengths or
-/// ids, k above a basis size, numerical failures of a solve.
+/// vertex counts; the bases come from [`Shape::basis`] (the cached basis
+/// when it is large enough, so compute the basis size K you want first).
+/// Errors (never panics): invalid configuration, map lengths or ids, k
+/// above a vertex count, numerical failures of a solve, cancellation.
 pub fn solve(
     shape_1: &Shape,
     shape_2: &Shape,
     init: &InitialMaps,
     config: &SolverConfig,
-    progress: &mut dyn FnMut(&IterationRecord),
+    progress: &mut dyn Progress,
 ) -> Result<MatchResult, MatchError> {
     let start = Instant::now();
     config.validate()?;
@@ -297,26 +309,27 @@ pub fn solve(
     check_map("initial p2p_21 (target to source)", &init.p2p_21, n2, n1)?;
     let ks = config.k_schedule();
     let k_top = ks.iter().copied().max().unwrap_or(0);
+    let shells_k = config
+        .smooth
+        .as_ref()
+        .filter(|sm| sm.kind == fm_energies::smooth::SmoothKind::Shells)
+        .map_or(0, |sm| sm.shells_k);
     for (shape, which) in [(shape_1, " of the source"), (shape_2, " of the target")] {
-        if k_top > shape.basis_size() {
-            return Err(MatchError::BasisTooSmall {
-                k: k_top,
-                basis_k: shape.basis_size(),
-                which: which.into(),
-            });
-        }
-        if let Some(sm) = &config.smooth {
-            if sm.kind == fm_energies::smooth::SmoothKind::Shells
-                && sm.shells_k > shape.basis_size()
-            {
+        for (k, what) in [(k_top, ""), (shells_k, " (smooth.shells_k)")] {
+            if k > shape.n_vertices() {
                 return Err(MatchError::BasisTooSmall {
-                    k: sm.shells_k,
-                    basis_k: shape.basis_size(),
-                    which: format!("{which} (smooth.shells_k)"),
+                    k,
+                    basis_k: shape.n_vertices(),
+                    which: format!("{which}{what}"),
                 });
             }
         }
     }
+    let (basis_1, basis_2) = (
+        shape_1.basis(k_top.max(shells_k))?,
+        shape_2.basis(k_top.max(shells_k))?,
+    );
+    let (laplacian_1, laplacian_2) = (shape_1.laplacian()?, shape_2.laplacian()?);
     let gammas = config.gamma_schedule();
     let parallel = config.knn.parallel_directions;
     // Only p2p_21 is refined; p2p_12 is computed at the last iteration.
@@ -329,15 +342,15 @@ pub fn solve(
             Some(sm) => {
                 let (e21, e12) = both(
                     parallel,
-                    || make_energy(sm, shape_2.mesh(), &shape_2.laplacian, Some(&shape_2.basis)),
-                    || make_energy(sm, shape_1.mesh(), &shape_1.laplacian, Some(&shape_1.basis)),
+                    || make_energy(sm, shape_2.mesh(), laplacian_2, Some(&basis_2)),
+                    || make_energy(sm, shape_1.mesh(), laplacian_1, Some(&basis_1)),
                 );
                 Some((e21?, e12?))
             }
         };
 
     let (x_1, x_2) = (shape_1.points(), shape_2.points());
-    let (mass_1, mass_2) = (shape_1.mass(), shape_2.mass());
+    let (mass_1, mass_2) = (&laplacian_1.mass[..], &laplacian_2.mass[..]);
     let mut p2p_12 = init.p2p_12.clone();
     let mut p2p_21 = init.p2p_21.clone();
     let mut c_12 = Array2::<f64>::zeros((0, 0));
@@ -349,10 +362,10 @@ pub fn solve(
     let mut iterations = Vec::with_capacity(ks.len() * config.n_inner);
 
     for (outer, &k) in ks.iter().enumerate() {
-        let phi_1 = shape_1.basis.truncated(k)?;
-        let phi_2 = shape_2.basis.truncated(k)?;
-        let evals_1 = shape_1.basis.eigenvalues_truncated(k)?;
-        let evals_2 = shape_2.basis.eigenvalues_truncated(k)?;
+        let phi_1 = basis_1.truncated(k)?;
+        let phi_2 = basis_2.truncated(k)?;
+        let evals_1 = basis_1.eigenvalues_truncated(k)?;
+        let evals_2 = basis_2.eigenvalues_truncated(k)?;
         let gamma = gammas.get(outer).copied();
         let (gram_1, gram_2) = both(parallel, || euclidean_gram(phi_1), || euclidean_gram(phi_2));
         for inner in 0..config.n_inner {
@@ -402,24 +415,24 @@ pub fn solve(
                 y_12 = Some(new_y_12);
             }
 
-            // p2p_12: domain S1 (a = 1, b = 2); p2p_21: domain S2.
+            // p2p_21: domain S2, as written; p2p_12: domain S1, roles swapped.
             let side_12 = Side {
-                phi_a: phi_1,
-                phi_b: phi_2,
-                evals_a: evals_1,
-                evals_b: evals_2,
-                points_b: x_2,
-                mass_a: mass_1,
-                gram_a: gram_1.view(),
+                phi_2: phi_1,
+                phi_1: phi_2,
+                evals_2: evals_1,
+                evals_1: evals_2,
+                points_1: x_2,
+                mass_2: mass_1,
+                gram_2: gram_1.view(),
             };
             let side_21 = Side {
-                phi_a: phi_2,
-                phi_b: phi_1,
-                evals_a: evals_2,
-                evals_b: evals_1,
-                points_b: x_1,
-                mass_a: mass_2,
-                gram_a: gram_2.view(),
+                phi_2,
+                phi_1,
+                evals_2,
+                evals_1,
+                points_1: x_1,
+                mass_2,
+                gram_2: gram_2.view(),
             };
             let (y_12_view, y_21_view) = (
                 y_12.as_ref().map(|y| y.view()),
@@ -490,8 +503,11 @@ pub fn solve(
                 energies: record_energies,
                 seconds: t.elapsed().as_secs_f64(),
             };
-            progress(&record);
+            progress.iteration(&record);
             iterations.push(record);
+            if progress.cancelled() {
+                return Err(MatchError::Cancelled);
+            }
         }
     }
 

@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use fm_match::init::{self, DeriveMissing, LandmarkInitOptions};
 use fm_match::{solve, InitialMaps, MatchError, Shape, ShapeOptions, SolverConfig};
-use fm_mesh::TriMesh;
+use fm_mesh::{TriMesh, VertexMapError};
 
 fn creature() -> TriMesh {
     read(&repo("fixtures/pair/creature_a.off"))
@@ -140,12 +140,18 @@ fn from_map_derives_the_missing_direction_and_checks_its_input() {
 
     let e =
         init::from_map(&s1, &s2, Some(&inv[1..]), None, DeriveMissing::NearestImage).unwrap_err();
-    assert!(matches!(e, MatchError::MapLength { .. }), "{e}");
+    assert!(
+        matches!(e, MatchError::Map(VertexMapError::Length { .. })),
+        "{e}"
+    );
     let mut bad = inv.clone();
     bad[17] = s2.n_vertices();
     let e = init::from_map(&s1, &s2, Some(&bad), None, DeriveMissing::NearestImage).unwrap_err();
     assert!(
-        matches!(e, MatchError::MapIndexOutOfRange { position: 17, .. }),
+        matches!(
+            e,
+            MatchError::Map(VertexMapError::OutOfRange { position: 17, .. })
+        ),
         "{e}"
     );
     assert!(init::from_map(&s1, &s2, None, None, DeriveMissing::NearestImage).is_err());
@@ -179,8 +185,8 @@ fn gt_blur_keeps_the_identity_and_blurs_a_real_ground_truth() {
     let b = shape(read(&repo("fixtures/pair/creature_b.off")), 30);
     let gt_12 = read_map(&repo("fixtures/pair/gt_a_to_b.txt"));
     let gt_21 = inverse(&gt_12);
-    let fine = init::gt_blur(&s, &b, Some(&gt_21), Some(&gt_12), 30).unwrap();
-    let coarse = init::gt_blur(&s, &b, Some(&gt_21), Some(&gt_12), 6).unwrap();
+    let fine = init::gt_blur(&s, &b, Some(&gt_12), Some(&gt_21), 30).unwrap();
+    let coarse = init::gt_blur(&s, &b, Some(&gt_12), Some(&gt_21), 6).unwrap();
     let (a_fine, a_coarse) = (
         agreement(&fine.p2p_12, &gt_12),
         agreement(&coarse.p2p_12, &gt_12),
@@ -207,21 +213,25 @@ fn the_solver_rejects_bad_input_without_panicking() {
         p2p_12: identity[1..].to_vec(),
         p2p_21: identity.clone(),
     };
-    let e = solve(&s, &s, &short_map, &config, &mut |_| {}).unwrap_err();
+    let e = solve(&s, &s, &short_map, &config, &mut fm_match::NoProgress).unwrap_err();
     assert!(
-        matches!(e, MatchError::MapLength { .. }) && e.to_string().contains("p2p_12"),
+        matches!(e, MatchError::Map(VertexMapError::Length { .. }))
+            && e.to_string().contains("p2p_12"),
         "{e}"
     );
     let mut bad = ok.clone();
     bad.p2p_21[5] = n;
-    let e = solve(&s, &s, &bad, &config, &mut |_| {}).unwrap_err();
+    let e = solve(&s, &s, &bad, &config, &mut fm_match::NoProgress).unwrap_err();
     assert!(
-        matches!(e, MatchError::MapIndexOutOfRange { position: 5, .. }),
+        matches!(
+            e,
+            MatchError::Map(VertexMapError::OutOfRange { position: 5, .. })
+        ),
         "{e}"
     );
     // A schedule above the basis size.
     let full = SolverConfig::preset("dirichlet").unwrap();
-    let e = solve(&s, &s, &ok, &full, &mut |_| {}).unwrap_err();
+    let e = solve(&s, &s, &ok, &full, &mut fm_match::NoProgress).unwrap_err();
     assert_eq!(
         e.to_string(),
         "k=60 exceeds the basis size K=30 of the source; compute a larger basis or lower nit/step"
@@ -230,7 +240,7 @@ fn the_solver_rejects_bad_input_without_panicking() {
     let mut broken = config.clone();
     broken.n_inner = 0;
     assert!(matches!(
-        solve(&s, &s, &ok, &broken, &mut |_| {}),
+        solve(&s, &s, &ok, &broken, &mut fm_match::NoProgress),
         Err(MatchError::Config(_))
     ));
 }
@@ -247,15 +257,13 @@ fn a_basis_larger_than_the_mesh_is_an_error() {
         vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
     )
     .unwrap();
-    let opts = ShapeOptions {
-        n_eigen: 5,
-        ..Default::default()
-    };
-    let e = Shape::new(tiny, &opts).unwrap_err();
+    let s = Shape::new(tiny, &ShapeOptions::default()).unwrap();
+    let e = s.basis(5).unwrap_err();
     assert!(
-        e.to_string().contains("K=5") && e.to_string().contains("n=4"),
+        e.to_string().contains("k = 5") && e.to_string().contains("n = 4"),
         "{e}"
     );
+    assert_eq!(s.basis(4).unwrap().k(), 4);
 }
 
 #[test]
@@ -272,19 +280,19 @@ fn unreferenced_vertices_map_through_their_nearest_kept_vertex() {
     let identity: Vec<usize> = (0..n).collect();
     // In original ids, the map from the larger mesh sends the extras like 0 and 100.
     let back = s2.map_to_original(&identity, &s1).unwrap();
-    assert_eq!(back.len(), n + 2);
+    assert_eq!((back.n_from(), back.n_to()), (n + 2, n));
     assert_eq!((back[n], back[n + 1]), (0, 100));
     // A map given on the larger mesh's original ids comes back on its processed ids.
     let mut given = (0..n).collect::<Vec<usize>>();
     given.extend([0, 100]);
     let processed = s2.map_from_original(&given, &s1, "test map").unwrap();
-    assert_eq!(processed, identity);
+    assert_eq!(processed.as_slice(), identity.as_slice());
     let onto: Vec<usize> = (0..n).map(|i| if i == 7 { n + 1 } else { i }).collect();
     // Pointing at a dropped target vertex goes to its nearest kept vertex (100).
     assert_eq!(s1.map_from_original(&onto, &s2, "onto").unwrap()[7], 100);
     assert!(matches!(
         s1.map_from_original(&given, &s2, "wrong length"),
-        Err(MatchError::MapLength { .. })
+        Err(VertexMapError::Length { .. })
     ));
 }
 
@@ -299,7 +307,14 @@ fn progress_records_every_inner_iteration_with_growing_gamma() {
     let mut config = short("rhm");
     config.precise_final = true;
     let mut seen = Vec::new();
-    let r = solve(&s, &s, &init, &config, &mut |rec| seen.push(rec.clone())).unwrap();
+    let r = solve(
+        &s,
+        &s,
+        &init,
+        &config,
+        &mut |rec: &fm_match::IterationRecord| seen.push(rec.clone()),
+    )
+    .unwrap();
     assert_eq!(seen, r.iterations);
     assert_eq!(seen.len(), 5 * 2);
     let ks: Vec<usize> = seen.iter().map(|r| r.k).collect();

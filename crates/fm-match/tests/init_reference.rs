@@ -12,15 +12,16 @@ use fm_mesh::LaplacianKind;
 /// The reference processes with the intrinsic-Delaunay Laplacian; the 5 x 5
 /// fit needs only the first 5 eigenpairs.
 fn shape(path: &str) -> Shape {
-    Shape::new(
+    let shape = Shape::new(
         read(&shared(path)),
         &ShapeOptions {
             laplacian: LaplacianKind::Intrinsic,
-            n_eigen: 5,
             ..Default::default()
         },
     )
-    .unwrap()
+    .unwrap();
+    shape.basis(5).unwrap();
+    shape
 }
 
 fn fraction_equal(a: &[usize], b: &[usize]) -> f64 {
@@ -48,8 +49,8 @@ fn agreement(case: &str, src: &str, tgt: &str, opts: &LandmarkInitOptions) -> (f
     let ref_12 = read_map(&shared(&format!("{maps}_init_src_to_tgt.txt")));
     let ref_21 = read_map(&shared(&format!("{maps}_init_tgt_to_src.txt")));
     let got = (
-        fraction_equal(&src_to_tgt, &ref_12),
-        fraction_equal(&tgt_to_src, &ref_21),
+        fraction_equal(src_to_tgt.as_slice(), &ref_12),
+        fraction_equal(tgt_to_src.as_slice(), &ref_21),
     );
     eprintln!("{case}: src_to_tgt {:.4}, tgt_to_src {:.4}", got.0, got.1);
     got
@@ -135,13 +136,17 @@ fn the_init_does_not_depend_on_the_eigenvector_signs() {
     ));
     let opts = LandmarkInitOptions::default();
     let base = init::from_landmarks(&s1, &s2, &landmarks, &opts).unwrap();
-    let (mut f1, mut f2) = (s1.clone(), s2.clone());
-    for j in [1, 3] {
-        f1.basis.vectors.column_mut(j).mapv_inplace(|v| -v);
-    }
-    for j in [0, 2] {
-        f2.basis.vectors.column_mut(j).mapv_inplace(|v| -v);
-    }
+    let flip = |s: &Shape, path: &str, columns: [usize; 2]| {
+        let mut basis = (*s.basis(5).unwrap()).clone();
+        for j in columns {
+            basis.vectors.column_mut(j).mapv_inplace(|v| -v);
+        }
+        let flipped = shape(path);
+        flipped.set_basis(basis).unwrap();
+        flipped
+    };
+    let f1 = flip(&s1, "data/faust_r/tr_reg_041.off", [1, 3]);
+    let f2 = flip(&s2, "data/faust_r/tr_reg_051.off", [0, 2]);
     let flipped = init::from_landmarks(&f1, &f2, &landmarks, &opts).unwrap();
     let (a12, a21) = (
         fraction_equal(&base.p2p_12, &flipped.p2p_12),

@@ -37,17 +37,16 @@ fn the_faust_ground_truth_gives_a_near_diagonal_orthogonal_fmap() {
     let n = s1.n_vertices();
     assert_eq!(n, s2.n_vertices());
     let identity: Vec<usize> = (0..n).collect();
-    let (phi_1, phi_2) = (
-        s1.basis.truncated(k).unwrap(),
-        s2.basis.truncated(k).unwrap(),
-    );
+    let (basis_1, basis_2) = (s1.basis(k).unwrap(), s2.basis(k).unwrap());
+    let (phi_1, phi_2) = (basis_1.truncated(k).unwrap(), basis_2.truncated(k).unwrap());
+    let (mass_1, mass_2) = (s1.mass().unwrap(), s2.mass().unwrap());
     // C_12 (k2 x k1) comes from p2p_21 (the ground truth is the identity both ways).
-    let c_12 = fmap_single(&identity, phi_1, phi_2, s2.mass()).unwrap();
-    let c_21 = fmap_single(&identity, phi_2, phi_1, s1.mass()).unwrap();
+    let c_12 = fmap_single(&identity, phi_1, phi_2, mass_2).unwrap();
+    let c_21 = fmap_single(&identity, phi_2, phi_1, mass_1).unwrap();
     let (defect, band) = orthogonality_and_band(&c_12, 2);
     // A wrong map (a fixed shuffle) for scale: its C is far from orthogonal.
     let shuffled = permutation(n, 5);
-    let c_wrong = fmap_single(&shuffled, phi_1, phi_2, s2.mass()).unwrap();
+    let c_wrong = fmap_single(&shuffled, phi_1, phi_2, mass_2).unwrap();
     let (defect_wrong, band_wrong) = orthogonality_and_band(&c_wrong, 2);
     assert!(defect < 0.2, "|C^T C - I| / sqrt(k) = {defect:.3}");
     assert!(
@@ -86,7 +85,7 @@ fn dirichlet_is_smoother_than_zoomout_on_faust_r() {
             &s2,
             &init,
             &SolverConfig::preset(name).unwrap(),
-            &mut |_| {},
+            &mut fm_match::NoProgress,
         )
         .unwrap();
         assert_eq!(

@@ -41,8 +41,14 @@ fn check_preset(
 ) {
     let config = short(name);
     let mut records = 0;
-    let r = solve(s1, s2, init, &config, &mut |_| records += 1)
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let r = solve(
+        s1,
+        s2,
+        init,
+        &config,
+        &mut |_: &fm_match::IterationRecord| records += 1,
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(records, (config.nit + 1) * config.n_inner, "{name}");
     let (a12, a21) = (agreement(&r.p2p_12, gt_12), agreement(&r.p2p_21, gt_21));
     assert!(
@@ -138,9 +144,16 @@ fn one_way_zoomout_refines_p2p_21_exactly_as_the_two_way_run() {
         two_way.spectral.couple = couple;
         let mut one_way = two_way.clone();
         one_way.directions = fm_match::Directions::TargetToSource;
-        let both = solve(&s1, &s2, &init, &two_way, &mut |_| {}).unwrap();
+        let both = solve(&s1, &s2, &init, &two_way, &mut fm_match::NoProgress).unwrap();
         let mut records = Vec::new();
-        let single = solve(&s1, &s2, &init, &one_way, &mut |r| records.push(r.clone())).unwrap();
+        let single = solve(
+            &s1,
+            &s2,
+            &init,
+            &one_way,
+            &mut |r: &fm_match::IterationRecord| records.push(r.clone()),
+        )
+        .unwrap();
         assert_eq!(single.p2p_21, both.p2p_21, "couple {couple}");
         assert_eq!(single.c_12, both.c_12, "couple {couple}");
         assert_eq!(single.c_21, single.c_12.t(), "couple {couple}");
@@ -155,7 +168,7 @@ fn one_way_zoomout_refines_p2p_21_exactly_as_the_two_way_run() {
     for name in ["bijective_zoomout", "dirichlet", "rhm"] {
         let mut config = short(name);
         config.directions = fm_match::Directions::TargetToSource;
-        match solve(&s1, &s2, &init, &config, &mut |_| {}) {
+        match solve(&s1, &s2, &init, &config, &mut fm_match::NoProgress) {
             Err(fm_match::MatchError::Config(message)) => {
                 assert!(message.contains("directions"), "{name}: {message}")
             }

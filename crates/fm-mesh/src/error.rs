@@ -116,6 +116,37 @@ pub enum MeshError {
         edges: usize,
         limit: usize,
     },
+    /// A vertex id in an id file (landmarks, map, `.vts`) that is not a
+    /// vertex of the mesh it refers to.
+    #[error("{path}:{line}: {role} vertex {id} is out of range (the {role} mesh has {n_vertices} vertices; the file's ids are {base}){}", base_hint(.suggest))]
+    IdOutOfRange {
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// The id as written in the file.
+        id: i64,
+        /// "source" or "target".
+        role: String,
+        n_vertices: usize,
+        /// "0-based" or "1-based".
+        base: &'static str,
+        /// The base the file seems to use instead, when the id is the
+        /// classic off-by-one (the vertex count in a 0-based file, 0 in a
+        /// 1-based one).
+        suggest: Option<crate::io::ids::IdBase>,
+    },
+    /// A map file without one line per vertex of its domain.
+    #[error("{path}: {found} ids but the {role} mesh has {expected} vertices (one line per {role} vertex)")]
+    IdCount {
+        path: PathBuf,
+        found: usize,
+        expected: usize,
+        /// The domain's role, "source" or "target".
+        role: String,
+    },
+    /// A vertex map that does not fit its vertex sets.
+    #[error(transparent)]
+    Map(#[from] crate::VertexMapError),
     /// An argument outside what the mesh allows (a vertex id, a size).
     #[error("{0}")]
     InvalidArgument(String),
@@ -145,5 +176,16 @@ fn located(path: &std::path::Path, line: &Option<usize>) -> String {
     match line {
         Some(line) => format!("{}:{line}", path.display()),
         None => path.display().to_string(),
+    }
+}
+
+/// The advice of [`MeshError::IdOutOfRange`] about the file's id base.
+fn base_hint(suggest: &Option<crate::io::ids::IdBase>) -> &'static str {
+    match suggest {
+        Some(crate::io::ids::IdBase::One) => {
+            "; an id equal to the vertex count suggests the file is 1-based"
+        }
+        Some(crate::io::ids::IdBase::Zero) => "; an id 0 suggests the file is 0-based",
+        None => "",
     }
 }

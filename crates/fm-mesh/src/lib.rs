@@ -2,6 +2,9 @@
 //!
 //! The mesh layer of the shape-matching toolkit. It owns:
 //! - [`TriMesh`], a validated triangle mesh (f64 coordinates, 0-based faces);
+//! - [`vertex_map`]: [`VertexMap`], a validated pointwise map between two
+//!   vertex sets that knows both sizes, and the one validator of maps given
+//!   as slices;
 //! - [`io`]: reading OFF / OBJ / PLY and writing them (atomically), with typed
 //!   errors that name the file and the line or element;
 //! - [`report`]: what is unusual about a valid mesh (components, boundaries,
@@ -27,7 +30,9 @@ pub mod preprocess;
 pub mod primitives;
 pub mod report;
 pub mod topology;
+pub mod vertex_map;
 
 pub use error::MeshError;
 pub use laplacian::{laplacian, Laplacian, LaplacianKind};
 pub use mesh::TriMesh;
+pub use vertex_map::{VertexMap, VertexMapError};

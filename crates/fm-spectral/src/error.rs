@@ -26,3 +26,24 @@ pub enum SpectralError {
     #[error("{0}")]
     Numerical(String),
 }
+
+/// A vertex map error in this layer's terms: an entry out of range is
+/// [`SpectralError::IndexOutOfRange`] (naming the map and the entry), any
+/// other misfit [`SpectralError::ShapeMismatch`].
+impl From<fm_mesh::VertexMapError> for SpectralError {
+    fn from(e: fm_mesh::VertexMapError) -> SpectralError {
+        match e {
+            fm_mesh::VertexMapError::OutOfRange {
+                what,
+                position,
+                id,
+                n_to,
+            } => SpectralError::IndexOutOfRange {
+                what: format!("{what} (entry {position})"),
+                index: id,
+                n_vertices: n_to,
+            },
+            other => SpectralError::ShapeMismatch(other.to_string()),
+        }
+    }
+}

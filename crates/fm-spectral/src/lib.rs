@@ -8,7 +8,12 @@
 //!   and vertex-to-point);
 //! - [`knn`]: exact nearest neighbours for a run-time dimension, and 3-D;
 //! - [`projection`]: projecting points onto a mesh's triangles;
-//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized.
+//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized;
+//! - [`shape`]: [`Shape`], the one shape type of matching and evaluation: a
+//!   preprocessed mesh with its original <-> processed ids and every
+//!   quantity (Laplacian, basis grown on request, cotan stiffness, areas,
+//!   heat geodesics) computed on first use and cached, shareable across
+//!   threads.
 
 pub mod basis;
 pub mod descriptors;
@@ -17,4 +22,6 @@ mod error;
 pub mod knn;
 pub mod maps;
 pub mod projection;
+pub mod shape;
 pub use error::SpectralError;
+pub use shape::{Shape, ShapeOptions, ShapeTimings};

@@ -16,19 +16,10 @@ use ndarray::{s, Array2, ArrayView2};
 use sprs::{CsMat, TriMat};
 
 /// Check that every entry of `p2p` is a vertex id `< n_target`; `what` names
-/// the map in the error (e.g. "p2p_21").
+/// the map in the error (e.g. "p2p_21"). The check is
+/// [`fm_mesh::vertex_map::check_ids`], the one validator of vertex maps.
 pub fn validate_p2p(p2p: &[usize], n_target: usize, what: &str) -> Result<(), SpectralError> {
-    match p2p.iter().find(|&&i| i >= n_target) {
-        Some(&index) => Err(SpectralError::IndexOutOfRange {
-            what: format!(
-                "{what} (entry {})",
-                p2p.iter().position(|&i| i >= n_target).unwrap_or(0)
-            ),
-            index,
-            n_vertices: n_target,
-        }),
-        None => Ok(()),
-    }
+    Ok(fm_mesh::vertex_map::check_ids(what, p2p, n_target)?)
 }
 
 /// `Pi_21 f_1` for a vertex map: row j of the result (n2 x d) is row

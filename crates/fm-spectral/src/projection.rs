@@ -428,13 +428,7 @@ pub fn precise_map_from_embeddings(
         }
     }
     if let Some(p2p) = p2p_21 {
-        if p2p.len() != n2 {
-            return Err(SpectralError::ShapeMismatch(format!(
-                "precise_map_from_embeddings: p2p_21 has {} entries but emb_2 has {n2} rows",
-                p2p.len()
-            )));
-        }
-        crate::maps::validate_p2p(p2p, n1, "precise_map_from_embeddings: p2p_21")?;
+        fm_mesh::vertex_map::check_map("precise_map_from_embeddings: p2p_21", p2p, n2, n1)?;
     }
     let rows_1 = RowMatrix::from_view(&emb_1);
     let rows_2 = RowMatrix::from_view(&emb_2);

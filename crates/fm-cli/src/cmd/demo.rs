@@ -9,10 +9,12 @@
 use crate::cmd::render::viz_error;
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_eval::ground_truth::IdBase;
 use fm_eval::viz::{self, View};
-use fm_eval::{report, EvalShape, GroundTruth, MetricOptions};
-use fm_match::{init, solve, Shape, ShapeOptions, SolverConfig};
+use fm_eval::{report, GroundTruth, MetricOptions};
+use fm_match::{
+    InitMethod, MatchOptions, MatchRequest, Matcher, MeshSource, Progress, SolverConfig, Stage,
+};
+use fm_mesh::io::{ids, IdBase};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -81,66 +83,42 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     }
     let mesh_a = fm_mesh::io::read_mesh(&path_a)?;
     let mesh_b = fm_mesh::io::read_mesh(&path_b)?;
-    let landmarks = parse_landmarks(LANDMARKS, &path_landmarks)?;
+    let (n_a, n_b) = (mesh_a.n_vertices(), mesh_b.n_vertices());
+    let landmarks = ids::parse_pairs(LANDMARKS, &path_landmarks, IdBase::Zero, n_a, n_b)?;
 
-    progress(&start, "computing the Laplacians and spectral bases");
-    let shape_options = ShapeOptions::default();
-    let t_shapes = Instant::now();
-    let shape_a = Shape::new(mesh_a.clone(), &shape_options).map_err(match_error)?;
-    let shape_b = Shape::new(mesh_b.clone(), &shape_options).map_err(match_error)?;
-    let seconds_shapes = t_shapes.elapsed().as_secs_f64();
-    let processed = landmarks
-        .iter()
-        .map(
-            |&(a, b)| match (shape_a.processed_vertex(a), shape_b.processed_vertex(b)) {
-                (Some(pa), Some(pb)) => Ok((pa, pb)),
-                _ => Err(CliError::Input(format!(
-                    "{}: landmark ({a}, {b}) is outside the meshes",
-                    path_landmarks.display()
-                ))),
-            },
-        )
-        .collect::<Result<Vec<_>, _>>()?;
-
-    progress(
-        &start,
-        &format!(
-            "initial map from {} landmarks, then the {} preset",
-            processed.len(),
-            args.preset
-        ),
-    );
-    let t_match = Instant::now();
-    let start_maps = init::from_landmarks(&shape_a, &shape_b, &processed, &Default::default())
-        .map_err(match_error)?;
-    let result =
-        solve(&shape_a, &shape_b, &start_maps, &config, &mut |_| {}).map_err(match_error)?;
-    let seconds_match = t_match.elapsed().as_secs_f64();
-
-    let src_to_tgt = shape_a
-        .map_to_original(&result.p2p_12, &shape_b)
-        .map_err(match_error)?;
-    let tgt_to_src = shape_b
-        .map_to_original(&result.p2p_21, &shape_a)
-        .map_err(match_error)?;
+    let request = MatchRequest {
+        source: MeshSource::Mesh {
+            mesh: mesh_a,
+            name: "creature_a.off".into(),
+        },
+        target: MeshSource::Mesh {
+            mesh: mesh_b,
+            name: "creature_b.off".into(),
+        },
+        init: InitMethod::landmarks(landmarks.clone()),
+        options: MatchOptions::with_config(config),
+    };
+    let mut stages = DemoProgress {
+        start,
+        landmarks: landmarks.len(),
+        preset: &args.preset,
+    };
+    let outcome = Matcher::run(&request, &mut stages).map_err(match_error)?;
+    let seconds_shapes = outcome.timings.shapes_wall;
+    let seconds_match = outcome.timings.init + outcome.timings.solve;
+    let (shape_a, shape_b) = (&outcome.source, &outcome.target);
+    let (mesh_a, mesh_b) = (shape_a.original(), shape_b.original());
+    let (src_to_tgt, tgt_to_src) = (outcome.src_to_tgt.as_slice(), outcome.tgt_to_src.as_slice());
     let path_12 = out.join("src_to_tgt.txt");
     let path_21 = out.join("tgt_to_src.txt");
-    write_lines(&path_12, &src_to_tgt)?;
-    write_lines(&path_21, &tgt_to_src)?;
+    ids::write_map(&path_12, &outcome.src_to_tgt)?;
+    ids::write_map(&path_21, &outcome.tgt_to_src)?;
 
     progress(&start, "evaluating against the ground truth");
-    let gt = GroundTruth::read_map(
-        &path_gt,
-        IdBase::Zero,
-        mesh_a.n_vertices(),
-        mesh_b.n_vertices(),
-    )
-    .map_err(eval_error)?;
-    let eval_a = EvalShape::from_match_shape(&shape_a);
-    let eval_b = EvalShape::from_match_shape(&shape_b);
-    let gt_pairs = eval_a
-        .pairs_to_processed(gt.as_pairs(), &eval_b)
-        .map_err(eval_error)?;
+    let gt = GroundTruth::read_map(&path_gt, IdBase::Zero, n_a, n_b).map_err(eval_error)?;
+    let gt_pairs = shape_a
+        .pairs_to_processed(gt.as_pairs(), shape_b, "ground truth")
+        .map_err(CliError::Spectral)?;
     let metric_options = MetricOptions {
         curve_steps: 0,
         keep_errors: true,
@@ -148,8 +126,8 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     };
     let evaluate = |p2p_12: &[usize], p2p_21: &[usize]| {
         report::evaluate_processed(
-            &eval_a,
-            &eval_b,
+            shape_a,
+            shape_b,
             p2p_12,
             Some(p2p_21),
             &gt_pairs,
@@ -157,8 +135,8 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         )
         .map_err(eval_error)
     };
-    let metrics_init = evaluate(&start_maps.p2p_12, &start_maps.p2p_21)?;
-    let mut metrics_final = evaluate(&result.p2p_12, &result.p2p_21)?;
+    let metrics_init = evaluate(&outcome.initial.p2p_12, &outcome.initial.p2p_21)?;
+    let mut metrics_final = evaluate(&outcome.result.p2p_12, &outcome.result.p2p_21)?;
     let errors = metrics_final
         .errors
         .take()
@@ -166,34 +144,25 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
 
     progress(&start, "colouring and rendering");
     let (src_colors, tgt_colors) =
-        viz::colors::pair_colors(&mesh_a, &mesh_b, &src_to_tgt, Some(&tgt_to_src))
+        viz::colors::pair_colors(mesh_a, mesh_b, src_to_tgt, Some(tgt_to_src))
             .map_err(viz_error)?;
     let (path_src_colored, path_tgt_colored) =
-        viz::write_colored_pair(out, &mesh_a, &src_colors, &mesh_b, &tgt_colors)
+        viz::write_colored_pair(out, mesh_a, &src_colors, mesh_b, &tgt_colors)
             .map_err(viz_error)?;
     let views = [View::Front, View::Back];
     let pair_png = out.join("pair.png");
-    let image = viz::render_pair(
-        &mesh_a,
-        &src_colors,
-        &mesh_b,
-        &tgt_colors,
-        &views,
-        1200,
-        1200,
-    )
-    .map_err(viz_error)?;
+    let image = viz::render_pair(mesh_a, &src_colors, mesh_b, &tgt_colors, &views, 1200, 1200)
+        .map_err(viz_error)?;
     viz::write_png(&pair_png, &image).map_err(viz_error)?;
     // Per source vertex, the mean error of its ground-truth pairs.
-    let vertex_errors =
-        viz::plot::vertex_errors(mesh_a.n_vertices(), gt.as_pairs(), &errors).map_err(viz_error)?;
+    let vertex_errors = viz::plot::vertex_errors(n_a, gt.as_pairs(), &errors).map_err(viz_error)?;
     let error_colors = viz::error_colors(&vertex_errors, ERROR_COLOR_MAX);
     let path_errors_ply = out.join("src_errors.ply");
-    fm_mesh::io::write_mesh(&path_errors_ply, &mesh_a, Some(&error_colors))?;
+    fm_mesh::io::write_mesh(&path_errors_ply, mesh_a, Some(&error_colors))?;
     let errors_png = out.join("errors.png");
     // The same picture as `fm eval --plot-mesh`: views side by side, colour bar.
     let image = viz::plot::render_error_map(
-        &mesh_a,
+        mesh_a,
         &vertex_errors,
         &viz::plot::ErrorMapOptions {
             views: views.to_vec(),
@@ -211,9 +180,9 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     // A field transfer: a 5-part segmentation of the source (each vertex
     // labelled by its nearest landmark) pulled back to the target, and
     // scored against the ground truth's labelling of the target.
-    let labels_a = nearest_landmark_labels(&mesh_a, &landmarks);
-    let labels_b = viz::transfer_labels(&labels_a, &tgt_to_src).map_err(viz_error)?;
-    let mut labels_b_true: Vec<Option<i64>> = vec![None; mesh_b.n_vertices()];
+    let labels_a = nearest_landmark_labels(mesh_a, &landmarks);
+    let labels_b = viz::transfer_labels(&labels_a, tgt_to_src).map_err(viz_error)?;
+    let mut labels_b_true: Vec<Option<i64>> = vec![None; n_b];
     for &(a, b) in gt.as_pairs() {
         labels_b_true[b] = Some(labels_a[a]);
     }
@@ -225,8 +194,8 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     let label_agreement = 100.0 * agree as f64 / scored.max(1) as f64;
     let path_labels_a = out.join("labels_a.txt");
     let path_labels_b = out.join("labels_b.txt");
-    write_lines(&path_labels_a, &labels_a)?;
-    write_lines(&path_labels_b, &labels_b)?;
+    ids::write_lines(&path_labels_a, &labels_a)?;
+    ids::write_lines(&path_labels_b, &labels_b)?;
 
     let files: Vec<(&str, PathBuf)> = vec![
         ("source mesh", path_a.clone()),
@@ -246,8 +215,8 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     let summary = serde_json::json!({
         "source": "creature_a.off",
         "target": "creature_b.off",
-        "src_vertices": mesh_a.n_vertices(),
-        "tgt_vertices": mesh_b.n_vertices(),
+        "src_vertices": n_a,
+        "tgt_vertices": n_b,
         "landmarks": landmarks.len(),
         "preset": args.preset,
         "initial": report::to_json(&metrics_init),
@@ -272,7 +241,7 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     }
     emit(&text_report(
         args,
-        mesh_a.n_vertices(),
+        n_a,
         &metrics_init,
         &metrics_final,
         label_agreement,
@@ -371,45 +340,6 @@ fn text_report(
     t
 }
 
-/// Landmark lines `source target` (0-based), `#` comments skipped.
-fn parse_landmarks(text: &str, path: &Path) -> Result<Vec<(usize, usize)>, CliError> {
-    let mut pairs = Vec::new();
-    for (index, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let ids: Vec<usize> = line
-            .split_whitespace()
-            .map(str::parse)
-            .collect::<Result<_, _>>()
-            .map_err(|_| bad_landmark(path, index + 1, line))?;
-        match ids[..] {
-            [a, b] => pairs.push((a, b)),
-            _ => return Err(bad_landmark(path, index + 1, line)),
-        }
-    }
-    Ok(pairs)
-}
-
-fn bad_landmark(path: &Path, line: usize, content: &str) -> CliError {
-    CliError::Input(format!(
-        "{}:{line}: expected 'source_id target_id', found '{content}'",
-        path.display()
-    ))
-}
-
-/// One value per line (maps, labels), atomically.
-fn write_lines<T: std::fmt::Display>(path: &Path, values: &[T]) -> Result<(), CliError> {
-    let mut text = String::with_capacity(8 * values.len());
-    for v in values {
-        let _ = writeln!(text, "{v}");
-    }
-    Ok(fm_mesh::io::write_atomic(path, |w| {
-        w.write_all(text.as_bytes())
-    })?)
-}
-
 /// For each vertex of `mesh`, the index of the nearest landmark's source
 /// vertex (Euclidean): a segmentation into as many parts as landmarks.
 fn nearest_landmark_labels(mesh: &fm_mesh::TriMesh, landmarks: &[(usize, usize)]) -> Vec<i64> {
@@ -423,6 +353,29 @@ fn nearest_landmark_labels(mesh: &fm_mesh::TriMesh, landmarks: &[(usize, usize)]
                 .map_or(0, |i| i as i64)
         })
         .collect()
+}
+
+/// The demo's stage messages for the match's stages.
+struct DemoProgress<'a> {
+    start: Instant,
+    landmarks: usize,
+    preset: &'a str,
+}
+
+impl Progress for DemoProgress<'_> {
+    fn stage_started(&mut self, stage: Stage, _steps: Option<usize>) {
+        match stage {
+            Stage::Shapes => progress(&self.start, "computing the Laplacians and spectral bases"),
+            Stage::Init => progress(
+                &self.start,
+                &format!(
+                    "initial map from {} landmarks, then the {} preset",
+                    self.landmarks, self.preset
+                ),
+            ),
+            Stage::Read | Stage::Solve => {}
+        }
+    }
 }
 
 /// A stage message on stderr (stdout stays clean for --json).

@@ -5,14 +5,16 @@
 //! The ground-truth options ([`GroundTruthArgs`]) are shared with `fm match`
 //! (flatten them into its arguments and call [`GroundTruthArgs::load`]).
 
+use crate::cmd::match_cmd::id_error;
 use crate::cmd::render::{parse_size, parse_views, viz_error, ViewList};
 use crate::error::CliError;
 use crate::output::{self, emit, print_json};
-use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::metrics::{cumulative_curve, default_thresholds};
 use fm_eval::viz::plot::{self, CurvePlotOptions, ErrorMapOptions};
 use fm_eval::viz::RgbImage;
-use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_eval::{report, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_mesh::io::{ids, IdBase};
+use fm_spectral::{Shape, ShapeOptions};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -66,7 +68,10 @@ impl GroundTruthArgs {
         } else {
             return Ok(None);
         };
-        gt.map(Some).map_err(|e| CliError::Input(e.to_string()))
+        gt.map(Some).map_err(|e| match e {
+            fm_eval::EvalError::Mesh(m) => id_error(m, "--gt-one-based"),
+            other => CliError::Input(other.to_string()),
+        })
     }
 }
 
@@ -178,11 +183,15 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     let tgt_mesh = fm_mesh::io::read_mesh(&args.tgt)?;
     let (n_src, n_tgt) = (src_mesh.n_vertices(), tgt_mesh.n_vertices());
     let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
-    let map_12 = read_map_file(&args.map, IdBase::Zero, n_src, n_tgt, "target").map_err(input)?;
+    let map_12 = ids::read_map(&args.map, IdBase::Zero, n_src, n_tgt, ("source", "target"))?;
     let map_21 = match &args.map_back {
-        Some(path) => {
-            Some(read_map_file(path, IdBase::Zero, n_tgt, n_src, "source").map_err(input)?)
-        }
+        Some(path) => Some(ids::read_map(
+            path,
+            IdBase::Zero,
+            n_tgt,
+            n_src,
+            ("target", "source"),
+        )?),
         None => None,
     };
     let gt = args.gt.load(n_src, n_tgt)?.expect("checked above");
@@ -193,8 +202,9 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         start.elapsed().as_secs_f64()
     ));
     let t = Instant::now();
-    let src = EvalShape::new(&src_mesh).map_err(|e| in_file(e, &args.src))?;
-    let tgt = EvalShape::new(&tgt_mesh).map_err(|e| in_file(e, &args.tgt))?;
+    let opts = ShapeOptions::default();
+    let src = Shape::new(src_mesh, &opts).map_err(|e| in_file(e, &args.src))?;
+    let tgt = Shape::new(tgt_mesh, &opts).map_err(|e| in_file(e, &args.tgt))?;
     output::detail(&format!(
         "fm eval: preprocessed (centered, unit area; {} and {} vertices used) in {:.3} s",
         src.n_vertices(),
@@ -211,7 +221,14 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     };
     let t = Instant::now();
     let spinner = output::spinner("fm eval: metrics");
-    let metrics = report::evaluate(&src, &tgt, &map_12, map_21.as_deref(), &gt, &opts);
+    let metrics = report::evaluate(
+        &src,
+        &tgt,
+        map_12.as_slice(),
+        map_21.as_ref().map(|m| m.as_slice()),
+        &gt,
+        &opts,
+    );
     spinner.finish_and_clear();
     let mut metrics = metrics.map_err(input)?;
     output::detail(&format!(
@@ -223,7 +240,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         let t = Instant::now();
         let spinner = output::spinner("fm eval: pictures");
         let errors = metrics.errors.take().unwrap_or_default();
-        let pictures = draw_pictures(args, &src_mesh, &errors, &gt);
+        let pictures = draw_pictures(args, src.original(), &errors, &gt);
         spinner.finish_and_clear();
         write_pictures(&outputs, pictures?)?;
         output::detail(&format!(
@@ -363,10 +380,10 @@ fn write_pictures(outputs: &[PathBuf], pictures: Vec<RgbImage>) -> Result<(), Cl
     Ok(())
 }
 
-fn in_file(e: fm_eval::EvalError, path: &std::path::Path) -> CliError {
+fn in_file(e: fm_spectral::SpectralError, path: &std::path::Path) -> CliError {
     match e {
-        fm_eval::EvalError::Mesh(m) => CliError::Mesh(m.in_file(path)),
-        other => CliError::Input(other.to_string()),
+        fm_spectral::SpectralError::Mesh(m) => CliError::Mesh(m.in_file(path)),
+        other => CliError::Input(format!("{}: {other}", path.display())),
     }
 }
 

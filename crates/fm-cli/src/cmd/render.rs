@@ -4,8 +4,8 @@
 
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::viz::{self, View};
+use fm_mesh::io::{ids, IdBase};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `fm render`.
@@ -131,11 +131,12 @@ pub(crate) fn read_pair_maps(
     tgt: &fm_mesh::TriMesh,
 ) -> Result<PairMaps, CliError> {
     let (n_src, n_tgt) = (src.n_vertices(), tgt.n_vertices());
-    let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
-    let p2p_12 = read_map_file(map, IdBase::Zero, n_src, n_tgt, "target").map_err(input)?;
+    let roles = ("source", "target");
+    let p2p_12 = ids::read_map(map, IdBase::Zero, n_src, n_tgt, roles)?.into_vec();
     let p2p_21 = match map_back {
         Some(path) => {
-            Some(read_map_file(path, IdBase::Zero, n_tgt, n_src, "source").map_err(input)?)
+            let back = ids::read_map(path, IdBase::Zero, n_tgt, n_src, ("target", "source"))?;
+            Some(back.into_vec())
         }
         None => None,
     };

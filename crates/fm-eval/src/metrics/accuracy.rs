@@ -1,7 +1,9 @@
 //! Accuracy: the geodesic error of a map against ground truth.
 
-use crate::shape::{check_vertex_map, EvalShape, GeodesicMethod};
 use crate::EvalError;
+use fm_mesh::geodesic::GeodesicMethod;
+use fm_mesh::vertex_map::check_map;
+use fm_spectral::Shape;
 
 /// Per ground-truth pair `(a, b)` (processed SRC vertex a <-> processed TGT
 /// vertex b), the error `100 * d_TGT(p2p_12[a], b) / sqrt(area_TGT)`, one
@@ -9,7 +11,7 @@ use crate::EvalError;
 /// reference's convention). `p2p_12`: n_src entries, a TGT vertex for each
 /// SRC vertex.
 pub fn geodesic_errors(
-    tgt: &EvalShape,
+    tgt: &Shape,
     p2p_12: &[usize],
     gt_pairs: &[(usize, usize)],
     method: &GeodesicMethod,
@@ -23,7 +25,7 @@ pub fn geodesic_errors(
 /// distinct ground-truth vertex is solved once for all maps. Returns one
 /// error list per map.
 pub fn geodesic_errors_many(
-    tgt: &EvalShape,
+    tgt: &Shape,
     maps_12: &[&[usize]],
     gt_pairs: &[(usize, usize)],
     method: &GeodesicMethod,
@@ -42,7 +44,7 @@ pub fn geodesic_errors_many(
                 });
             }
         }
-        check_vertex_map(
+        check_map(
             &format!("map {m} (source to target)"),
             p2p_12,
             p2p_12.len(),
@@ -61,7 +63,7 @@ pub fn geodesic_errors_many(
 
 /// The accuracy: the mean of [`geodesic_errors`] (x100, unit-area units).
 pub fn accuracy(
-    tgt: &EvalShape,
+    tgt: &Shape,
     p2p_12: &[usize],
     gt_pairs: &[(usize, usize)],
     method: &GeodesicMethod,

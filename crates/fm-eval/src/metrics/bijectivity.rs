@@ -1,14 +1,16 @@
 //! Bijectivity: how far the round trip SRC -> TGT -> SRC lands from home.
 
-use crate::shape::{check_vertex_map, EvalShape, GeodesicMethod};
 use crate::EvalError;
+use fm_mesh::geodesic::GeodesicMethod;
+use fm_mesh::vertex_map::check_map;
+use fm_spectral::Shape;
 
 /// For each SRC vertex x, `100 * d_SRC(x, p2p_21[p2p_12[x]]) / sqrt(area_SRC)`
 /// (n_src entries), heat sourced at x. `p2p_12`: n_src entries (TGT vertex
 /// of each SRC vertex); `p2p_21`: n_tgt entries (SRC vertex of each TGT
 /// vertex).
 pub fn bijectivity_errors(
-    src: &EvalShape,
+    src: &Shape,
     p2p_12: &[usize],
     p2p_21: &[usize],
     method: &GeodesicMethod,
@@ -21,20 +23,20 @@ pub fn bijectivity_errors(
 /// [`bijectivity_errors`] for several map pairs `(p2p_12, p2p_21)` at once
 /// (each SRC vertex solved once for all).
 pub fn bijectivity_errors_many(
-    src: &EvalShape,
+    src: &Shape,
     maps: &[(&[usize], &[usize])],
     method: &GeodesicMethod,
 ) -> Result<Vec<Vec<f64>>, EvalError> {
     let n_src = src.n_vertices();
     let mut queries = Vec::with_capacity(maps.len() * n_src);
     for (m, (p2p_12, p2p_21)) in maps.iter().enumerate() {
-        check_vertex_map(
+        check_map(
             &format!("map {m} (source to target)"),
             p2p_12,
             n_src,
             p2p_21.len(),
         )?;
-        check_vertex_map(
+        check_map(
             &format!("map {m} (target to source)"),
             p2p_21,
             p2p_21.len(),
@@ -53,7 +55,7 @@ pub fn bijectivity_errors_many(
 
 /// The bijectivity: the mean of [`bijectivity_errors`].
 pub fn bijectivity(
-    src: &EvalShape,
+    src: &Shape,
     p2p_12: &[usize],
     p2p_21: &[usize],
     method: &GeodesicMethod,

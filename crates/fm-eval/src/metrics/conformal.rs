@@ -8,8 +8,9 @@
 //! (almost) no area are "collapsed": `J` is singular there and the ratio is
 //! undefined, so they are left out of the mean and counted apart.
 
-use crate::shape::{check_vertex_map, EvalShape};
 use crate::EvalError;
+use fm_mesh::vertex_map::check_map;
+use fm_spectral::Shape;
 
 /// A SRC face is collapsed when `area(image) <= COLLAPSE_THRESHOLD *
 /// area(face)`, i.e. `sigma_max * sigma_min <= 1e-10`.
@@ -45,11 +46,11 @@ pub struct ConformalStats {
 /// SRC vertex) over the faces of the processed SRC mesh, images at the
 /// processed TGT positions. Scale- and rigid-motion-invariant on both sides.
 pub fn conformal_distortion(
-    src: &EvalShape,
-    tgt: &EvalShape,
+    src: &Shape,
+    tgt: &Shape,
     p2p_12: &[usize],
 ) -> Result<ConformalStats, EvalError> {
-    check_vertex_map(
+    check_map(
         "map (source to target)",
         p2p_12,
         src.n_vertices(),

@@ -1,6 +1,6 @@
 //! The metrics of the seed's tables (ALGORITHM.md section 7, conventions of
 //! `shared/reference/NOTES.md`), one concept per module. Everything here
-//! works on *processed* meshes and ids ([`crate::EvalShape`]: centered, unit
+//! works on *processed* meshes and ids ([`fm_spectral::Shape`]: centered, unit
 //! area); [`crate::report`] converts from the user's original ids.
 //!
 //! | metric | formula | better |

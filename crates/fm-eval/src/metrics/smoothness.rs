@@ -1,8 +1,9 @@
 //! Smoothness: the Dirichlet energy of a map, raw and relative to the
 //! identity of its domain.
 
-use crate::shape::{check_vertex_map, EvalShape};
 use crate::EvalError;
+use fm_mesh::vertex_map::check_map;
+use fm_spectral::Shape;
 use sprs::CsMat;
 
 /// `tr((Pi_12 X_TGT)^T W_SRC (Pi_12 X_TGT))`: the Dirichlet energy of the
@@ -10,12 +11,8 @@ use sprs::CsMat;
 /// mesh (n_src x n_src, `W_ij = -(cot a + cot b) / 2`) and `X_TGT` the
 /// processed TGT coordinates (n_tgt x 3). `p2p_12`: n_src entries, a TGT
 /// vertex for each SRC vertex. Invariant to rotating or translating TGT.
-pub fn dirichlet_energy(
-    src: &EvalShape,
-    tgt: &EvalShape,
-    p2p_12: &[usize],
-) -> Result<f64, EvalError> {
-    check_vertex_map(
+pub fn dirichlet_energy(src: &Shape, tgt: &Shape, p2p_12: &[usize]) -> Result<f64, EvalError> {
+    check_map(
         "map (source to target)",
         p2p_12,
         src.n_vertices(),
@@ -28,17 +25,13 @@ pub fn dirichlet_energy(
 
 /// `tr(X_SRC^T W_SRC X_SRC)`, the energy of the identity of SRC: twice the
 /// area (2 after unit-area scaling) on a closed surface.
-pub fn identity_dirichlet_energy(src: &EvalShape) -> f64 {
+pub fn identity_dirichlet_energy(src: &Shape) -> f64 {
     quadratic_trace(&src.cotan().stiffness, src.mesh().vertices())
 }
 
 /// [`dirichlet_energy`] divided by [`identity_dirichlet_energy`]: 1 means as
 /// smooth as the source itself.
-pub fn smoothness_ratio(
-    src: &EvalShape,
-    tgt: &EvalShape,
-    p2p_12: &[usize],
-) -> Result<f64, EvalError> {
+pub fn smoothness_ratio(src: &Shape, tgt: &Shape, p2p_12: &[usize]) -> Result<f64, EvalError> {
     Ok(dirichlet_energy(src, tgt, p2p_12)? / identity_dirichlet_energy(src))
 }
 

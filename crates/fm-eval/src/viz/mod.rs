@@ -78,24 +78,26 @@ pub enum VizError {
 }
 
 /// Check `map` (one entry per vertex of its domain) points into a mesh of
-/// `n_image` vertices; `what` and `role` ("source"/"target", the image's
-/// role) name it in the error.
+/// `n_image` vertices ([`fm_mesh::vertex_map::check_ids`]); `what` and
+/// `role` ("source"/"target", the image's role) name it in the error.
 pub(crate) fn check_map(
     map: &[usize],
     n_image: usize,
     what: &str,
     role: &'static str,
 ) -> Result<(), VizError> {
-    match map.iter().position(|&i| i >= n_image) {
-        Some(entry) => Err(VizError::IndexOutOfRange {
-            what: what.to_string(),
-            entry,
-            index: map[entry],
+    fm_mesh::vertex_map::check_ids(what, map, n_image).map_err(|e| match e {
+        fm_mesh::VertexMapError::OutOfRange {
+            what, position, id, ..
+        } => VizError::IndexOutOfRange {
+            what,
+            entry: position,
+            index: id,
             role,
             n_vertices: n_image,
-        }),
-        None => Ok(()),
-    }
+        },
+        other => VizError::InvalidArgument(other.to_string()),
+    })
 }
 
 /// Check a per-vertex array has `expected` entries.

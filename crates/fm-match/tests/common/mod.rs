@@ -19,15 +19,11 @@ pub fn read(path: &str) -> TriMesh {
     fm_mesh::io::read_mesh(Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// A shape (cotan Laplacian) with its basis of `n_eigen` functions computed.
 pub fn shape(mesh: TriMesh, n_eigen: usize) -> Shape {
-    Shape::new(
-        mesh,
-        &ShapeOptions {
-            n_eigen,
-            ..Default::default()
-        },
-    )
-    .unwrap()
+    let shape = Shape::new(mesh, &ShapeOptions::default()).unwrap();
+    shape.basis(n_eigen).unwrap();
+    shape
 }
 
 /// A map file: one 0-based id per line.
@@ -107,7 +103,7 @@ pub fn agreement(a: &[usize], b: &[usize]) -> f64 {
 /// `Y = X_2[p2p_12]` (W_1 the source's stiffness, X_2 target coordinates).
 pub fn dirichlet_energy(shape_1: &Shape, shape_2: &Shape, p2p_12: &[usize]) -> f64 {
     let x2 = shape_2.points();
-    let w = &shape_1.laplacian.stiffness;
+    let w = &shape_1.laplacian().unwrap().stiffness;
     let mut e = 0.0;
     for (col, column) in w.outer_iterator().enumerate() {
         for (row, &value) in column.iter() {
@@ -124,7 +120,7 @@ pub fn coverage(shape_2: &Shape, p2p_12: &[usize]) -> f64 {
     for &j in p2p_12 {
         hit[j] = true;
     }
-    let mass = shape_2.mass();
+    let mass = shape_2.mass().unwrap();
     let total: f64 = mass.iter().sum();
     100.0
         * hit

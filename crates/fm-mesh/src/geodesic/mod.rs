@@ -24,6 +24,51 @@ pub use heat::{HeatGeodesics, HeatOptions};
 
 use crate::MeshError;
 
+/// How geodesic distances are computed (by the metrics, and by
+/// `fm_spectral::Shape::distances_at`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GeodesicMethod {
+    /// The heat method (the reference's choice: potpourri3d defaults,
+    /// `t = (mean edge length)^2` on the intrinsic-Delaunay triangulation).
+    Heat(HeatOptions),
+    /// Shortest paths along the edges (about 5% longer than heat on FAUST_r).
+    Dijkstra,
+}
+
+impl Default for GeodesicMethod {
+    fn default() -> Self {
+        GeodesicMethod::Heat(HeatOptions::default())
+    }
+}
+
+impl GeodesicMethod {
+    /// `heat` or `dijkstra`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            GeodesicMethod::Heat(_) => "heat",
+            GeodesicMethod::Dijkstra => "dijkstra",
+        }
+    }
+}
+
+impl std::str::FromStr for GeodesicMethod {
+    type Err = String;
+    /// `heat`, `heat-nonrobust` (the plain cotan Laplacian) or `dijkstra`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "heat" => Ok(GeodesicMethod::default()),
+            "heat-nonrobust" => Ok(GeodesicMethod::Heat(HeatOptions {
+                robust: false,
+                ..HeatOptions::default()
+            })),
+            "dijkstra" => Ok(GeodesicMethod::Dijkstra),
+            other => Err(format!(
+                "unknown geodesic method '{other}' (expected 'heat' or 'dijkstra')"
+            )),
+        }
+    }
+}
+
 /// Check that every id in `ids` is a vertex of a mesh with `n_vertices`
 /// vertices; `role` ("source", "target") names the argument in the error.
 fn check_vertices(

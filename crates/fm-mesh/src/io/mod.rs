@@ -10,15 +10,21 @@
 //!
 //! Writers go through [`write_atomic`]; text formats write the shortest
 //! decimal that parses back to the same f64, so a round trip is exact.
+//!
+//! [`ids`] reads and writes every text file of vertex ids (landmark pairs,
+//! maps, `.vts`) and the dense matrices of functional maps, with one comment
+//! rule.
 
 mod assemble;
 mod atomic;
+pub mod ids;
 mod lines;
 mod obj;
 mod off;
 mod ply;
 
 pub use atomic::write_atomic;
+pub use ids::IdBase;
 pub use obj::parse_obj;
 pub use off::parse_off;
 pub use ply::{parse_ply, PlyEncoding};

@@ -3,18 +3,20 @@
 //! authors' Python figures, so differences in matching are not hidden by
 //! differences in initialization.
 //!
-//! `cargo run --release -p fm-eval --example reference_cases [-- CASE_SUBSTRING]`
+//! `cargo run --release --example reference_cases [-- CASE_SUBSTRING]`
 //! (prints a Markdown table; needs `../shared` beside the repository).
 
-use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::report::{evaluate_many_processed, MetricOptions};
-use fm_eval::{EvalShape, GroundTruth};
-use fm_match::{solve, InitialMaps, Shape, ShapeOptions, SolverConfig};
+use fm_eval::GroundTruth;
+use fm_match::init::DeriveMissing;
+use fm_match::{InitMethod, MatchOptions, Matcher, NoProgress, Shape, SolverConfig};
+use fm_mesh::io::{ids, IdBase};
 use fm_mesh::LaplacianKind;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/");
+const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/");
 const METHODS: [&str; 5] = ["init", "zoomout", "bijective_zoomout", "dirichlet", "rhm"];
 
 fn shared(rel: &str) -> PathBuf {
@@ -46,38 +48,44 @@ fn run_case(case: &Value) {
     } else {
         GroundTruth::read_map(&path("gt_src_to_tgt"), IdBase::Zero, n1, n2).unwrap()
     };
-    let opts = ShapeOptions {
+    let options = MatchOptions {
         laplacian: LaplacianKind::Intrinsic,
-        ..ShapeOptions::default()
+        ..MatchOptions::default()
     };
-    let (s1, s2) = (Shape::new(a, &opts).unwrap(), Shape::new(b, &opts).unwrap());
-    let (e1, e2) = (
-        EvalShape::from_match_shape(&s1),
-        EvalShape::from_match_shape(&s2),
-    );
-    let init_12 = read_map_file(&path("init_src_to_tgt"), IdBase::Zero, n1, n2, "target").unwrap();
-    let init_21 = read_map_file(&path("init_tgt_to_src"), IdBase::Zero, n2, n1, "source").unwrap();
-    let initial = InitialMaps {
-        p2p_12: s1.map_from_original(&init_12, &s2, "init").unwrap(),
-        p2p_21: s2.map_from_original(&init_21, &s1, "init").unwrap(),
+    let shape = |mesh| Arc::new(Shape::new(mesh, &options.shape_options()).unwrap());
+    let (s1, s2) = (shape(a), shape(b));
+    let read_map = |key: &str, n_from, n_to| {
+        ids::read_map(&path(key), IdBase::Zero, n_from, n_to, ("source", "target")).unwrap()
     };
+    // The reference's initial maps, both directions as given.
+    let init = InitMethod::Maps {
+        src_to_tgt: Some(read_map("init_src_to_tgt", n1, n2)),
+        tgt_to_src: Some(read_map("init_tgt_to_src", n2, n1)),
+        derive: DeriveMissing::NearestImage,
+    };
+    let start = Matcher::start(&s1, &s2, &init, &options, &mut NoProgress).unwrap();
     let mut results = Vec::new();
     for method in METHODS {
         if method == "init" {
-            results.push((initial.p2p_12.clone(), initial.p2p_21.clone(), f64::NAN));
+            let maps = &start.maps;
+            results.push((maps.p2p_12.clone(), maps.p2p_21.clone(), f64::NAN));
             continue;
         }
         let config = SolverConfig::preset(method).unwrap();
-        let r = solve(&s1, &s2, &initial, &config, &mut |_| {}).unwrap();
+        let r = Matcher::refine(&start, &config, &mut NoProgress)
+            .unwrap()
+            .result;
         results.push((r.p2p_12, r.p2p_21, r.seconds));
     }
     let maps: Vec<(&[usize], Option<&[usize]>)> = results
         .iter()
         .map(|(m12, m21, _)| (m12.as_slice(), Some(m21.as_slice())))
         .collect();
-    let gt_pairs = e1.pairs_to_processed(gt.as_pairs(), &e2).unwrap();
+    let gt_pairs = s1
+        .pairs_to_processed(gt.as_pairs(), &s2, "ground truth")
+        .unwrap();
     let metrics =
-        evaluate_many_processed(&e1, &e2, &maps, &gt_pairs, &MetricOptions::default()).unwrap();
+        evaluate_many_processed(&s1, &s2, &maps, &gt_pairs, &MetricOptions::default()).unwrap();
     for ((method, m), (_, _, seconds)) in METHODS.iter().zip(&metrics).zip(&results) {
         let r = &case["ref"][*method];
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
