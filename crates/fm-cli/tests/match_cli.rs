@@ -278,12 +278,11 @@ fn bad_inputs_fail_with_a_message_and_write_nothing() {
     );
     let good_lm = repo("fixtures/pair/landmarks.txt");
 
-    // k above the basis size (dirichlet goes up to k = 60), or above the mesh.
+    // k above the basis size asked for (dirichlet goes up to k = 60).
     run(
         &["--landmarks", &good_lm, "-k", "30"],
         "k=60 exceeds the basis size K=30",
     );
-    run(&["--landmarks", &good_lm, "-k", "3000"], "K=3000");
 
     // Configuration errors.
     let typo = write(d, "typo.toml", "preset = 'dirichlet'\nnitt = 3\n");
@@ -331,6 +330,56 @@ fn bad_inputs_fail_with_a_message_and_write_nothing() {
         ],
         &out_dir,
         "nonexistent",
+    );
+}
+
+/// A mesh of fewer vertices than K = 200 (a squashed octasphere, 66
+/// vertices) is matched with K and the preset's schedule lowered, and the
+/// run says so on stderr and in summary.json.
+#[test]
+fn a_small_mesh_lowers_the_basis_size_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let (vertices, faces) = fm_mesh::primitives::octasphere(2).unwrap().into_parts();
+    let squashed = vertices
+        .iter()
+        .map(|p| [1.3 * p[0] + 0.2 * p[1] * p[1], 0.9 * p[1], 0.7 * p[2]])
+        .collect();
+    let mesh = fm_mesh::TriMesh::new(squashed, faces).unwrap();
+    let path = dir.path().join("blob.off");
+    fm_mesh::io::write_mesh(&path, &mesh, None).unwrap();
+    let identity: String = (0..mesh.n_vertices()).map(|i| format!("{i}\n")).collect();
+    let map = write(dir.path(), "identity.txt", &identity);
+    let out_dir = dir.path().join("out");
+    let blob = path.to_str().unwrap();
+    let out = fm(&[
+        "match",
+        blob,
+        blob,
+        "--init-map",
+        &map,
+        "--preset",
+        "zoomout",
+        "-o",
+        out_dir.to_str().unwrap(),
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: the source has only 66 vertices"),
+        "{stderr}"
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["n_eigen"], 66);
+    let schedule = summary["k_schedule"].as_array().unwrap();
+    assert_eq!(schedule.len(), 17, "zoomout keeps its 17 steps");
+    assert_eq!(schedule.last().unwrap(), 66);
+    let warnings = summary["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    // The identity of a shape onto itself survives the match.
+    assert_eq!(
+        lines(&out_dir.join("src_to_tgt.txt")),
+        (0..66).collect::<Vec<_>>()
     );
 }
 

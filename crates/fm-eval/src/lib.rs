@@ -11,7 +11,9 @@
 //! - [`landmarks`]: farthest-point landmarks over ground-truth points;
 //! - [`datasets`]: FAUST, FAUST_r, TOSCA, DeformingThings4D-Matching and
 //!   described folders;
-//! - [`tables`]: per-pair result rows, CSV, Markdown and JSON summaries.
+//! - [`tables`]: per-pair result rows, CSV, Markdown and JSON summaries;
+//! - [`viz`]: colours that follow a map, fields carried along it, headless
+//!   pictures of a pair and plots of errors.
 //!
 //! Conventions: SRC is the source, TGT the target; `p2p_12` has n_src
 //! entries (the TGT vertex of each SRC vertex, `fm match`'s

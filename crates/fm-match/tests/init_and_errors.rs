@@ -67,18 +67,15 @@ fn landmark_errors_name_the_pair_and_the_count() {
         matches!(e, MatchError::TooFewLandmarks { given: 0, .. }),
         "{e}"
     );
-    // A fit larger than the basis.
+    // A fit larger than any basis of the mesh (one function per vertex).
+    let n = s.n_vertices();
     let mut big = opts.clone();
-    big.fit.fmap_size = 21;
+    big.fit.fmap_size = n + 1;
     let e = init::from_landmarks(&s, &s, &[(0, 0), (1, 1), (2, 2)], &big).unwrap_err();
     assert!(
         matches!(
             e,
-            MatchError::BasisTooSmall {
-                k: 21,
-                basis_k: 20,
-                ..
-            }
+            MatchError::BasisTooSmall { k, basis_k, .. } if k == n + 1 && basis_k == n
         ),
         "{e}"
     );
@@ -160,7 +157,9 @@ fn from_map_derives_the_missing_direction_and_checks_its_input() {
         &s2,
         Some(&inv),
         None,
-        DeriveMissing::Spectral { k: 31 },
+        DeriveMissing::Spectral {
+            k: s1.n_vertices() + 1,
+        },
     )
     .unwrap_err();
     assert!(matches!(e, MatchError::BasisTooSmall { .. }), "{e}");
@@ -176,8 +175,11 @@ fn gt_blur_keeps_the_identity_and_blurs_a_real_ground_truth() {
         assert!(agreement(&blur.p2p_21, &identity) > 0.99, "k={k}");
         assert!(agreement(&blur.p2p_12, &identity) > 0.99, "k={k}");
     }
+    // A larger k than the basis computed so far grows the basis.
+    init::gt_blur(&s, &s, Some(&identity), None, 31).unwrap();
+    assert_eq!(s.computed_basis().unwrap().k(), 31);
     assert!(matches!(
-        init::gt_blur(&s, &s, Some(&identity), None, 31),
+        init::gt_blur(&s, &s, Some(&identity), None, s.n_vertices() + 1),
         Err(MatchError::BasisTooSmall { .. })
     ));
     // The bundled pair (a re-posed, near-isometric copy): a coarser blur
@@ -229,12 +231,16 @@ fn the_solver_rejects_bad_input_without_panicking() {
         ),
         "{e}"
     );
-    // A schedule above the basis size.
-    let full = SolverConfig::preset("dirichlet").unwrap();
-    let e = solve(&s, &s, &ok, &full, &mut fm_match::NoProgress).unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "k=60 exceeds the basis size K=30 of the source; compute a larger basis or lower nit/step"
+    // A schedule above any basis of the mesh.
+    let mut too_far = config.clone();
+    too_far.k_max = Some(n + 1);
+    let e = solve(&s, &s, &ok, &too_far, &mut fm_match::NoProgress).unwrap_err();
+    assert!(
+        e.to_string().starts_with(&format!(
+            "k={} exceeds the largest basis K={n} of the source",
+            n + 1
+        )),
+        "{e}"
     );
     // An invalid configuration.
     let mut broken = config.clone();

@@ -6,12 +6,16 @@
 //!   vertex sets that knows both sizes, and the one validator of maps given
 //!   as slices;
 //! - [`io`]: reading OFF / OBJ / PLY and writing them (atomically), with typed
-//!   errors that name the file and the line or element;
+//!   errors that name the file and the line or element, and
+//!   [`io::ids`]: every text file of vertex ids (landmarks, maps, `.vts`)
+//!   and the functional-map matrices;
 //! - [`report`]: what is unusual about a valid mesh (components, boundaries,
 //!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
 //!   clean-up (unreferenced vertices, largest component, centering, unit area);
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
+//! - [`intrinsic_mesh`]: a triangulation known by its edge lengths, the one
+//!   type the intrinsic Laplacian and the heat method compute on;
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
 //!   geometry, for tests, examples and benches;

@@ -184,6 +184,11 @@ impl Shape {
     ///
     /// Errors: `k == 0`, `k > n`, eigensolver failures.
     pub fn basis(&self, k: usize) -> Result<Arc<Basis>, SpectralError> {
+        if k == 0 {
+            return Err(SpectralError::InvalidSize(
+                "asked for a basis of k = 0 functions; k must be at least 1".into(),
+            ));
+        }
         let mut cached = lock(&self.basis);
         if let Some(b) = cached.as_ref().filter(|b| b.k() >= k) {
             return Ok(Arc::clone(b));
