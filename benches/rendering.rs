@@ -10,11 +10,11 @@
 //! drawn in parallel).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use fmkit::eval::viz::{
-    push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
-};
 use fmkit::mesh::io::{ids, read_mesh, IdBase};
 use fmkit::mesh::TriMesh;
+use fmkit::viz::{
+    push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
+};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 

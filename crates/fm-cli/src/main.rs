@@ -11,6 +11,7 @@ mod cmd;
 mod error;
 mod output;
 mod progress;
+mod signals;
 
 use clap::{Parser, Subcommand};
 
@@ -61,6 +62,7 @@ enum Command {
 }
 
 fn main() {
+    signals::install();
     let cli = Cli::parse();
     output::set_verbosity(output::Verbosity::from_flags(cli.quiet, cli.verbose));
     let result = match &cli.command {

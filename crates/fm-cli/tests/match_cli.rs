@@ -366,7 +366,7 @@ fn a_small_mesh_lowers_the_basis_size_and_says_so() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(
-        stderr.contains("warning: the source has only 66 vertices"),
+        stderr.contains("fm match: the source has only 66 vertices"),
         "{stderr}"
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

@@ -15,6 +15,9 @@
 //! - [`viz`]: colours that follow a map, fields carried along it, headless
 //!   pictures of a pair and plots of errors.
 //!
+//! Pictures of maps and errors (colours, rendering, charts) are drawn by the
+//! `fm-viz` crate from the plain arrays computed here.
+//!
 //! Conventions: SRC is the source, TGT the target; `p2p_12` has n_src
 //! entries (the TGT vertex of each SRC vertex, `fm match`'s
 //! `src_to_tgt.txt`), `p2p_21` n_tgt entries. Metrics take the shapes as
@@ -44,7 +47,6 @@ pub mod landmarks;
 pub mod metrics;
 pub mod report;
 pub mod tables;
-pub mod viz;
 
 pub use error::EvalError;
 pub use fm_mesh::geodesic::GeodesicMethod;

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use fm_match::init::{self, DeriveMissing, LandmarkInitOptions};
-use fm_match::{solve, InitialMaps, MatchError, Shape, ShapeOptions, SolverConfig};
+use fm_match::{solve, InitialMaps, MatchError, Shape, ShapeOptions};
 use fm_mesh::{TriMesh, VertexMapError};
 
 fn creature() -> TriMesh {

@@ -347,5 +347,5 @@ fn the_output_folder_reads_back_as_the_outcome() {
     assert_eq!(summary["init_kind"], "landmarks");
     assert_eq!(summary["vertices"]["source"], 2636);
     assert_eq!(summary["k_schedule"], serde_json::json!([10, 15, 20]));
-    assert!(summary.get("warnings").is_none());
+    assert_eq!(summary["warnings"], serde_json::json!([]));
 }

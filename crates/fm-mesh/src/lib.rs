@@ -11,7 +11,11 @@
 //!   and the functional-map matrices;
 //! - [`report`]: what is unusual about a valid mesh (components, boundaries,
 //!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
-//!   clean-up (unreferenced vertices, largest component, centering, unit area);
+//!   clean-up (welding coincident vertices, collapsed and duplicate faces,
+//!   unreferenced vertices, largest component, centering, unit area);
+//! - [`damage`]: damaged copies of clean meshes (collapsed faces, holes,
+//!   noise, non-manifold fins, slivers, unwelded seams, debris, extreme
+//!   coordinates) with their correspondence to the clean vertices, for tests;
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
 //! - [`intrinsic_mesh`]: a triangulation known by its edge lengths, the one
@@ -19,9 +23,12 @@
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
 //!   geometry, for tests, examples and benches;
+//! - [`subdivide`]: midpoint subdivision (1 -> 4 triangles, original vertex
+//!   ids first), to build large meshes whose ground truth is the input's;
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
 //!   to faer, which computes inside.
 
+pub mod damage;
 mod error;
 pub mod geodesic;
 pub mod geometry;
@@ -33,6 +40,8 @@ mod mesh;
 pub mod preprocess;
 pub mod primitives;
 pub mod report;
+mod spatial;
+pub mod subdivide;
 pub mod topology;
 pub mod vertex_map;
 

@@ -1,5 +1,6 @@
 //! [`Shape`]: the one shape type of matching and evaluation. A user's mesh,
-//! its recorded preprocessing (unreferenced vertices dropped, centered, unit
+//! its recorded preprocessing (coincident vertices welded, collapsed and
+//! duplicate faces, unreferenced vertices and debris dropped, centered, unit
 //! area) and every quantity computed from the processed mesh on first
 //! request and cached: the Laplacian (of the kind chosen at construction),
 //! the spectral basis (grown when a larger one is asked for), the cotan
@@ -24,11 +25,13 @@ use std::time::Instant;
 /// How a [`Shape`] is built and what its quantities are computed with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShapeOptions {
-    /// The Laplacian of [`Shape::laplacian`] and of the basis: cotangent
-    /// (default) or intrinsic Delaunay.
+    /// The Laplacian of [`Shape::laplacian`] and of the basis:
+    /// intrinsic Delaunay (default: robust on damaged and poorly
+    /// triangulated meshes, see `docs/robustness.md`) or cotangent.
     pub laplacian: LaplacianKind,
-    /// The clean-up before anything is computed (default: drop unreferenced
-    /// vertices, center, scale to unit area).
+    /// The clean-up before anything is computed (default: weld coincident
+    /// vertices, drop collapsed and duplicate faces, unreferenced vertices
+    /// and debris, center, scale to unit area).
     pub preprocess: PreprocessOptions,
     /// Eigensolver parameters of [`Shape::basis`].
     pub eigen: EigenOptions,
@@ -37,7 +40,7 @@ pub struct ShapeOptions {
 impl Default for ShapeOptions {
     fn default() -> Self {
         ShapeOptions {
-            laplacian: LaplacianKind::Cotan,
+            laplacian: LaplacianKind::Intrinsic,
             preprocess: PreprocessOptions::default(),
             eigen: EigenOptions::default(),
         }
@@ -388,11 +391,11 @@ mod tests {
 
     #[test]
     fn quantities_are_computed_once_and_the_basis_grows() {
-        let shape = Shape::new(
-            primitives::uv_sphere(8, 12).unwrap(),
-            &ShapeOptions::default(),
-        )
-        .unwrap();
+        let cotan = ShapeOptions {
+            laplacian: LaplacianKind::Cotan,
+            ..ShapeOptions::default()
+        };
+        let shape = Shape::new(primitives::uv_sphere(8, 12).unwrap(), &cotan).unwrap();
         assert!(shape.computed_basis().is_none());
         let small = shape.basis(6).unwrap();
         assert_eq!(small.k(), 6);
@@ -409,8 +412,20 @@ mod tests {
             shape.laplacian().unwrap(),
             shape.laplacian().unwrap()
         ));
-        // Cotan shapes reuse their Laplacian as the metrics' stiffness.
+        // Cotan shapes reuse their Laplacian as the metrics' stiffness;
+        // intrinsic ones compute the cotan one apart.
         assert!(std::ptr::eq(shape.cotan(), shape.laplacian().unwrap()));
+        let intrinsic = Shape::new(
+            primitives::uv_sphere(8, 12).unwrap(),
+            &ShapeOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(intrinsic.laplacian_kind(), LaplacianKind::Intrinsic);
+        assert!(!std::ptr::eq(
+            intrinsic.cotan(),
+            intrinsic.laplacian().unwrap()
+        ));
+        assert_eq!(intrinsic.cotan().mass, shape.laplacian().unwrap().mass);
         assert!((shape.area() - 1.0).abs() < 1e-12);
         assert!(shape.basis(0).is_err());
         assert!(shape.basis(shape.n_vertices() + 1).is_err());

@@ -4,8 +4,8 @@
 
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_eval::viz::{self, View};
 use fm_mesh::io::{ids, IdBase};
+use fm_viz::{self as viz, View};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `fm render`.

@@ -268,8 +268,18 @@ fn start_prepared(
     progress: &mut dyn Progress,
 ) -> Result<Start, MatchError> {
     let [shape_1, shape_2] = shapes;
+    // What preprocessing repaired (welds, dropped faces, debris), then what
+    // the match lowers.
+    let mut warnings: Vec<String> = Vec::new();
+    for (role, shape, name) in [
+        ("source", &shape_1, &named.names[0]),
+        ("target", &shape_2, &named.names[1]),
+    ] {
+        let repaired = shape.preprocessed().warnings();
+        warnings.extend(repaired.into_iter().map(|w| format!("{role} {name}: {w}")));
+    }
     let (k, warning) = fit_to_meshes(options.n_eigen, shape_1.n_vertices(), shape_2.n_vertices());
-    let mut warnings: Vec<String> = warning.into_iter().collect();
+    warnings.extend(warning);
     let (basis_1, basis_2) = rayon::join(|| shape_1.basis(k), || shape_2.basis(k));
     basis_1.map_err(|e| named.error(e, 0))?;
     basis_2.map_err(|e| named.error(e, 1))?;

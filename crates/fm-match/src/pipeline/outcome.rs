@@ -62,8 +62,9 @@ pub struct MatchOutcome {
     /// The basis size K that was used.
     pub n_eigen: usize,
     pub timings: Timings,
-    /// What the match changed on its own (a lowered K...), one sentence
-    /// each; empty in a normal run.
+    /// What preprocessing repaired (`source NAME: welded ...`) and what
+    /// the match lowered on its own (K, the schedule), one sentence each;
+    /// empty for clean meshes of the usual sizes.
     pub warnings: Vec<String>,
 }
 
@@ -86,7 +87,7 @@ impl MatchOutcome {
 
     /// The summary of the match as `fm match` writes it to `summary.json`:
     /// preset, every parameter, vertex counts, seconds per stage,
-    /// per-iteration energies, and `warnings` when there are any. The keys
+    /// per-iteration energies and the `warnings`. The keys
     /// only a caller can fill are present with neutral values: `metrics`
     /// (null), `outputs` (empty), `seconds.write`, `seconds.eval` (0) and
     /// `seconds.total` (the sum of the stages).
@@ -96,7 +97,7 @@ impl MatchOutcome {
         let k = self.result.c_12.nrows();
         let (n_src, n_tgt) = (s1.n_original(), s2.n_original());
         let t = &self.timings;
-        let mut summary = json!({
+        json!({
             "command": "match",
             "source": self.source_name,
             "target": self.target_name,
@@ -136,12 +137,9 @@ impl MatchOutcome {
             },
             "metrics": Value::Null,
             "iterations": self.result.iterations.iter().map(iteration_json).collect::<Vec<_>>(),
+            "warnings": self.warnings,
             "outputs": Vec::<String>::new(),
-        });
-        if !self.warnings.is_empty() {
-            summary["warnings"] = json!(self.warnings);
-        }
-        summary
+        })
     }
 
     /// Write the maps into `dir` (created if needed), each file atomically:

@@ -46,7 +46,7 @@ pub struct MatchOptions {
     /// The solver configuration (a preset with overrides, already
     /// resolved: see [`resolve_config`]).
     pub config: SolverConfig,
-    /// The Laplacian of both shapes (default cotan).
+    /// The Laplacian of both shapes (default intrinsic Delaunay).
     pub laplacian: LaplacianKind,
     /// The basis size K of both shapes (default 200, as the reference).
     /// Every k of the schedule must fit in it; it is lowered (with a
@@ -66,7 +66,7 @@ impl Default for MatchOptions {
     fn default() -> Self {
         MatchOptions {
             config: SolverConfig::preset(DEFAULT_PRESET).expect("the default preset exists"),
-            laplacian: LaplacianKind::Cotan,
+            laplacian: LaplacianKind::Intrinsic,
             n_eigen: 200,
             threads: None,
             preprocess: PreprocessOptions::default(),

@@ -14,10 +14,10 @@ use text::{nearest_landmark_labels, progress, text_report, DemoProgress};
 use crate::cmd::render::viz_error;
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_eval::viz::{self, View};
 use fm_eval::{report, GroundTruth, MetricOptions};
 use fm_match::{InitMethod, MatchOptions, MatchRequest, Matcher, MeshSource, SolverConfig};
 use fm_mesh::io::{ids, IdBase};
+use fm_viz::{self as viz, View};
 use std::path::PathBuf;
 use std::time::Instant;
 

@@ -88,8 +88,8 @@ pub struct MatchArgs {
     /// TOML file overriding preset parameters (unknown keys are errors).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Laplacian discretization: cotan or intrinsic.
-    #[arg(long, default_value = "cotan")]
+    /// Laplacian discretization: intrinsic or cotan.
+    #[arg(long, default_value = "intrinsic")]
     pub laplacian: LaplacianKind,
     /// Size K of each shape's spectral basis (every k of the preset's schedule must fit; lowered,
     /// with the schedule and a warning, for meshes with fewer vertices).

@@ -56,7 +56,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let init = inputs::init_method(args, n_src, n_tgt)?;
     let ground_truth = args.gt.load(n_src, n_tgt)?;
     let views = match &args.render {
-        Some(_) => fm_eval::viz::View::parse_list(&args.views).map_err(viz_error)?,
+        Some(_) => fm_viz::View::parse_list(&args.views).map_err(viz_error)?,
         None => Vec::new(),
     };
 
@@ -98,7 +98,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         outcome.timings.solve
     ));
     for warning in &outcome.warnings {
-        output::note(&format!("fm match: warning: {warning}"));
+        output::note(&format!("fm match: {warning}"));
     }
 
     // 4. Results in original ids.
@@ -171,10 +171,10 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
 fn write_pictures(
     args: &MatchArgs,
     outcome: &MatchOutcome,
-    views: &[fm_eval::viz::View],
+    views: &[fm_viz::View],
 ) -> Result<Vec<PathBuf>, CliError> {
     let (mesh_1, mesh_2) = (outcome.source.original(), outcome.target.original());
-    let (src_colors, tgt_colors) = fm_eval::viz::colors::pair_colors(
+    let (src_colors, tgt_colors) = fm_viz::colors::pair_colors(
         mesh_1,
         mesh_2,
         outcome.src_to_tgt.as_slice(),
@@ -183,13 +183,12 @@ fn write_pictures(
     .map_err(viz_error)?;
     let mut written = Vec::new();
     if let (true, Some(dir)) = (args.colors, &args.out) {
-        let (a, b) =
-            fm_eval::viz::write_colored_pair(dir, mesh_1, &src_colors, mesh_2, &tgt_colors)
-                .map_err(viz_error)?;
+        let (a, b) = fm_viz::write_colored_pair(dir, mesh_1, &src_colors, mesh_2, &tgt_colors)
+            .map_err(viz_error)?;
         written.extend([a, b]);
     }
     if let Some(png) = &args.render {
-        let image = fm_eval::viz::render_pair(
+        let image = fm_viz::render_pair(
             mesh_1,
             &src_colors,
             mesh_2,
@@ -199,7 +198,7 @@ fn write_pictures(
             600 * views.len() as u32,
         )
         .map_err(viz_error)?;
-        fm_eval::viz::write_png(png, &image).map_err(viz_error)?;
+        fm_viz::write_png(png, &image).map_err(viz_error)?;
         written.push(png.clone());
     }
     Ok(written)
