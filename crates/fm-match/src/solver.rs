@@ -102,8 +102,7 @@ fn update_fmaps(
     fmap: &FmapConfig,
     one_way: bool,
     parallel: bool,
-    p2p_21: &[usize],
-    p2p_12: &[usize],
+    (p2p_12, p2p_21): (&[usize], &[usize]),
     (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
     (mass_1, mass_2): (&[f64], &[f64]),
 ) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
@@ -376,8 +375,7 @@ pub fn solve(
                 &config.fmap,
                 one_way,
                 parallel,
-                &p2p_21,
-                &p2p_12,
+                (&p2p_12, &p2p_21),
                 (phi_1, phi_2),
                 (mass_1, mass_2),
             )?;

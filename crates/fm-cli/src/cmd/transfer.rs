@@ -231,12 +231,8 @@ fn read_field(path: &Path, n_rows: usize, kind: &str) -> Result<Field, CliError>
     let mut all_integers = true;
     let mut n_cols = None;
     let mut n_read = 0;
-    for (index, content) in text.lines().enumerate() {
-        let line = index + 1;
-        let content = content.trim();
-        if content.is_empty() || content.starts_with('#') {
-            continue;
-        }
+    // The comment rule of every id file (`#` to the end of the line).
+    for (line, content) in fm_mesh::io::ids::data_lines(&text) {
         let tokens: Vec<&str> = content.split_whitespace().collect();
         match n_cols {
             None => n_cols = Some(tokens.len()),

@@ -280,20 +280,17 @@ pub fn read_pairs_file(path: &Path) -> Result<Vec<PairLine>, EvalError> {
         }
     })?;
     let mut out = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let content = raw.trim();
-        if content.is_empty() || content.starts_with('#') {
-            continue;
-        }
+    // The comment rule of every id file (`#` to the end of the line).
+    for (line, content) in fm_mesh::io::ids::data_lines(&text) {
         let fields: Vec<&str> = content.split_whitespace().collect();
         if fields.len() != 2 {
             return Err(EvalError::Parse {
                 path: path.to_path_buf(),
-                line: i + 1,
+                line,
                 message: format!("expected two shape names \"SOURCE TARGET\", found '{content}'"),
             });
         }
-        out.push((i + 1, (fields[0].to_string(), fields[1].to_string())));
+        out.push((line, (fields[0].to_string(), fields[1].to_string())));
     }
     Ok(out)
 }

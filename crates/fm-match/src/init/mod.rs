@@ -171,31 +171,12 @@ pub fn from_landmarks(
     landmarks: &[(usize, usize)],
     opts: &LandmarkInitOptions,
 ) -> Result<InitialMaps, MatchError> {
-    for (pair, &(v1, v2)) in landmarks.iter().enumerate() {
-        for (shape, vertex, n_vertices) in [
-            ("source", v1, shape_1.n_vertices()),
-            ("target", v2, shape_2.n_vertices()),
-        ] {
-            if vertex >= n_vertices {
-                return Err(MatchError::LandmarkOutOfRange {
-                    pair,
-                    shape,
-                    vertex,
-                    n_vertices,
-                });
-            }
-        }
-    }
-    let mut distinct = landmarks.to_vec();
-    distinct.sort_unstable();
-    distinct.dedup();
-    let needed = opts.min_landmarks.max(1);
-    if distinct.len() < needed {
-        return Err(MatchError::TooFewLandmarks {
-            given: distinct.len(),
-            needed,
-        });
-    }
+    check_landmarks(
+        landmarks,
+        shape_1.n_vertices(),
+        shape_2.n_vertices(),
+        opts.min_landmarks,
+    )?;
     // Keep the user's order (the descriptor columns follow it), without repeats.
     let mut seen = std::collections::HashSet::new();
     let ordered: Vec<(usize, usize)> = landmarks
@@ -210,6 +191,40 @@ pub fn from_landmarks(
         || fit_fmap(shape_2, shape_1, Some((&l2, &l1)), &opts.fit),
     );
     maps_from_fmaps(shape_1, shape_2, &c_12?, &c_21?)
+}
+
+/// Check landmark pairs `(S1 vertex, S2 vertex)` against shapes of `n_1`
+/// and `n_2` vertices (an id out of range names the pair), and that at
+/// least `min_landmarks` (and 1) of them are distinct.
+pub fn check_landmarks(
+    landmarks: &[(usize, usize)],
+    n_1: usize,
+    n_2: usize,
+    min_landmarks: usize,
+) -> Result<(), MatchError> {
+    for (pair, &(v1, v2)) in landmarks.iter().enumerate() {
+        for (shape, vertex, n_vertices) in [("source", v1, n_1), ("target", v2, n_2)] {
+            if vertex >= n_vertices {
+                return Err(MatchError::LandmarkOutOfRange {
+                    pair,
+                    shape,
+                    vertex,
+                    n_vertices,
+                });
+            }
+        }
+    }
+    let mut distinct = landmarks.to_vec();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let needed = min_landmarks.max(1);
+    if distinct.len() < needed {
+        return Err(MatchError::TooFewLandmarks {
+            given: distinct.len(),
+            needed,
+        });
+    }
+    Ok(())
 }
 
 /// The initial maps from whole-shape descriptors only (no landmarks): the

@@ -76,30 +76,7 @@ impl InitMethod {
     pub fn check(&self, n_src: usize, n_tgt: usize) -> Result<(), MatchError> {
         match self {
             InitMethod::Landmarks { pairs, options } => {
-                for (pair, &(a, b)) in pairs.iter().enumerate() {
-                    for (shape, vertex, n_vertices) in [("source", a, n_src), ("target", b, n_tgt)]
-                    {
-                        if vertex >= n_vertices {
-                            return Err(MatchError::LandmarkOutOfRange {
-                                pair,
-                                shape,
-                                vertex,
-                                n_vertices,
-                            });
-                        }
-                    }
-                }
-                let mut distinct = pairs.clone();
-                distinct.sort_unstable();
-                distinct.dedup();
-                let needed = options.min_landmarks.max(1);
-                if distinct.len() < needed {
-                    return Err(MatchError::TooFewLandmarks {
-                        given: distinct.len(),
-                        needed,
-                    });
-                }
-                Ok(())
+                init::check_landmarks(pairs, n_src, n_tgt, options.min_landmarks)
             }
             InitMethod::Wks(_) => Ok(()),
             InitMethod::Maps {

@@ -26,28 +26,20 @@ pub fn shape(mesh: TriMesh, n_eigen: usize) -> Shape {
     shape
 }
 
-/// A map file: one 0-based id per line.
+/// A map file: one 0-based id per line (any count, ids unchecked).
 pub fn read_map(path: &str) -> Vec<usize> {
-    std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{path}: {e}"))
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.trim().parse().unwrap())
+    fm_mesh::io::ids::read_column(Path::new(path))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_iter()
+        .map(|(_, id)| usize::try_from(id).unwrap())
         .collect()
 }
 
-/// Landmark pairs "i j" (0-based), comments allowed.
+/// Landmark pairs "i j" (0-based, ids unchecked).
 pub fn read_landmarks(path: &str) -> Vec<(usize, usize)> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.split('#').next().unwrap().trim())
-        .filter(|l| !l.is_empty())
-        .map(|l| {
-            let v: Vec<usize> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-            (v[0], v[1])
-        })
-        .collect()
+    let any = usize::MAX;
+    fm_mesh::io::ids::read_pairs(Path::new(path), fm_mesh::io::IdBase::Zero, any, any)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// A fixed pseudo-random permutation of 0..n.
