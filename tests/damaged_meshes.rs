@@ -10,12 +10,13 @@
 //! with `cargo test --release --test damaged_meshes -- --ignored`.
 
 use fmkit::eval::landmarks::farthest_point_landmarks;
-use fmkit::eval::{evaluate, EvalShape, GroundTruth, MetricOptions};
-use fmkit::matching::{init, solve, Shape, ShapeOptions, SolverConfig};
+use fmkit::eval::{evaluate, GroundTruth, MetricOptions};
+use fmkit::matching::{InitMethod, MatchOptions, Matcher, NoProgress, Shape, SolverConfig};
 use fmkit::mesh::damage::{damage, Damage, Damaged};
 use fmkit::mesh::io::read_mesh;
 use fmkit::mesh::{LaplacianKind, TriMesh};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 fn data(rel: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
@@ -27,8 +28,8 @@ struct Pair {
     tgt: TriMesh,
     gt: GroundTruth,
     landmarks: Vec<(usize, usize)>,
-    eval_src: EvalShape,
-    eval_tgt: EvalShape,
+    eval_src: Shape,
+    eval_tgt: Shape,
 }
 
 fn pair() -> Pair {
@@ -52,7 +53,9 @@ fn load_pair(dataset: &str, a: &str, b: &str) -> Pair {
     let stride = gt.len().div_ceil(500);
     let sample = gt.as_pairs().iter().copied().step_by(stride).collect();
     let gt = GroundTruth::from_pairs(sample, src.n_vertices(), tgt.n_vertices()).unwrap();
-    let (eval_src, eval_tgt) = (EvalShape::new(&src).unwrap(), EvalShape::new(&tgt).unwrap());
+    let opts = MatchOptions::default().shape_options();
+    let eval_src = Shape::new(src.clone(), &opts).unwrap();
+    let eval_tgt = Shape::new(tgt.clone(), &opts).unwrap();
     Pair {
         src,
         tgt,
@@ -88,57 +91,51 @@ impl Run {
 
     fn heavy() -> Run {
         Run {
-            n_eigen: ShapeOptions::default().n_eigen,
+            n_eigen: MatchOptions::default().n_eigen,
             config: SolverConfig::preset("dirichlet").unwrap(),
             laplacian: LaplacianKind::default(),
         }
     }
 
-    /// Match `pair.src` to `target` (the clean target or a damaged one,
-    /// with `landmarks` in its ids) and return the accuracy of both maps
-    /// expressed on the clean meshes.
-    fn options(&self) -> ShapeOptions {
-        ShapeOptions {
+    fn options(&self) -> MatchOptions {
+        MatchOptions {
             n_eigen: self.n_eigen,
             laplacian: self.laplacian,
-            ..ShapeOptions::default()
+            ..MatchOptions::with_config(self.config.clone())
         }
     }
 
-    fn accuracy(&self, pair: &Pair, s1: &Shape, target: &Damaged, start: Start) -> f64 {
-        let s2 = Shape::new(target.mesh.clone(), &self.options()).unwrap();
+    /// Match `pair.src` (its shape `s1`) to `target` (the clean target or a
+    /// damaged one, the landmarks moved to its ids) and return the accuracy
+    /// of both maps expressed on the clean meshes.
+    fn accuracy(&self, pair: &Pair, s1: &Arc<Shape>, target: &Damaged, start: Start) -> f64 {
+        let options = self.options();
+        let s2 = Arc::new(Shape::new(target.mesh.clone(), &options.shape_options()).unwrap());
         let init = match start {
-            Start::Landmarks => {
-                let marks: Vec<(usize, usize)> = pair
-                    .landmarks
+            Start::Landmarks => InitMethod::landmarks(
+                pair.landmarks
                     .iter()
-                    .map(|&(a, b)| {
-                        (
-                            s1.processed_vertex(a).unwrap(),
-                            s2.processed_vertex(target.damaged_of[b]).unwrap(),
-                        )
-                    })
-                    .collect();
-                init::from_landmarks(s1, &s2, &marks, &Default::default()).unwrap()
-            }
-            Start::Wks => init::from_wks(s1, &s2, &Default::default()).unwrap(),
+                    .map(|&(a, b)| (a, target.damaged_of[b]))
+                    .collect(),
+            ),
+            Start::Wks => InitMethod::wks(),
         };
-        let result = solve(s1, &s2, &init, &self.config, &mut |_| {}).unwrap();
+        let outcome = Matcher::match_shapes(s1, &s2, &init, &options, &mut NoProgress).unwrap();
+        let result = &outcome.result;
         assert!(result
             .c_12
             .iter()
             .chain(result.c_21.iter())
             .all(|x| x.is_finite()));
         // In the files' ids: one entry per vertex of each file as given.
-        let map_12 = s1.map_to_original(&result.p2p_12, &s2).unwrap();
-        let map_21 = s2.map_to_original(&result.p2p_21, s1).unwrap();
-        assert_eq!(map_12.len(), pair.src.n_vertices());
-        assert_eq!(map_21.len(), target.mesh.n_vertices());
-        assert!(map_12.iter().all(|&j| j < target.mesh.n_vertices()));
-        assert!(map_21.iter().all(|&i| i < pair.src.n_vertices()));
+        let (map_12, map_21) = (&outcome.src_to_tgt, &outcome.tgt_to_src);
+        assert_eq!(map_12.n_from(), pair.src.n_vertices());
+        assert_eq!(map_12.n_to(), target.mesh.n_vertices());
+        assert_eq!(map_21.n_from(), target.mesh.n_vertices());
+        assert_eq!(map_21.n_to(), pair.src.n_vertices());
         // On the clean meshes, where the ground truth lives.
-        let clean_12 = target.image_to_clean(&map_12);
-        let clean_21 = target.domain_to_clean(&map_21);
+        let clean_12 = target.image_to_clean(map_12.as_slice());
+        let clean_21 = target.domain_to_clean(map_21.as_slice());
         let opts = MetricOptions {
             curve_steps: 0,
             ..MetricOptions::default()
@@ -168,7 +165,7 @@ fn undamaged(mesh: &TriMesh) -> Damaged {
 
 fn check_every_kind(run: &Run, starts: &[Start]) {
     let pair = pair();
-    let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
+    let s1 = Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
     let mut failures = Vec::new();
     for &start in starts {
         let clean = run.accuracy(&pair, &s1, &undamaged(&pair.tgt), start);
@@ -241,7 +238,7 @@ fn laplacian_choice_measurement() {
             let mut sums: std::collections::BTreeMap<String, (f64, usize)> = Default::default();
             for (dataset, a, b) in &pairs {
                 let pair = load_pair(dataset, a, b);
-                let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
+                let s1 = Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
                 let target = match damage_kind {
                     Some(kind) => damage(&pair.tgt, kind, 2024).unwrap(),
                     None => undamaged(&pair.tgt),

@@ -10,6 +10,7 @@
 mod cmd;
 mod error;
 mod output;
+mod progress;
 mod signals;
 
 use clap::{Parser, Subcommand};

@@ -19,39 +19,27 @@ pub fn read(path: &str) -> TriMesh {
     fm_mesh::io::read_mesh(Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// A shape (cotan Laplacian) with its basis of `n_eigen` functions computed.
 pub fn shape(mesh: TriMesh, n_eigen: usize) -> Shape {
-    Shape::new(
-        mesh,
-        &ShapeOptions {
-            n_eigen,
-            ..Default::default()
-        },
-    )
-    .unwrap()
+    let shape = Shape::new(mesh, &ShapeOptions::default()).unwrap();
+    shape.basis(n_eigen).unwrap();
+    shape
 }
 
-/// A map file: one 0-based id per line.
+/// A map file: one 0-based id per line (any count, ids unchecked).
 pub fn read_map(path: &str) -> Vec<usize> {
-    std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{path}: {e}"))
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.trim().parse().unwrap())
+    fm_mesh::io::ids::read_column(Path::new(path))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_iter()
+        .map(|(_, id)| usize::try_from(id).unwrap())
         .collect()
 }
 
-/// Landmark pairs "i j" (0-based), comments allowed.
+/// Landmark pairs "i j" (0-based, ids unchecked).
 pub fn read_landmarks(path: &str) -> Vec<(usize, usize)> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.split('#').next().unwrap().trim())
-        .filter(|l| !l.is_empty())
-        .map(|l| {
-            let v: Vec<usize> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-            (v[0], v[1])
-        })
-        .collect()
+    let any = usize::MAX;
+    fm_mesh::io::ids::read_pairs(Path::new(path), fm_mesh::io::IdBase::Zero, any, any)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// A fixed pseudo-random permutation of 0..n.
@@ -107,7 +95,7 @@ pub fn agreement(a: &[usize], b: &[usize]) -> f64 {
 /// `Y = X_2[p2p_12]` (W_1 the source's stiffness, X_2 target coordinates).
 pub fn dirichlet_energy(shape_1: &Shape, shape_2: &Shape, p2p_12: &[usize]) -> f64 {
     let x2 = shape_2.points();
-    let w = &shape_1.laplacian.stiffness;
+    let w = &shape_1.laplacian().unwrap().stiffness;
     let mut e = 0.0;
     for (col, column) in w.outer_iterator().enumerate() {
         for (row, &value) in column.iter() {
@@ -124,7 +112,7 @@ pub fn coverage(shape_2: &Shape, p2p_12: &[usize]) -> f64 {
     for &j in p2p_12 {
         hit[j] = true;
     }
-    let mass = shape_2.mass();
+    let mass = shape_2.mass().unwrap();
     let total: f64 = mass.iter().sum();
     100.0
         * hit

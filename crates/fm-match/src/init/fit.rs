@@ -1,394 +1,15 @@
-//! Initial pointwise maps, both directions (ALGORITHM.md section 6):
-//!
-//! - [`from_landmarks`]: the paper's default: a small (5 x 5) functional map
-//!   fitted from whole-shape and landmark-localized WKS descriptors by
-//!   descriptor preservation, Laplacian commutativity and descriptor
-//!   commutativity (pyFM's `FunctionalMapping.fit`: its energy, its fixed
-//!   first column and its L-BFGS-B stopping point, see [`FitSolver`]), then
-//!   each pointwise map by the orthogonal-coupling nearest neighbour;
-//! - [`from_wks`]: the same fit without landmarks, with a larger map;
-//! - [`from_map`]: a user's map, the missing direction derived;
-//! - [`gt_blur`]: for evaluation only, the ground truth through a k x k
-//!   functional map.
-//!
-//! All vertex ids here are processed ids of the [`Shape`]s.
+//! The descriptor fit of the initial functional map (pyFM's
+//! `FunctionalMapping.fit`): the descriptors, the energy of
+//! [`super::FitOptions`] and its two minimizers (pyFM's L-BFGS-B, and the
+//! exact minimizer of the quadratic).
 
+use super::{bases, DescriptorKind, FitOptions, FitSolver};
 use crate::lbfgs::{self, LbfgsOptions};
-use crate::shape::{check_map, Shape};
 use crate::MatchError;
 use faer::linalg::solvers::Solve;
 use fm_spectral::descriptors::{hks_auto, hks_landmarks_auto, wks_auto, wks_landmarks_auto};
-use fm_spectral::knn::nearest_neighbors_3d;
-use fm_spectral::maps::{fmap_from_p2p, p2p_from_fmap};
+use fm_spectral::Shape;
 use ndarray::{s, Array2, ArrayView2, Axis};
-
-/// Pointwise maps in both directions between S1 (source) and S2 (target).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct InitialMaps {
-    /// n1 entries: for each vertex of S1, its vertex on S2.
-    pub p2p_12: Vec<usize>,
-    /// n2 entries: for each vertex of S2, its vertex on S1.
-    pub p2p_21: Vec<usize>,
-}
-
-/// Which spectral descriptor the fits use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DescriptorKind {
-    /// Wave kernel signature (pyFM's `auto_WKS`, scaled).
-    Wks,
-    /// Heat kernel signature (pyFM's `auto_HKS`, scaled).
-    Hks,
-}
-
-/// The descriptor-based functional-map fit (pyFM `FunctionalMapping`:
-/// `preprocess` then `fit`). The energy, for C (k x k), is
-///
-/// `w_descr/2 ||C D1 - D2||^2 + w_lap/2 sum_ij C_ij^2 (mu1_j - mu2_i)^2 / Z + w_dcomm/2 sum_d ||C O1_d - O2_d C||^2`,
-///
-/// with D the projected descriptors (k x p; each descriptor first divided by
-/// its area-weighted L2 norm), mu the eigenvalues, Z the sum of the squared
-/// eigenvalue differences, O_d = Phi^T A diag(d) Phi the multiplication
-/// operator of descriptor d in the basis. As in pyFM, the first column of C
-/// is not a variable: `C[:, 0] = (s sqrt(area_2 / area_1), 0, .., 0)` with
-/// `s = sign(phi1_0(0) phi2_0(0))`, the constant function to the constant
-/// function (with the basis' own signs).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct FitOptions {
-    /// Size k of the fitted map (k x k).
-    pub fmap_size: usize,
-    /// Number of eigenpairs the descriptors are computed from; `None` uses
-    /// `fmap_size`, as pyFM does (its descriptors use the first k1 pairs).
-    pub descriptor_k: Option<usize>,
-    /// WKS or HKS.
-    pub descriptor: DescriptorKind,
-    /// Scales (energies / times) per descriptor family.
-    pub n_descr: usize,
-    /// Keep every `subsample_step`-th descriptor column.
-    pub subsample_step: usize,
-    /// Weight of descriptor preservation.
-    pub w_descr: f64,
-    /// Weight of Laplacian commutativity.
-    pub w_lap: f64,
-    /// Weight of descriptor-operator commutativity.
-    pub w_dcomm: f64,
-    /// How the energy is minimized.
-    pub solver: FitSolver,
-}
-
-/// The minimizer of the [`FitOptions`] energy.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FitSolver {
-    /// pyFM's: L-BFGS-B (no bounds) from C = 0 but its fixed first column,
-    /// stopped by scipy's default tests (`LbfgsOptions::default()`). Those
-    /// stop short of the minimizer (|C - C*| ~ 1e-5), which moves ~0.1% of
-    /// the vertices of the pointwise maps; this reproduces the reference's
-    /// initial maps.
-    Lbfgs(LbfgsOptions),
-    /// The exact minimizer of the same (convex quadratic) energy, first
-    /// column fixed too: no tolerance to choose, independent of the start.
-    Exact,
-}
-
-impl Default for FitSolver {
-    fn default() -> Self {
-        FitSolver::Lbfgs(LbfgsOptions::default())
-    }
-}
-
-/// Options of [`from_landmarks`]; the defaults are the reference's
-/// initialization (WKS + landmark WKS, n_descr 100, subsample_step 5,
-/// w_descr 1, w_lap 1e-2, w_dcomm 1e-1, a 5 x 5 map, pyFM's L-BFGS-B).
-/// With shapes built on the intrinsic-Delaunay Laplacian (as the reference's
-/// `process(intrinsic=True)`), the maps equal the reference's initial maps on
-/// the shared FAUST_r and lion -> cat pairs; on the cotan Laplacian they
-/// differ on 0.1-0.2% of the FAUST_r vertices and much more on TOSCA and
-/// lion -> cat, where the 5 x 5 fit is ill-conditioned.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct LandmarkInitOptions {
-    /// The fit.
-    pub fit: FitOptions,
-    /// Fewer distinct landmark pairs than this is an error. Three is the
-    /// least that can fix the orientation of a symmetric shape.
-    pub min_landmarks: usize,
-}
-
-impl Default for LandmarkInitOptions {
-    fn default() -> Self {
-        LandmarkInitOptions {
-            fit: FitOptions {
-                fmap_size: 5,
-                descriptor_k: None,
-                descriptor: DescriptorKind::Wks,
-                n_descr: 100,
-                subsample_step: 5,
-                w_descr: 1.0,
-                w_lap: 1e-2,
-                w_dcomm: 1e-1,
-                solver: FitSolver::default(),
-            },
-            min_landmarks: 3,
-        }
-    }
-}
-
-/// Options of [`from_wks`]: pyFM's example fit (a 35 x 35 map; WKS,
-/// n_descr 100, subsample_step 5, w_descr 1, w_lap 1e-2, w_dcomm 1e-1).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct WksInitOptions {
-    /// The fit.
-    pub fit: FitOptions,
-}
-
-impl Default for WksInitOptions {
-    fn default() -> Self {
-        WksInitOptions {
-            fit: FitOptions {
-                fmap_size: 35,
-                ..LandmarkInitOptions::default().fit
-            },
-        }
-    }
-}
-
-/// The initial maps from landmark pairs.
-///
-/// `landmarks`: `(S1 vertex, S2 vertex)` pairs, processed ids. Fits C_12
-/// (k x k) from S1's descriptors to S2's, `p2p_21 = NN(Phi_1 C_12^T, Phi_2)`
-/// (n2 entries), and symmetrically C_21 with the roles swapped for
-/// `p2p_12` (n1 entries).
-///
-/// Errors: fewer than `opts.min_landmarks` distinct pairs, a vertex id out
-/// of range (naming the pair), a map size above a basis size.
-pub fn from_landmarks(
-    shape_1: &Shape,
-    shape_2: &Shape,
-    landmarks: &[(usize, usize)],
-    opts: &LandmarkInitOptions,
-) -> Result<InitialMaps, MatchError> {
-    for (pair, &(v1, v2)) in landmarks.iter().enumerate() {
-        for (shape, vertex, n_vertices) in [
-            ("source", v1, shape_1.n_vertices()),
-            ("target", v2, shape_2.n_vertices()),
-        ] {
-            if vertex >= n_vertices {
-                return Err(MatchError::LandmarkOutOfRange {
-                    pair,
-                    shape,
-                    vertex,
-                    n_vertices,
-                });
-            }
-        }
-    }
-    let mut distinct = landmarks.to_vec();
-    distinct.sort_unstable();
-    distinct.dedup();
-    let needed = opts.min_landmarks.max(1);
-    if distinct.len() < needed {
-        return Err(MatchError::TooFewLandmarks {
-            given: distinct.len(),
-            needed,
-        });
-    }
-    // Keep the user's order (the descriptor columns follow it), without repeats.
-    let mut seen = std::collections::HashSet::new();
-    let ordered: Vec<(usize, usize)> = landmarks
-        .iter()
-        .copied()
-        .filter(|p| seen.insert(*p))
-        .collect();
-    let l1: Vec<usize> = ordered.iter().map(|p| p.0).collect();
-    let l2: Vec<usize> = ordered.iter().map(|p| p.1).collect();
-    let (c_12, c_21) = rayon::join(
-        || fit_fmap(shape_1, shape_2, Some((&l1, &l2)), &opts.fit),
-        || fit_fmap(shape_2, shape_1, Some((&l2, &l1)), &opts.fit),
-    );
-    maps_from_fmaps(shape_1, shape_2, &c_12?, &c_21?)
-}
-
-/// The initial maps from whole-shape descriptors only (no landmarks): the
-/// fit of [`from_landmarks`] with a larger map. Weak on non-isometric pairs
-/// (the seed's Table 5).
-pub fn from_wks(
-    shape_1: &Shape,
-    shape_2: &Shape,
-    opts: &WksInitOptions,
-) -> Result<InitialMaps, MatchError> {
-    let (c_12, c_21) = rayon::join(
-        || fit_fmap(shape_1, shape_2, None, &opts.fit),
-        || fit_fmap(shape_2, shape_1, None, &opts.fit),
-    );
-    maps_from_fmaps(shape_1, shape_2, &c_12?, &c_21?)
-}
-
-/// How [`from_map`] derives a direction the user did not give.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DeriveMissing {
-    /// Nearest image in 3-D: for a missing `p2p_21`, each vertex j of S2
-    /// takes the vertex i of S1 whose image `X_2[p2p_12[i]]` is nearest to
-    /// `X_2[j]` (the exact inverse where the given map is onto; ties to the
-    /// smallest i).
-    NearestImage,
-    /// Spectral: from the k x k functional map of the given map, the
-    /// bijectivity nearest neighbour: for a missing `p2p_21`,
-    /// `C_21 = Phi_1^T A_1 Pi_12 Phi_2` and `p2p_21 = NN(Phi_1 C_21, Phi_2)`.
-    Spectral { k: usize },
-}
-
-/// The initial maps from a user's map in one or both directions.
-///
-/// `p2p_12`: n1 entries (vertex of S2 for each vertex of S1); `p2p_21`: n2
-/// entries (vertex of S1 for each vertex of S2); processed ids. A missing
-/// direction is derived from the other as `derive` says.
-///
-/// Errors: neither map given, a wrong length or an id out of range (naming
-/// the map and the entry), a spectral k above a basis size.
-pub fn from_map(
-    shape_1: &Shape,
-    shape_2: &Shape,
-    p2p_12: Option<&[usize]>,
-    p2p_21: Option<&[usize]>,
-    derive: DeriveMissing,
-) -> Result<InitialMaps, MatchError> {
-    let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
-    if let Some(m) = p2p_12 {
-        check_map("p2p_12 (source to target)", m, n1, n2)?;
-    }
-    if let Some(m) = p2p_21 {
-        check_map("p2p_21 (target to source)", m, n2, n1)?;
-    }
-    match (p2p_12, p2p_21) {
-        (Some(a), Some(b)) => Ok(InitialMaps {
-            p2p_12: a.to_vec(),
-            p2p_21: b.to_vec(),
-        }),
-        (Some(a), None) => Ok(InitialMaps {
-            p2p_21: derive_inverse(shape_1, shape_2, a, derive)?,
-            p2p_12: a.to_vec(),
-        }),
-        (None, Some(b)) => Ok(InitialMaps {
-            p2p_12: derive_inverse(shape_2, shape_1, b, derive)?,
-            p2p_21: b.to_vec(),
-        }),
-        (None, None) => Err(MatchError::InvalidArgument(
-            "from_map: give at least one of p2p_12 and p2p_21".into(),
-        )),
-    }
-}
-
-/// The ground truth blurred through a k x k functional map (evaluation
-/// only, the reference's "gt-blur-k").
-///
-/// `gt_p2p_21`: n2 entries; `gt_p2p_12`: n1 entries (processed ids); at least
-/// one. `C_12` from `gt_p2p_21` gives `p2p_21 = NN(Phi_1 C_12^T, Phi_2)`,
-/// `C_21` from `gt_p2p_12` gives `p2p_12`; a missing direction uses the
-/// transpose of the other's functional map.
-pub fn gt_blur(
-    shape_1: &Shape,
-    shape_2: &Shape,
-    gt_p2p_21: Option<&[usize]>,
-    gt_p2p_12: Option<&[usize]>,
-    k: usize,
-) -> Result<InitialMaps, MatchError> {
-    let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
-    check_k(shape_1, shape_2, k)?;
-    let phi_1 = shape_1.basis.truncated(k)?;
-    let phi_2 = shape_2.basis.truncated(k)?;
-    let c_12 = match gt_p2p_21 {
-        Some(m) => {
-            check_map("gt_p2p_21", m, n2, n1)?;
-            Some(fmap_from_p2p(m, phi_1, phi_2, shape_2.mass())?)
-        }
-        None => None,
-    };
-    let c_21 = match gt_p2p_12 {
-        Some(m) => {
-            check_map("gt_p2p_12", m, n1, n2)?;
-            Some(fmap_from_p2p(m, phi_2, phi_1, shape_1.mass())?)
-        }
-        None => None,
-    };
-    let (c_12, c_21) = match (c_12, c_21) {
-        (Some(a), Some(b)) => (a, b),
-        (Some(a), None) => {
-            let b = a.t().to_owned();
-            (a, b)
-        }
-        (None, Some(b)) => (b.t().to_owned(), b),
-        (None, None) => {
-            return Err(MatchError::InvalidArgument(
-                "gt_blur: give at least one ground-truth direction".into(),
-            ))
-        }
-    };
-    maps_from_fmaps(shape_1, shape_2, &c_12, &c_21)
-}
-
-fn check_k(shape_1: &Shape, shape_2: &Shape, k: usize) -> Result<(), MatchError> {
-    if k == 0 {
-        return Err(MatchError::InvalidArgument(
-            "the functional map size k must be at least 1".into(),
-        ));
-    }
-    for (shape, which) in [(shape_1, " of the source"), (shape_2, " of the target")] {
-        if k > shape.basis_size() {
-            return Err(MatchError::BasisTooSmall {
-                k,
-                basis_k: shape.basis_size(),
-                which: which.into(),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// `p2p_21` from C_12 and `p2p_12` from C_21, both by the orthogonal-coupling
-/// nearest neighbour.
-fn maps_from_fmaps(
-    shape_1: &Shape,
-    shape_2: &Shape,
-    c_12: &Array2<f64>,
-    c_21: &Array2<f64>,
-) -> Result<InitialMaps, MatchError> {
-    let phi_1 = shape_1.basis.vectors.view();
-    let phi_2 = shape_2.basis.vectors.view();
-    let (p2p_21, p2p_12) = rayon::join(
-        || p2p_from_fmap(c_12.view(), phi_1, phi_2),
-        || p2p_from_fmap(c_21.view(), phi_2, phi_1),
-    );
-    Ok(InitialMaps {
-        p2p_12: p2p_12?,
-        p2p_21: p2p_21?,
-    })
-}
-
-/// From `p2p_ab` (n_a entries into b), a map `p2p_ba` (n_b entries into a).
-fn derive_inverse(
-    shape_a: &Shape,
-    shape_b: &Shape,
-    p2p_ab: &[usize],
-    derive: DeriveMissing,
-) -> Result<Vec<usize>, MatchError> {
-    match derive {
-        DeriveMissing::NearestImage => {
-            let x_b = shape_b.mesh().vertices();
-            let images: Vec<[f64; 3]> = p2p_ab.iter().map(|&j| x_b[j]).collect();
-            Ok(nearest_neighbors_3d(&images, x_b)?)
-        }
-        DeriveMissing::Spectral { k } => {
-            check_k(shape_a, shape_b, k)?;
-            let phi_a = shape_a.basis.truncated(k)?;
-            let phi_b = shape_b.basis.truncated(k)?;
-            // C_ab = Phi_a^T A_a Pi_ab Phi_b (k x k) transfers functions from
-            // b to a; p2p_ba = NN(Phi_a C_ab, Phi_b) = p2p_from_fmap(C_ab^T).
-            let c_ab = fmap_from_p2p(p2p_ab, phi_b, phi_a, shape_a.mass())?;
-            Ok(p2p_from_fmap(c_ab.t(), phi_a, phi_b)?)
-        }
-    }
-}
 
 /// The descriptors of one shape for the fit (n x p, before normalization):
 /// whole-shape, then one group per landmark, pyFM's column order.
@@ -398,8 +19,9 @@ fn shape_descriptors(
     fit: &FitOptions,
     descriptor_k: usize,
 ) -> Result<Array2<f64>, MatchError> {
-    let evals = shape.basis.eigenvalues_truncated(descriptor_k)?;
-    let vecs = shape.basis.truncated(descriptor_k)?;
+    let basis = shape.basis(descriptor_k)?;
+    let evals = basis.eigenvalues_truncated(descriptor_k)?;
+    let vecs = basis.truncated(descriptor_k)?;
     let whole = match fit.descriptor {
         DescriptorKind::Wks => wks_auto(evals, vecs, fit.n_descr)?,
         DescriptorKind::Hks => hks_auto(evals, vecs, fit.n_descr)?,
@@ -660,7 +282,7 @@ fn conjugate_gradients(
 
 /// Fit C_12 (k x k) from the descriptors of `shape_1` to those of
 /// `shape_2`; `landmarks` = (ids on shape_1, ids on shape_2), same length.
-fn fit_fmap(
+pub(super) fn fit_fmap(
     shape_1: &Shape,
     shape_2: &Shape,
     landmarks: Option<(&[usize], &[usize])>,
@@ -680,9 +302,9 @@ fn fit_problem(
     fit: &FitOptions,
 ) -> Result<FitProblem, MatchError> {
     let k = fit.fmap_size;
-    check_k(shape_1, shape_2, k)?;
     let descriptor_k = fit.descriptor_k.unwrap_or(k);
-    check_k(shape_1, shape_2, descriptor_k)?;
+    let (basis_1, basis_2) = bases(shape_1, shape_2, k.max(descriptor_k))?;
+    let (mass_1, mass_2) = (shape_1.mass()?, shape_2.mass()?);
     if descriptor_k < 2 {
         return Err(MatchError::InvalidArgument(
             "descriptors need at least 2 eigenpairs (fmap_size or descriptor_k >= 2)".into(),
@@ -695,18 +317,18 @@ fn fit_problem(
     }
     let raw_1 = shape_descriptors(shape_1, landmarks.map(|l| l.0), fit, descriptor_k)?;
     let raw_2 = shape_descriptors(shape_2, landmarks.map(|l| l.1), fit, descriptor_k)?;
-    let (d1, d2) = normalize_descriptor_pair(raw_1, shape_1.mass(), raw_2, shape_2.mass());
+    let (d1, d2) = normalize_descriptor_pair(raw_1, mass_1, raw_2, mass_2);
     if d1.ncols() == 0 {
         return Err(MatchError::Spectral(fm_spectral::SpectralError::Numerical(
             "every descriptor vanishes; cannot fit an initial functional map".into(),
         )));
     }
-    let phi_1 = shape_1.basis.truncated(k)?;
-    let phi_2 = shape_2.basis.truncated(k)?;
-    let red_1 = shape_1.basis.project(d1.view(), shape_1.mass(), k)?;
-    let red_2 = shape_2.basis.project(d2.view(), shape_2.mass(), k)?;
-    let mu_1 = shape_1.basis.eigenvalues_truncated(k)?;
-    let mu_2 = shape_2.basis.eigenvalues_truncated(k)?;
+    let phi_1 = basis_1.truncated(k)?;
+    let phi_2 = basis_2.truncated(k)?;
+    let red_1 = basis_1.project(d1.view(), mass_1, k)?;
+    let red_2 = basis_2.project(d2.view(), mass_2, k)?;
+    let mu_1 = basis_1.eigenvalues_truncated(k)?;
+    let mu_2 = basis_2.eigenvalues_truncated(k)?;
     let mut ev_sqdiff = Array2::from_shape_fn((k, k), |(i, j)| (mu_1[j] - mu_2[i]).powi(2));
     let total = ev_sqdiff.sum();
     if total > 0.0 {
@@ -716,15 +338,15 @@ fn fit_problem(
         (0..d1.ncols())
             .map(|c| {
                 (
-                    multiplication_operator(phi_1, shape_1.mass(), d1.slice(s![.., c..c + 1])),
-                    multiplication_operator(phi_2, shape_2.mass(), d2.slice(s![.., c..c + 1])),
+                    multiplication_operator(phi_1, mass_1, d1.slice(s![.., c..c + 1])),
+                    multiplication_operator(phi_2, mass_2, d2.slice(s![.., c..c + 1])),
                 )
             })
             .collect()
     } else {
         Vec::new()
     };
-    let area = |shape: &Shape| shape.mass().iter().sum::<f64>();
+    let area = |mass: &[f64]| mass.iter().sum::<f64>();
     let sign = (phi_1[[0, 0]] * phi_2[[0, 0]]).signum();
     Ok(FitProblem {
         k,
@@ -735,7 +357,7 @@ fn fit_problem(
         d2: red_2,
         ev_sqdiff,
         ops,
-        c00: sign * (area(shape_2) / area(shape_1)).sqrt(),
+        c00: sign * (area(mass_2) / area(mass_1)).sqrt(),
     })
 }
 
