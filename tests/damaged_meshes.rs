@@ -238,7 +238,8 @@ fn laplacian_choice_measurement() {
             let mut sums: std::collections::BTreeMap<String, (f64, usize)> = Default::default();
             for (dataset, a, b) in &pairs {
                 let pair = load_pair(dataset, a, b);
-                let s1 = Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
+                let s1 =
+                    Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
                 let target = match damage_kind {
                     Some(kind) => damage(&pair.tgt, kind, 2024).unwrap(),
                     None => undamaged(&pair.tgt),

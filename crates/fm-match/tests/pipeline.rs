@@ -236,8 +236,10 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
         .count();
     assert!(kept as f64 >= 0.95 * n as f64, "{kept} of {n}");
     // Explicitly asking for more k than K is still an error.
-    let mut too_small = MatchOptions::default();
-    too_small.n_eigen = 30;
+    let too_small = MatchOptions {
+        n_eigen: 30,
+        ..MatchOptions::default()
+    };
     let e = Matcher::run(
         &MatchRequest {
             options: too_small,
