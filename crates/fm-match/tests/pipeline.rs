@@ -156,8 +156,13 @@ fn every_entry_gives_the_same_maps() {
     for other in [&from_shapes, &refined, &one_thread] {
         assert_eq!(other.src_to_tgt, from_run.src_to_tgt);
         assert_eq!(other.tgt_to_src, from_run.tgt_to_src);
-        assert_eq!(other.result.c_12, from_run.result.c_12);
         assert_eq!(other.initial, from_run.initial);
+        // The functional maps agree to rounding: faer's parallel products
+        // sum in an order that depends on the thread count.
+        let gap = (&other.result.c_12 - &from_run.result.c_12)
+            .iter()
+            .fold(0.0f64, |m, d| m.max(d.abs()));
+        assert!(gap < 1e-9, "C_12 differs by {gap:e}");
     }
     // The maps in original ids are the processed maps expressed back.
     let back = from_run
@@ -171,10 +176,10 @@ fn every_entry_gives_the_same_maps() {
     );
 }
 
-/// A small mesh without symmetries: an octahedron refined twice (66
-/// vertices), squashed.
+/// A small mesh without symmetries: an octahedron refined once (18
+/// vertices, below the default preset's top k = 60), squashed.
 fn blob() -> TriMesh {
-    let (vertices, faces) = fm_mesh::primitives::octasphere(2).unwrap().into_parts();
+    let (vertices, faces) = fm_mesh::primitives::octasphere(1).unwrap().into_parts();
     let squashed = vertices
         .iter()
         .map(|p| [1.3 * p[0] + 0.2 * p[1] * p[1], 0.9 * p[1], 0.7 * p[2]])
@@ -219,11 +224,11 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
     assert!(schedule.windows(2).all(|w| w[0] <= w[1]), "{schedule:?}");
     let warnings = outcome.warnings.join("\n");
     for needle in [
-        "lowered from 200 to 66",
-        "schedule of preset dirichlet",
-        "spectral derivation's k is lowered from 100",
+        format!("lowered from 200 to {n}"),
+        "schedule of preset dirichlet".to_string(),
+        "spectral derivation's k is lowered from 100".to_string(),
     ] {
-        assert!(warnings.contains(needle), "{needle} in {warnings}");
+        assert!(warnings.contains(&needle), "{needle} in {warnings}");
     }
     let summary = outcome.summary();
     assert_eq!(summary["n_eigen"], n);
