@@ -53,6 +53,8 @@ enum Command {
     Eval(cmd::eval::EvalArgs),
     /// Picture of a correspondence: source coloured by position, colours carried to the target, side by side (PNG).
     Render(cmd::render::RenderArgs),
+    /// Interactive viewer of a correspondence: one self-contained HTML page (WebGL, picking, errors).
+    View(cmd::view::ViewArgs),
     /// Carry a per-vertex field (scalars, UVs, segmentation labels) from the source to the target along a map.
     Transfer(cmd::transfer::TransferArgs),
     /// Run the whole pipeline on the bundled pair and write maps, coloured meshes, pictures and metrics.
@@ -68,6 +70,7 @@ fn main() {
         Command::Match(args) => cmd::match_cmd::run(args),
         Command::Eval(args) => cmd::eval::run(args),
         Command::Render(args) => cmd::render::run(args),
+        Command::View(args) => cmd::view::run(args),
         Command::Transfer(args) => cmd::transfer::run(args),
         Command::Demo(args) => cmd::demo::run(args),
     };

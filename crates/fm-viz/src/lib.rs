@@ -16,7 +16,9 @@
 //! - [`image`]: the RGB image type and PNG files;
 //! - [`plot`]: charts with text (cumulative error curves, as a picture or
 //!   an SVG document) and the per-vertex error map with its colour bar;
-//! - [`export`]: the coloured pair as PLY files for MeshLab or Blender.
+//! - [`export`]: the coloured pair as PLY files for MeshLab or Blender;
+//! - [`viewer`]: the pair as one self-contained interactive HTML page
+//!   (WebGL, cameras in sync, colourings carried along the map, picking).
 //!
 //! Directions, as everywhere in the project (S1 = source, S2 = target):
 //! `p2p_21` has n2 entries, the source vertex of each target vertex; it
@@ -41,6 +43,7 @@ pub mod image;
 pub mod plot;
 pub mod raster;
 pub mod transfer;
+pub mod viewer;
 
 pub use colors::{
     error_colors, field_colors, field_ranges, label_colors, pair_colors, push_colors,
@@ -53,6 +56,7 @@ pub use transfer::{
     hit_mask, nearest_hit, push_field, push_labels, transfer_field, transfer_field_masked,
     transfer_labels, Unhit,
 };
+pub use viewer::{viewer_html, write_viewer, ViewerPair};
 
 use std::path::PathBuf;
 

@@ -7,3 +7,4 @@ pub mod match_cmd;
 pub mod render;
 pub mod spectrum;
 pub mod transfer;
+pub mod view;

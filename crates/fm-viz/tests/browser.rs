@@ -1,0 +1,332 @@
+//! The viewer page in a real browser: headless Chromium loads it, takes a
+//! screenshot and logs the page's status (`console.log("fm-status ...")`
+//! from the same run). Checked: the page is ready with no error and no
+//! uncaught exception, both meshes are drawn (non-background pixels in both
+//! halves), and a pick from the URL (`#pick=src:123`) puts its two magenta
+//! markers where the map says: at the projection of source vertex 123 and
+//! of target vertex `p2p_12[123]`, computed here from the camera model that
+//! `assets/viewer.js` documents, and nowhere else.
+//!
+//! Skipped, with a printed reason, when no Chromium is installed (`.ci/run`
+//! installs Debian's `chromium`; `FM_CHROMIUM=/path/to/chrome` picks
+//! another). The 2 x 80K-vertex timing is an ignored test:
+//! `cargo test --release -p fm-viz --test browser -- --ignored --nocapture`.
+
+use fm_eval::ground_truth::{read_map_file, IdBase};
+use fm_mesh::io::read_mesh;
+use fm_mesh::TriMesh;
+use fm_viz::{read_png, write_viewer, RgbImage, View, ViewerPair};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const WINDOW: (u32, u32) = (1200, 600);
+const PICK_COLOR: [u8; 3] = [255, 0, 255];
+/// The initial zoom of the page (`resetCamera` in viewer.js).
+const ZOOM: f64 = 0.95;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/pair")
+        .join(name)
+}
+
+fn chromium() -> Option<PathBuf> {
+    if let Some(path) = std::env::var_os("FM_CHROMIUM") {
+        return Some(PathBuf::from(path));
+    }
+    let path = std::env::var_os("PATH")?;
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .flat_map(|name| std::env::split_paths(&path).map(move |dir| dir.join(name)))
+        .find(|candidate| candidate.is_file())
+}
+
+/// What one headless run gave: the screenshot, the last status the page
+/// logged, the browser's log, and the wall time of the run.
+struct Run {
+    shot: RgbImage,
+    status: serde_json::Value,
+    log: String,
+    seconds: f64,
+}
+
+/// Load `page` with `hash` in headless Chromium (software WebGL), with a
+/// window of `WINDOW`; `None` (and a printed reason) without a browser.
+fn run_browser(page: &Path, hash: &str) -> Option<Run> {
+    let Some(browser) = chromium() else {
+        eprintln!("skipped: no Chromium found (apt-get install chromium, or set FM_CHROMIUM)");
+        return None;
+    };
+    let dir = page.parent().unwrap();
+    let profile = dir.join("profile");
+    let shot = dir.join("shot.png");
+    let url = format!("file://{}#{hash}", page.display());
+    let start = Instant::now();
+    let mut child = Command::new(&browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--window-size={},{}", WINDOW.0, WINDOW.1))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(&url)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{}: {e}", browser.display()));
+    let stderr = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(90) {
+            let _ = child.kill();
+            panic!("{} did not finish within 90 s", browser.display());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let log = reader.join().unwrap();
+    let status = log
+        .lines()
+        .filter_map(|line| {
+            let json = line.split_once("\"fm-status ")?.1;
+            let json = json.rsplit_once("\", source:").map_or(json, |(j, _)| j);
+            serde_json::from_str::<serde_json::Value>(json).ok()
+        })
+        .last()
+        .unwrap_or_else(|| panic!("the page logged no status; browser log:\n{log}"));
+    let shot = read_png(&shot).unwrap_or_else(|e| panic!("no screenshot ({e}); log:\n{log}"));
+    Some(Run {
+        shot,
+        status,
+        log,
+        seconds,
+    })
+}
+
+/// Ready, no error caught by the page, no uncaught exception in the log.
+fn assert_clean(run: &Run) {
+    assert_eq!(run.status["ready"], true, "{}", run.status);
+    assert_eq!(
+        run.status["errors"].as_array().map(Vec::len),
+        Some(0),
+        "{}",
+        run.status
+    );
+    for line in run.log.lines() {
+        assert!(!line.contains("Uncaught"), "{line}");
+    }
+}
+
+/// Where the page draws vertex `v` of `mesh` on side `side` (0 source, 1
+/// target) seen from `view` with the initial zoom and no pan: the camera
+/// model of viewer.js (centre on the bounding box, scale 2 / diagonal, the
+/// frame of [`View::frame`], orthographic, zoom 0.95 of the smaller side
+/// of each half of the canvas).
+fn expected_pixel(
+    mesh: &TriMesh,
+    v: usize,
+    side: usize,
+    view: View,
+    canvas: &serde_json::Value,
+) -> (f64, f64) {
+    let bbox = fm_mesh::geometry::bounding_box(mesh);
+    let diag = (0..3)
+        .map(|d| (bbox.max[d] - bbox.min[d]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let q: Vec<f64> = (0..3)
+        .map(|d| (mesh.vertices()[v][d] - (bbox.min[d] + bbox.max[d]) / 2.0) * 2.0 / diag)
+        .collect();
+    let (right, up, _) = view.frame();
+    let dot = |a: [f64; 3]| a[0] * q[0] + a[1] * q[1] + a[2] * q[2];
+    let get = |k: &str| canvas[k].as_f64().unwrap();
+    let (w, h) = (get("width") / 2.0, get("height"));
+    let m = w.min(h);
+    let (cx, cy) = (ZOOM * m / w * dot(right), ZOOM * m / h * dot(up));
+    (
+        get("left") + side as f64 * w + (cx + 1.0) * w / 2.0,
+        get("top") + (1.0 - cy) * h / 2.0,
+    )
+}
+
+/// The reported `(side, vertex, (x, y))` of the first marker of `kind`.
+fn marker(status: &serde_json::Value, kind: &str) -> (String, usize, (f64, f64)) {
+    let m = status["markers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["kind"] == kind)
+        .unwrap_or_else(|| panic!("no {kind} marker: {status}"));
+    (
+        m["side"].as_str().unwrap().to_string(),
+        m["vertex"].as_u64().unwrap() as usize,
+        (m["x"].as_f64().unwrap(), m["y"].as_f64().unwrap()),
+    )
+}
+
+/// The markers at `centres` (expected pixels) are reported there (within
+/// half a pixel), drawn in the pick colour, and no other pixel has it.
+fn assert_pick_markers(run: &Run, reported: [(f64, f64); 2], centres: [(f64, f64); 2]) {
+    for (r, e) in reported.iter().zip(&centres) {
+        assert!(
+            (r.0 - e.0).abs() < 0.5 && (r.1 - e.1).abs() < 0.5,
+            "reported {r:?}, camera model {e:?}"
+        );
+    }
+    let shot = &run.shot;
+    for &(cx, cy) in &centres {
+        for (dx, dy) in [(0, 0), (-2, 0), (2, 0), (0, -2), (0, 2)] {
+            let c = shot
+                .get((cx as i64 + dx) as u32, (cy as i64 + dy) as u32)
+                .unwrap();
+            assert!(
+                near(c, PICK_COLOR),
+                "({cx:.0}, {cy:.0}) + ({dx}, {dy}) is {c:?}"
+            );
+        }
+    }
+    for y in 0..shot.height() {
+        for x in 0..shot.width() {
+            if near(shot.get(x, y).unwrap(), PICK_COLOR) {
+                let close = centres
+                    .iter()
+                    .any(|&(cx, cy)| (x as f64 + 0.5 - cx).hypot(y as f64 + 0.5 - cy) < 9.0);
+                assert!(close, "stray pick-coloured pixel at ({x}, {y})");
+            }
+        }
+    }
+}
+
+fn near(a: [u8; 3], b: [u8; 3]) -> bool {
+    a.iter().zip(&b).all(|(x, y)| x.abs_diff(*y) <= 12)
+}
+
+#[test]
+fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
+    let src = read_mesh(&fixture("creature_a.off")).unwrap();
+    let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
+    let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
+    let p2p_12 = read_map_file(&fixture("gt_a_to_b.txt"), IdBase::Zero, n1, n2, "target").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("pair.html");
+    let pair = ViewerPair {
+        p2p_12: Some(&p2p_12),
+        ..ViewerPair::new(&src, &tgt)
+    };
+    write_viewer(&page, &pair).unwrap();
+    let picked = 123;
+    let Some(run) = run_browser(&page, &format!("pick=src:{picked}")) else {
+        return;
+    };
+    eprintln!("headless run: {:.2} s wall", run.seconds);
+    assert_clean(&run);
+    let canvas = &run.status["canvas"];
+    let (left, top) = (
+        canvas["left"].as_f64().unwrap(),
+        canvas["top"].as_f64().unwrap(),
+    );
+    let (width, height) = (
+        canvas["width"].as_f64().unwrap(),
+        canvas["height"].as_f64().unwrap(),
+    );
+    assert!(width >= 600.0 && height >= 300.0, "{canvas}");
+
+    // Both halves of the canvas hold a drawn mesh on the white background.
+    let shot = &run.shot;
+    for side in 0..2 {
+        let x0 = (left + side as f64 * width / 2.0) as u32;
+        let (mut drawn, mut total) = (0usize, 0usize);
+        for y in top as u32 + 30..(top + height) as u32 {
+            for x in x0..x0 + (width / 2.0) as u32 {
+                total += 1;
+                if shot.get(x, y).is_some_and(|c| c != [255, 255, 255]) {
+                    drawn += 1;
+                }
+            }
+        }
+        let fraction = drawn as f64 / total as f64;
+        assert!(
+            fraction > 0.05,
+            "side {side}: {fraction:.3} of the half drawn"
+        );
+    }
+
+    // The two markers: the pick and its image under p2p_12.
+    let (pick_side, pick_vertex, pick_xy) = marker(&run.status, "pick");
+    let (image_side, image_vertex, image_xy) = marker(&run.status, "image");
+    assert_eq!((pick_side.as_str(), pick_vertex), ("src", picked));
+    assert_eq!((image_side.as_str(), image_vertex), ("tgt", p2p_12[picked]));
+    let centres = [
+        expected_pixel(&src, picked, 0, View::Front, canvas),
+        expected_pixel(&tgt, p2p_12[picked], 1, View::Front, canvas),
+    ];
+    assert_pick_markers(&run, [pick_xy, image_xy], centres);
+}
+
+/// From the target, with only the map back, another view, the pattern
+/// colouring and landmarks: the pick's image is the source vertex
+/// `p2p_21[j]`, drawn where that view puts it; landmarks get markers.
+#[test]
+fn a_target_pick_follows_the_map_back_in_a_turned_view() {
+    let src = read_mesh(&fixture("creature_a.off")).unwrap();
+    let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
+    let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
+    let p2p_12 = read_map_file(&fixture("gt_a_to_b.txt"), IdBase::Zero, n1, n2, "target").unwrap();
+    // Any total map back works here: the nearest-id inverse of the truth.
+    let mut p2p_21 = vec![0; n2];
+    for (i, &j) in p2p_12.iter().enumerate().rev() {
+        p2p_21[j] = i;
+    }
+    let landmarks = [(10, p2p_12[10]), (2000, p2p_12[2000])];
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("pair.html");
+    let pair = ViewerPair {
+        p2p_21: Some(&p2p_21),
+        landmarks: &landmarks,
+        ..ViewerPair::new(&src, &tgt)
+    };
+    write_viewer(&page, &pair).unwrap();
+    let picked = 777;
+    let Some(run) = run_browser(
+        &page,
+        &format!("pick=tgt:{picked}&view=150:20&mode=pattern"),
+    ) else {
+        return;
+    };
+    assert_clean(&run);
+    assert_eq!(run.status["mode"], "pattern");
+    let canvas = &run.status["canvas"];
+    let (_, _, pick_xy) = marker(&run.status, "pick");
+    let (image_side, image_vertex, image_xy) = marker(&run.status, "image");
+    assert_eq!((image_side.as_str(), image_vertex), ("src", p2p_21[picked]));
+    let view = View::Orbit {
+        azimuth: 150.0,
+        elevation: 20.0,
+    };
+    let centres = [
+        expected_pixel(&tgt, picked, 1, view, canvas),
+        expected_pixel(&src, p2p_21[picked], 0, view, canvas),
+    ];
+    assert_pick_markers(&run, [pick_xy, image_xy], centres);
+    let n_landmarks = run.status["markers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["kind"] == "landmark")
+        .count();
+    assert_eq!(n_landmarks, 2 * landmarks.len());
+}
