@@ -8,7 +8,8 @@
 //   colouring of `fm render`); p2p_12 (uint32, n1: the S2 vertex of each S1
 //   vertex) and/or p2p_21 (uint32, n2: the S1 vertex of each S2 vertex);
 //   errors (float32, n1, NaN = no ground truth) with error_max; viridis
-//   (uint8, 256 x 3); landmarks [[s1, s2], ...]; unmatched (grey).
+//   (uint8, 256 x 3); landmarks [[s1, s2], ...]; unmatched (grey); mode
+//   (the colouring to open with); title.
 //
 // Camera (both sides share it): each mesh is centred on its bounding-box
 // centre c and scaled by s = 2 / (bounding-box diagonal), q = s (p - c).
@@ -312,7 +313,7 @@
   var camera;
   function resetCamera() { camera = { az: 0, el: 0, zoom: 0.95, panX: 0, panY: 0 }; }
   resetCamera();
-  var mode = "position";
+  var mode = data.mode || "position";
   var pick = null; // { side: 0 | 1, vertex }
 
   function frame() {

@@ -56,7 +56,7 @@ pub use transfer::{
     hit_mask, nearest_hit, push_field, push_labels, transfer_field, transfer_field_masked,
     transfer_labels, Unhit,
 };
-pub use viewer::{viewer_html, write_viewer, ViewerPair};
+pub use viewer::{viewer_html, write_viewer, Coloring, ViewerPair};
 
 use std::path::PathBuf;
 

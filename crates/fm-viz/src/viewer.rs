@@ -33,6 +33,29 @@ const SCRIPT: &str = include_str!("../assets/viewer.js");
 const DATA_SLOT: &str = "/*FM_DATA*/";
 const SCRIPT_SLOT: &str = "/*FM_SCRIPT*/";
 
+/// The colouring a page opens with (the reader switches in the page).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Coloring {
+    /// The source by position, carried to the target along the map.
+    #[default]
+    Position,
+    /// A checkerboard over the position colours.
+    Pattern,
+    /// The per-vertex errors (needs [`ViewerPair::vertex_errors`]).
+    Error,
+}
+
+impl Coloring {
+    /// The name the page (and its `#mode=` hash) uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Coloring::Position => "position",
+            Coloring::Pattern => "pattern",
+            Coloring::Error => "error",
+        }
+    }
+}
+
 /// What the viewer shows. Maps are in the vertex ids of `src` and `tgt` as
 /// given (for `fm match` outputs: the meshes as read from their files).
 #[derive(Debug, Clone, Copy)]
@@ -60,6 +83,8 @@ pub struct ViewerPair<'a> {
     pub landmarks: &'a [(usize, usize)],
     /// The page title.
     pub title: &'a str,
+    /// The colouring the page opens with (the URL's `#mode=` overrides it).
+    pub coloring: Coloring,
 }
 
 impl<'a> ViewerPair<'a> {
@@ -77,6 +102,7 @@ impl<'a> ViewerPair<'a> {
             error_max: 10.0,
             landmarks: &[],
             title: "fm view",
+            coloring: Coloring::Position,
         }
     }
 
@@ -111,6 +137,11 @@ impl<'a> ViewerPair<'a> {
                 "one entry per target vertex",
             )?;
             check_map(map, n1, "viewer: p2p_21", "source")?;
+        }
+        if self.coloring == Coloring::Error && self.vertex_errors.is_none() {
+            return Err(VizError::InvalidArgument(
+                "viewer: the error colouring needs per-vertex errors".into(),
+            ));
         }
         if let Some(errors) = self.vertex_errors {
             check_len(
@@ -168,6 +199,7 @@ pub fn viewer_html(pair: &ViewerPair<'_>) -> Result<String, VizError> {
     let data = serde_json::json!({
         "version": 1,
         "title": pair.title,
+        "mode": pair.coloring.name(),
         "meshes": [mesh_json(pair.src, pair.src_name), mesh_json(pair.tgt, pair.tgt_name)],
         "colors_src": base64(&colors),
         "p2p_12": map_json(pair.p2p_12),

@@ -330,3 +330,59 @@ fn a_target_pick_follows_the_map_back_in_a_turned_view() {
         .count();
     assert_eq!(n_landmarks, 2 * landmarks.len());
 }
+
+fn shared(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data")
+        .join(relative)
+}
+
+/// The size goal and the opening time of a large pair: two FAUST_r shapes
+/// subdivided twice (about 80K vertices each) with both maps. The page must
+/// be at most 3x the two meshes' OFF files (as our writer writes them);
+/// the time from navigation to the first frame (`load_ms`) and the wall
+/// time of the whole headless run (browser start included) are printed.
+/// `cargo test --release -p fm-viz --test browser -- --ignored --nocapture`
+#[test]
+#[ignore = "measures a 2 x 80K-vertex page: run with --ignored --nocapture"]
+fn a_large_pair_is_small_enough_and_opens_quickly() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut meshes = Vec::new();
+    let mut off_bytes = 0;
+    for name in ["tr_reg_000.off", "tr_reg_001.off"] {
+        let mesh = read_mesh(&shared(&format!("faust_r/{name}"))).unwrap();
+        let big = fm_mesh::subdivide::midpoint_subdivide(&mesh, 2).unwrap();
+        let off = dir.path().join(name);
+        fm_mesh::io::write_mesh(&off, &big, None).unwrap();
+        off_bytes += std::fs::metadata(&off).unwrap().len();
+        meshes.push(big);
+    }
+    let (n1, n2) = (meshes[0].n_vertices(), meshes[1].n_vertices());
+    let p2p_12: Vec<usize> = (0..n1).map(|i| i * n2 / n1).collect();
+    let p2p_21: Vec<usize> = (0..n2).map(|j| j * n1 / n2).collect();
+    let page = dir.path().join("pair.html");
+    let pair = ViewerPair {
+        p2p_12: Some(&p2p_12),
+        p2p_21: Some(&p2p_21),
+        ..ViewerPair::new(&meshes[0], &meshes[1])
+    };
+    let t = Instant::now();
+    write_viewer(&page, &pair).unwrap();
+    let write_seconds = t.elapsed().as_secs_f64();
+    let page_bytes = std::fs::metadata(&page).unwrap().len();
+    let ratio = page_bytes as f64 / off_bytes as f64;
+    println!(
+        "{n1} + {n2} vertices: page {page_bytes} bytes = {ratio:.2} x the OFF files \
+         ({off_bytes} bytes), written in {write_seconds:.2} s"
+    );
+    assert!(ratio <= 3.0, "the page is {ratio:.2} x the OFF files");
+    let Some(run) = run_browser(&page, "pick=src:100") else {
+        return;
+    };
+    assert_clean(&run);
+    println!(
+        "headless Chromium: first frame {:.0} ms after navigation, whole run {:.2} s",
+        run.status["load_ms"].as_f64().unwrap(),
+        run.seconds
+    );
+}

@@ -39,6 +39,8 @@ ground truth, and writes into the out folder:
   src_to_tgt.txt tgt_to_src.txt        the maps (0-based ids, a line per vertex)
   src_colored.ply tgt_colored.ply      position colours carried along the map
   pair.png                             those colours rendered, front and back
+  pair.html                            the pair in the browser: turn it, click points,
+                                       position / pattern / error colourings (fm view)
   src_errors.ply errors.png            per-vertex error heat map on the source
   labels_a.txt labels_b.txt            a 5-part segmentation carried to the target
   summary.json                         metrics of the initial and final maps
@@ -207,6 +209,16 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     )
     .map_err(viz_error)?;
     viz::write_png(&errors_png, &image).map_err(viz_error)?;
+    let pair_html = out.join("pair.html");
+    let page = crate::cmd::view::Page {
+        p2p_12: Some(&src_to_tgt),
+        p2p_21: Some(&tgt_to_src),
+        vertex_errors: Some(&vertex_errors),
+        color_max: ERROR_COLOR_MAX,
+        landmarks: &landmarks,
+        ..crate::cmd::view::Page::new(&mesh_a, &mesh_b, &path_a, &path_b)
+    };
+    crate::cmd::view::write_page(&pair_html, &page)?;
 
     // A field transfer: a 5-part segmentation of the source (each vertex
     // labelled by its nearest landmark) pulled back to the target, and
@@ -238,6 +250,7 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         ("src_colored", path_src_colored),
         ("tgt_colored", path_tgt_colored),
         ("pair_png", pair_png.clone()),
+        ("pair_html", pair_html),
         ("src_errors", path_errors_ply),
         ("errors_png", errors_png),
         ("labels_a", path_labels_a.clone()),

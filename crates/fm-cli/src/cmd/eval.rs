@@ -89,6 +89,8 @@ Pictures (PNG, each written atomically; nothing is written if an input is invali
                     pairs if it has several), viridis from dark purple (0) to yellow
                     (--color-max and above), grey where x has no ground truth; colour
                     bar on the right
+  --view FILE       the pair as an interactive HTML page (as fm view), opening on the
+                    per-vertex errors: source and target side by side, drag to turn them
 
 Examples:
   fm eval fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
@@ -137,6 +139,10 @@ pub struct EvalArgs {
     /// Views of --plot-mesh, left to right (as fm render --views).
     #[arg(long, value_name = "LIST", default_value = "front,back", value_parser = parse_views)]
     pub plot_views: ViewList,
+    /// Write the pair as an interactive HTML page coloured by the error of
+    /// each source vertex (as `fm view`).
+    #[arg(long, value_name = "OUT.html")]
+    pub view: Option<PathBuf>,
 }
 
 fn parse_number(text: &str) -> Result<f64, String> {
@@ -206,7 +212,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         geodesics,
         also_dijkstra: args.also_dijkstra,
         curve_steps: 0,
-        keep_errors: !outputs.is_empty(),
+        keep_errors: !outputs.is_empty() || args.view.is_some(),
         ..MetricOptions::default()
     };
     let t = Instant::now();
@@ -219,10 +225,22 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         metrics.geodesics,
         t.elapsed().as_secs_f64()
     ));
+    let errors = metrics.errors.take().unwrap_or_default();
+    if let Some(html) = &args.view {
+        let per_vertex = plot::vertex_errors(n_src, gt.as_pairs(), &errors).map_err(viz_error)?;
+        let page = crate::cmd::view::Page {
+            p2p_12: Some(&map_12),
+            p2p_21: map_21.as_deref(),
+            vertex_errors: Some(&per_vertex),
+            color_max: args.color_max,
+            open_on_errors: true,
+            ..crate::cmd::view::Page::new(&src_mesh, &tgt_mesh, &args.src, &args.tgt)
+        };
+        crate::cmd::view::write_page(html, &page)?;
+    }
     if !outputs.is_empty() {
         let t = Instant::now();
         let spinner = output::spinner("fm eval: pictures");
-        let errors = metrics.errors.take().unwrap_or_default();
         let pictures = draw_pictures(args, &src_mesh, &errors, &gt);
         spinner.finish_and_clear();
         write_pictures(&outputs, pictures?)?;
@@ -241,6 +259,9 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         }
         if let Some(p) = &args.plot_mesh {
             value["plot_mesh"] = p.display().to_string().into();
+        }
+        if let Some(p) = &args.view {
+            value["view"] = p.display().to_string().into();
         }
         return print_json(&value);
     }

@@ -117,6 +117,9 @@ pub struct MatchArgs {
     /// Views of --render (front, back, left, right, top, bottom, or AZ:EL), comma-separated.
     #[arg(long, default_value = "front", requires = "render")]
     pub views: String,
+    /// Also write the pair as an interactive HTML page (as `fm view`).
+    #[arg(long, value_name = "OUT.html")]
+    pub view: Option<PathBuf>,
     /// Ground truth: with it the metrics of fm eval go into summary.json.
     #[command(flatten)]
     pub gt: crate::cmd::eval::GroundTruthArgs,
@@ -735,6 +738,20 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             fm_viz::write_png(png, &image).map_err(crate::cmd::render::viz_error)?;
             outputs.push(png.clone());
         }
+    }
+    if let Some(html) = &args.view {
+        let page = crate::cmd::view::Page {
+            p2p_12: Some(&src_to_tgt),
+            p2p_21: Some(&tgt_to_src),
+            ..crate::cmd::view::Page::new(
+                &shape_1.original,
+                &shape_2.original,
+                &args.src,
+                &args.tgt,
+            )
+        };
+        crate::cmd::view::write_page(html, &page)?;
+        outputs.push(html.clone());
     }
     let write_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();

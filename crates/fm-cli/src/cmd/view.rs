@@ -83,6 +83,26 @@ pub(crate) struct Page<'a> {
     pub vertex_errors: Option<&'a [f64]>,
     pub color_max: f64,
     pub landmarks: &'a [(usize, usize)],
+    /// Open on the error colouring (needs `vertex_errors`).
+    pub open_on_errors: bool,
+}
+
+impl<'a> Page<'a> {
+    /// The pair with no map, errors or landmarks yet (error scale 10).
+    pub fn new(src: &'a TriMesh, tgt: &'a TriMesh, src_path: &'a Path, tgt_path: &'a Path) -> Self {
+        Page {
+            src,
+            tgt,
+            src_path,
+            tgt_path,
+            p2p_12: None,
+            p2p_21: None,
+            vertex_errors: None,
+            color_max: 10.0,
+            landmarks: &[],
+            open_on_errors: false,
+        }
+    }
 }
 
 /// Write the viewer page of `page` to `output` (atomically).
@@ -104,6 +124,11 @@ pub(crate) fn write_page(output: &Path, page: &Page<'_>) -> Result<(), CliError>
         error_max: page.color_max,
         landmarks: page.landmarks,
         title: &title,
+        coloring: if page.open_on_errors {
+            fm_viz::Coloring::Error
+        } else {
+            fm_viz::Coloring::Position
+        },
         ..ViewerPair::new(page.src, page.tgt)
     };
     fm_viz::write_viewer(output, &pair).map_err(viz_error)
@@ -180,15 +205,13 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         None => None,
     };
     let page = Page {
-        src: &src,
-        tgt: &tgt,
-        src_path: &args.src,
-        tgt_path: &args.tgt,
         p2p_12: p2p_12.as_deref(),
         p2p_21: p2p_21.as_deref(),
         vertex_errors: errors.as_ref().map(|(e, _)| e.as_slice()),
         color_max: args.color_max,
         landmarks: &landmarks,
+        open_on_errors: errors.is_some(),
+        ..Page::new(&src, &tgt, &args.src, &args.tgt)
     };
     write_page(&args.output, &page)?;
     let bytes = std::fs::metadata(&args.output).map_or(0, |m| m.len());
