@@ -54,7 +54,7 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
     let mine = |c: &Vec<String>| {
         matches!(
             c[0].as_str(),
-            "info" | "spectrum" | "match" | "render" | "transfer" | "demo"
+            "info" | "spectrum" | "match" | "render" | "view" | "transfer" | "demo"
         )
     };
     let (demos, others): (Vec<_>, Vec<_>) = commands
@@ -64,6 +64,7 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
     assert_eq!(demos.len(), 1, "docs/cli.md has one fm demo example");
     assert!(others.iter().filter(|c| c[0] == "render").count() >= 2);
     assert!(others.iter().filter(|c| c[0] == "transfer").count() >= 2);
+    assert!(others.iter().filter(|c| c[0] == "view").count() >= 2);
     for command in ["info", "spectrum", "match"] {
         assert!(
             others.iter().any(|c| c[0] == command),
@@ -98,6 +99,7 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
         "src_colored.ply",
         "tgt_colored.ply",
         "pair.png",
+        "pair.html",
         "src_errors.ply",
         "errors.png",
         "labels_a.txt",
@@ -182,6 +184,13 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
         "fm transfer --map-back reproduces the demo's pull-back"
     );
     assert!(dir.path().join("seg/src_colored.ply").is_file());
+    for page in ["pair.html", "errors.html"] {
+        let html = std::fs::read_to_string(dir.path().join(page)).unwrap();
+        assert!(
+            html.contains("id=\"fm-data\"") && html.contains("WebGL"),
+            "{page}"
+        );
+    }
     assert!(dir.path().join("seg/tgt_colored.ply").is_file());
 }
 

@@ -25,6 +25,7 @@ fn match_with_ground_truth_colors_and_render() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let png = dir.path().join("pair.png");
+    let html = dir.path().join("pair.html");
     let (a, b) = (
         repo("fixtures/pair/creature_a.off"),
         repo("fixtures/pair/creature_b.off"),
@@ -47,6 +48,8 @@ fn match_with_ground_truth_colors_and_render() {
         png.to_str().unwrap(),
         "--views",
         "front,back",
+        "--view",
+        html.to_str().unwrap(),
         "--gt-map",
         &repo("fixtures/pair/gt_a_to_b.txt"),
     ]);
@@ -77,6 +80,13 @@ fn match_with_ground_truth_colors_and_render() {
     assert_eq!(colors.unwrap().len(), 2636);
     let image = fm_viz::read_png(&png).unwrap();
     assert_eq!((image.width(), image.height()), (1200, 1200));
+    // The page carries both maps (base64 of 4 bytes per vertex, padded).
+    let page = std::fs::read_to_string(&html).unwrap();
+    let b64_len = 4 * (4 * 2636usize).div_ceil(3);
+    for key in ["\"p2p_12\":\"", "\"p2p_21\":\""] {
+        let start = page.find(key).unwrap_or_else(|| panic!("no {key}")) + key.len();
+        assert_eq!(page[start..].find('"'), Some(b64_len), "{key}");
+    }
 }
 
 #[test]
