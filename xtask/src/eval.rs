@@ -22,15 +22,24 @@ use std::time::Instant;
 /// Number of farthest-point landmarks of the `landmarks` initialization.
 const N_LANDMARKS: usize = 5;
 
-/// The repository root (xtask/..).
+/// The repository root: the parent of xtask/ (no `..` in printed paths).
 fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask/ is inside the repository")
+        .to_path_buf()
 }
+
+/// The dataset `cargo xtask eval` runs without --root (its description;
+/// made by fixtures/make_fixtures.py).
+const BUNDLED: &str = "creatures";
+const BUNDLED_DESCRIPTION: &str = "fixtures/creatures/dataset.toml";
 
 /// Arguments of `cargo xtask eval`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
-Without --root, runs on the bundled dataset fixtures/mini_dataset (3 small shapes).
+Without --root, runs on the bundled dataset fixtures/creatures (the demo creature in 4 poses,
+1564 vertices, 3 pairs). Every other dataset needs --root: the folder holding it.
 
 Examples:
   cargo xtask eval
@@ -39,8 +48,8 @@ Examples:
   cargo xtask merge --out runs/tosca runs/tosca-0 runs/tosca-1")]
 pub struct EvalArgs {
     /// faust, faust_r, tosca, dt4d, described (--root is then the TOML
-    /// description), or mini (the bundled dataset, the default).
-    #[arg(long, default_value = "mini")]
+    /// description), or creatures (the bundled dataset, the default).
+    #[arg(long, default_value = BUNDLED)]
     pub dataset: String,
     /// The dataset's folder (or description file for `described`).
     #[arg(long)]
@@ -147,19 +156,24 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 fn load_dataset(args: &EvalArgs) -> Result<Dataset, String> {
-    let (name, root) = match &args.root {
-        Some(root) if args.dataset != "mini" => (args.dataset.as_str(), root.clone()),
-        _ => {
-            if args.dataset != "mini" {
-                eprintln!(
-                    "xtask: no --root given: running on the bundled dataset fixtures/mini_dataset instead of {}",
-                    args.dataset
-                );
-            }
-            (
-                "described",
-                repo_root().join("fixtures/mini_dataset/dataset.toml"),
-            )
+    let (name, root) = match (&args.root, args.dataset == BUNDLED) {
+        (None, true) => ("described", repo_root().join(BUNDLED_DESCRIPTION)),
+        (Some(root), false) => (args.dataset.as_str(), root.clone()),
+        (Some(root), true) => {
+            return Err(format!(
+                "--dataset {BUNDLED} is bundled ({BUNDLED_DESCRIPTION}) and takes no --root \
+                 (got {}); for a dataset of your own use --dataset described --root FILE.toml",
+                root.display()
+            ))
+        }
+        (None, false) => {
+            return Err(format!(
+                "--dataset {} needs --root DIR, the folder that holds it (e.g. --root \
+                 ../shared/data/faust_r for faust_r); nothing of it is bundled. Without \
+                 --dataset, cargo xtask eval runs the bundled dataset {BUNDLED} \
+                 ({BUNDLED_DESCRIPTION}: the demo creature in 4 poses)",
+                args.dataset
+            ))
         }
     };
     let mut dataset =

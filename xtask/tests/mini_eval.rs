@@ -1,5 +1,6 @@
-//! `cargo xtask eval` on the bundled mini dataset: tables are written,
-//! a second run resumes from the cache, shards merge into the full table.
+//! `cargo xtask eval` on the bundled dataset (fixtures/creatures): tables
+//! are written, a second run resumes from the cache, shards merge into the
+//! full table; a dataset that is not bundled needs --root.
 
 use std::path::Path;
 use std::process::Command;
@@ -40,6 +41,11 @@ fn eval_writes_tables_and_resumes_from_its_cache() {
     ];
     let (ok, log) = xtask(&args);
     assert!(ok, "{log}");
+    assert!(log.contains("dataset creatures (1 pairs)"), "{log}");
+    assert!(
+        !log.contains("/../") && !log.contains("/./"),
+        "paths are normalized: {log}"
+    );
     let rows = csv_rows(&out);
     assert_eq!(rows.len(), 2, "{rows:?}");
     assert!(rows[0].contains(",init,landmarks,") && rows[1].contains(",zoomout,landmarks,"));
@@ -95,4 +101,23 @@ fn shards_merge_into_the_whole_table() {
     assert!(!ok && log.contains("shard"), "{log}");
     let (ok, log) = xtask(&["eval", "--methods", "nope"]);
     assert!(!ok && log.contains("unknown method 'nope'"), "{log}");
+}
+
+/// Asking for a dataset that is not bundled without --root is an error
+/// that says what is bundled and what --root is, never a silent run on
+/// another dataset.
+#[test]
+fn a_dataset_without_its_root_is_refused() {
+    for dataset in ["faust", "faust_r", "tosca"] {
+        let (ok, log) = xtask(&["eval", "--dataset", dataset]);
+        assert!(!ok, "{dataset}: {log}");
+        assert!(
+            log.contains(&format!("--dataset {dataset} needs --root")),
+            "{log}"
+        );
+        assert!(log.contains("bundled dataset creatures"), "{log}");
+        assert!(!log.contains("pairs)"), "{dataset} must not run: {log}");
+    }
+    let (ok, log) = xtask(&["eval", "--root", "/tmp"]);
+    assert!(!ok && log.contains("takes no --root"), "{log}");
 }
