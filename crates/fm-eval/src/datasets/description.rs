@@ -18,7 +18,7 @@ use crate::ground_truth::IdBase;
 use crate::EvalError;
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -57,7 +57,9 @@ pub fn load(path: &Path) -> Result<Dataset, EvalError> {
         message: e.to_string(),
     })?;
     let base_dir = path.parent().unwrap_or(Path::new("."));
-    let mesh_dir = base_dir.join(&desc.meshes);
+    // `components` drops inner `.`s: `meshes = "."` names the folder itself,
+    // and messages print `dir/a.off`, not `dir/./a.off`.
+    let mesh_dir: PathBuf = base_dir.join(&desc.meshes).components().collect();
     if !mesh_dir.is_dir() {
         return Err(EvalError::MissingFile {
             path: mesh_dir,
