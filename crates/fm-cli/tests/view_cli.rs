@@ -25,6 +25,13 @@ fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// Run `fm ARGS --json`, which must succeed; its JSON.
+fn fm_json(args: &[&str]) -> serde_json::Value {
+    let out = fm(&[args, &["--json"]].concat());
+    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -110,7 +117,7 @@ fn the_page_holds_the_inputs_exactly_and_is_small() {
     let (a, b, map, back) = bundled(dir.path());
     let html = dir.path().join("pair.html");
     let lmk = repo("fixtures/pair/landmarks.txt");
-    let out = fm(&[
+    let summary = fm_json(&[
         "view",
         &a,
         &b,
@@ -122,10 +129,7 @@ fn the_page_holds_the_inputs_exactly_and_is_small() {
         &lmk,
         "-o",
         s(&html),
-        "--json",
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         summary["maps"],
         serde_json::json!(["src_to_tgt", "tgt_to_src"])
@@ -207,7 +211,7 @@ fn errors_are_zero_for_the_truth_and_eval_writes_them_for_another_map() {
     let worse_path = dir.path().join("worse.txt");
     std::fs::write(&worse_path, worse).unwrap();
     let page = dir.path().join("eval.html");
-    let out = fm(&[
+    let report = fm_json(&[
         "eval",
         &a,
         &b,
@@ -219,10 +223,7 @@ fn errors_are_zero_for_the_truth_and_eval_writes_them_for_another_map() {
         &map,
         "--view",
         s(&page),
-        "--json",
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let data = page_data(&page);
     assert_eq!(data["mode"], "error");
     let errors = f32s(&data["errors"]);

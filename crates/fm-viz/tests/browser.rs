@@ -31,6 +31,15 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// The bundled pair and its ground truth `p2p_12` (n1 entries).
+fn bundled_pair() -> (TriMesh, TriMesh, Vec<usize>) {
+    let src = read_mesh(&fixture("creature_a.off")).unwrap();
+    let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
+    let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
+    let p2p_12 = read_map_file(&fixture("gt_a_to_b.txt"), IdBase::Zero, n1, n2, "target").unwrap();
+    (src, tgt, p2p_12)
+}
+
 fn chromium() -> Option<PathBuf> {
     if let Some(path) = std::env::var_os("FM_CHROMIUM") {
         return Some(PathBuf::from(path));
@@ -217,10 +226,7 @@ fn near(a: [u8; 3], b: [u8; 3]) -> bool {
 
 #[test]
 fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
-    let src = read_mesh(&fixture("creature_a.off")).unwrap();
-    let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
-    let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
-    let p2p_12 = read_map_file(&fixture("gt_a_to_b.txt"), IdBase::Zero, n1, n2, "target").unwrap();
+    let (src, tgt, p2p_12) = bundled_pair();
     let dir = tempfile::tempdir().unwrap();
     let page = dir.path().join("pair.html");
     let pair = ViewerPair {
@@ -282,12 +288,9 @@ fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
 /// `p2p_21[j]`, drawn where that view puts it; landmarks get markers.
 #[test]
 fn a_target_pick_follows_the_map_back_in_a_turned_view() {
-    let src = read_mesh(&fixture("creature_a.off")).unwrap();
-    let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
-    let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
-    let p2p_12 = read_map_file(&fixture("gt_a_to_b.txt"), IdBase::Zero, n1, n2, "target").unwrap();
+    let (src, tgt, p2p_12) = bundled_pair();
     // Any total map back works here: the nearest-id inverse of the truth.
-    let mut p2p_21 = vec![0; n2];
+    let mut p2p_21 = vec![0; tgt.n_vertices()];
     for (i, &j) in p2p_12.iter().enumerate().rev() {
         p2p_21[j] = i;
     }

@@ -210,15 +210,15 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     .map_err(viz_error)?;
     viz::write_png(&errors_png, &image).map_err(viz_error)?;
     let pair_html = out.join("pair.html");
-    let page = crate::cmd::view::Page {
+    let pair = viz::ViewerPair {
         p2p_12: Some(&src_to_tgt),
         p2p_21: Some(&tgt_to_src),
         vertex_errors: Some(&vertex_errors),
-        color_max: ERROR_COLOR_MAX,
+        error_max: ERROR_COLOR_MAX,
         landmarks: &landmarks,
-        ..crate::cmd::view::Page::new(&mesh_a, &mesh_b, &path_a, &path_b)
+        ..viz::ViewerPair::new(&mesh_a, &mesh_b)
     };
-    crate::cmd::view::write_page(&pair_html, &page)?;
+    crate::cmd::view::write_page(&pair_html, &path_a, &path_b, pair)?;
 
     // A field transfer: a 5-part segmentation of the source (each vertex
     // labelled by its nearest landmark) pulled back to the target, and

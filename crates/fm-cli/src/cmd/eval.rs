@@ -228,15 +228,15 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     let errors = metrics.errors.take().unwrap_or_default();
     if let Some(html) = &args.view {
         let per_vertex = plot::vertex_errors(n_src, gt.as_pairs(), &errors).map_err(viz_error)?;
-        let page = crate::cmd::view::Page {
+        let pair = fm_viz::ViewerPair {
             p2p_12: Some(&map_12),
             p2p_21: map_21.as_deref(),
             vertex_errors: Some(&per_vertex),
-            color_max: args.color_max,
-            open_on_errors: true,
-            ..crate::cmd::view::Page::new(&src_mesh, &tgt_mesh, &args.src, &args.tgt)
+            error_max: args.color_max,
+            coloring: fm_viz::Coloring::Error,
+            ..fm_viz::ViewerPair::new(&src_mesh, &tgt_mesh)
         };
-        crate::cmd::view::write_page(html, &page)?;
+        crate::cmd::view::write_page(html, &args.src, &args.tgt, pair)?;
     }
     if !outputs.is_empty() {
         let t = Instant::now();

@@ -758,17 +758,12 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         }
     }
     if let Some(html) = &args.view {
-        let page = crate::cmd::view::Page {
+        let pair = fm_viz::ViewerPair {
             p2p_12: Some(&src_to_tgt),
             p2p_21: Some(&tgt_to_src),
-            ..crate::cmd::view::Page::new(
-                &shape_1.original,
-                &shape_2.original,
-                &args.src,
-                &args.tgt,
-            )
+            ..fm_viz::ViewerPair::new(&shape_1.original, &shape_2.original)
         };
-        crate::cmd::view::write_page(html, &page)?;
+        crate::cmd::view::write_page(html, &args.src, &args.tgt, pair)?;
         outputs.push(html.clone());
     }
     let write_seconds = t.elapsed().as_secs_f64();

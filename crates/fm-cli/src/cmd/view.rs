@@ -11,7 +11,7 @@ use crate::output::{emit, print_json};
 use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
 use fm_mesh::TriMesh;
-use fm_viz::ViewerPair;
+use fm_viz::{Coloring, ViewerPair};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `fm view`.
@@ -69,67 +69,27 @@ pub struct ViewArgs {
     pub json: bool,
 }
 
-/// The meshes and maps a page shows, in the meshes' own vertex ids.
-pub(crate) struct Page<'a> {
-    pub src: &'a TriMesh,
-    pub tgt: &'a TriMesh,
-    pub src_path: &'a Path,
-    pub tgt_path: &'a Path,
-    /// n_src entries, or none.
-    pub p2p_12: Option<&'a [usize]>,
-    /// n_tgt entries, or none.
-    pub p2p_21: Option<&'a [usize]>,
-    /// n_src per-vertex errors (x100, NaN for none), or none.
-    pub vertex_errors: Option<&'a [f64]>,
-    pub color_max: f64,
-    pub landmarks: &'a [(usize, usize)],
-    /// Open on the error colouring (needs `vertex_errors`).
-    pub open_on_errors: bool,
-}
-
-impl<'a> Page<'a> {
-    /// The pair with no map, errors or landmarks yet (error scale 10).
-    pub fn new(src: &'a TriMesh, tgt: &'a TriMesh, src_path: &'a Path, tgt_path: &'a Path) -> Self {
-        Page {
-            src,
-            tgt,
-            src_path,
-            tgt_path,
-            p2p_12: None,
-            p2p_21: None,
-            vertex_errors: None,
-            color_max: 10.0,
-            landmarks: &[],
-            open_on_errors: false,
-        }
-    }
-}
-
-/// Write the viewer page of `page` to `output` (atomically).
-pub(crate) fn write_page(output: &Path, page: &Page<'_>) -> Result<(), CliError> {
+/// Write the viewer page of `pair` to `output` (atomically), captioned
+/// with the file names of `src_path` and `tgt_path`.
+pub(crate) fn write_page(
+    output: &Path,
+    src_path: &Path,
+    tgt_path: &Path,
+    pair: ViewerPair<'_>,
+) -> Result<(), CliError> {
     let name = |p: &Path| {
         p.file_name().map_or_else(
             || p.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         )
     };
-    let (src_name, tgt_name) = (name(page.src_path), name(page.tgt_path));
+    let (src_name, tgt_name) = (name(src_path), name(tgt_path));
     let title = format!("{src_name} \u{2192} {tgt_name}");
     let pair = ViewerPair {
         src_name: &src_name,
         tgt_name: &tgt_name,
-        p2p_12: page.p2p_12,
-        p2p_21: page.p2p_21,
-        vertex_errors: page.vertex_errors,
-        error_max: page.color_max,
-        landmarks: page.landmarks,
         title: &title,
-        coloring: if page.open_on_errors {
-            fm_viz::Coloring::Error
-        } else {
-            fm_viz::Coloring::Position
-        },
-        ..ViewerPair::new(page.src, page.tgt)
+        ..pair
     };
     fm_viz::write_viewer(output, &pair).map_err(viz_error)
 }
@@ -204,16 +164,20 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let page = Page {
+    let pair = ViewerPair {
         p2p_12: p2p_12.as_deref(),
         p2p_21: p2p_21.as_deref(),
         vertex_errors: errors.as_ref().map(|(e, _)| e.as_slice()),
-        color_max: args.color_max,
+        error_max: args.color_max,
         landmarks: &landmarks,
-        open_on_errors: errors.is_some(),
-        ..Page::new(&src, &tgt, &args.src, &args.tgt)
+        coloring: if errors.is_some() {
+            Coloring::Error
+        } else {
+            Coloring::Position
+        },
+        ..ViewerPair::new(&src, &tgt)
     };
-    write_page(&args.output, &page)?;
+    write_page(&args.output, &args.src, &args.tgt, pair)?;
     let bytes = std::fs::metadata(&args.output).map_or(0, |m| m.len());
     crate::output::detail(&format!(
         "fm view: wrote {bytes} bytes in {:.3} s",
