@@ -110,12 +110,12 @@ fn run_browser(page: &Path, hash: &str) -> Option<Run> {
     let log = reader.join().unwrap();
     let status = log
         .lines()
-        .filter_map(|line| {
+        .rev()
+        .find_map(|line| {
             let json = line.split_once("\"fm-status ")?.1;
             let json = json.rsplit_once("\", source:").map_or(json, |(j, _)| j);
             serde_json::from_str::<serde_json::Value>(json).ok()
         })
-        .last()
         .unwrap_or_else(|| panic!("the page logged no status; browser log:\n{log}"));
     let shot = read_png(&shot).unwrap_or_else(|e| panic!("no screenshot ({e}); log:\n{log}"));
     Some(Run {
