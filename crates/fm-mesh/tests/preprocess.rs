@@ -425,7 +425,12 @@ fn coincident_vertices_of_intact_surfaces_are_not_welded() {
     vertices.extend(second_vertices);
     let mut faces = first.faces().to_vec();
     // Reflection reverses orientation: swap two corners to keep it outward.
-    faces.extend(second.faces().iter().map(|&[a, b, c]| [a + 4, c + 4, b + 4]));
+    faces.extend(
+        second
+            .faces()
+            .iter()
+            .map(|&[a, b, c]| [a + 4, c + 4, b + 4]),
+    );
     let mesh = TriMesh::new(vertices, faces).unwrap();
     assert_eq!(mesh.vertices()[0], mesh.vertices()[4]);
     let opts = PreprocessOptions {
