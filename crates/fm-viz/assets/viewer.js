@@ -23,7 +23,8 @@
 //
 // URL hash (read on load and on change): pick=src:ID or pick=tgt:ID
 // (0-based vertex ids of the files), view=AZ:EL (degrees), mode=position|
-// pattern|error, e.g. pair.html#pick=src:123&mode=pattern.
+// pattern|error, frames=N (time N orbiting frames: status.frame_ms), e.g.
+// pair.html#pick=src:123&mode=pattern.
 //
 // The page reports its state as JSON in <pre id="fm-status"> (ready,
 // errors, canvas rectangle, markers with their page coordinates) so a
@@ -315,6 +316,7 @@
   resetCamera();
   var mode = data.mode || "position";
   var pick = null; // { side: 0 | 1, vertex }
+  var frames = 0; // #frames=N: time N orbiting frames after loading
 
   function frame() {
     var a = camera.az * Math.PI / 180, e = camera.el * Math.PI / 180;
@@ -618,6 +620,8 @@
         if (ae.length === 2 && isFinite(ae[0]) && isFinite(ae[1])) {
           camera.az = ae[0]; camera.el = Math.max(-90, Math.min(90, ae[1]));
         } else fail("#view=" + value + ": give AZIMUTH:ELEVATION in degrees, e.g. 30:10");
+      } else if (key === "frames") {
+        frames = Math.max(0, Math.min(1000, Number(value) || 0));
       } else if (key === "mode") {
         if (value === "position" || value === "pattern" || (value === "error" && errors)) mode = value;
         else fail("#mode=" + value + ": give position, pattern" + (errors ? " or error" : ""));
@@ -654,6 +658,21 @@
   status.ready = true;
   // Milliseconds since the navigation started (parsing included).
   status.load_ms = performance.now();
+  if (frames > 0) {
+    // Each frame turns the camera by 3 degrees and waits for the GPU
+    // (readPixels), so the time is that of whole frames.
+    var probe = new Uint8Array(4);
+    var t = performance.now();
+    for (var k = 0; k < frames; k++) {
+      camera.az += 3;
+      draw();
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, probe);
+    }
+    status.frame_ms = (performance.now() - t) / frames;
+    camera.az -= 3 * frames;
+    lastLogged = "";
+    draw();
+  }
   status.meshes = meshes.map(function (m) { return { name: m.name, n_vertices: m.n, n_faces: m.faces.length / 3 }; });
   publish();
   logStatus();

@@ -379,13 +379,35 @@ fn a_large_pair_is_small_enough_and_opens_quickly() {
          ({off_bytes} bytes), written in {write_seconds:.2} s"
     );
     assert!(ratio <= 3.0, "the page is {ratio:.2} x the OFF files");
-    let Some(run) = run_browser(&page, "pick=src:100") else {
+    let Some(run) = run_browser(&page, "pick=src:100&frames=20") else {
         return;
     };
     assert_clean(&run);
     println!(
-        "headless Chromium: first frame {:.0} ms after navigation, whole run {:.2} s",
+        "headless Chromium: first frame {:.0} ms after navigation, then {:.1} ms per orbiting \
+         frame (software WebGL), whole run {:.2} s",
         run.status["load_ms"].as_f64().unwrap(),
+        run.status["frame_ms"].as_f64().unwrap(),
         run.seconds
+    );
+    // The 2 x 5K pair of the 60 fps goal, on the same software renderer.
+    let small: Vec<TriMesh> = ["tr_reg_000.off", "tr_reg_001.off"]
+        .iter()
+        .map(|name| read_mesh(&shared(&format!("faust_r/{name}"))).unwrap())
+        .collect();
+    let (n1, n2) = (small[0].n_vertices(), small[1].n_vertices());
+    let p2p_12: Vec<usize> = (0..n1).map(|i| i * n2 / n1).collect();
+    let pair = ViewerPair {
+        p2p_12: Some(&p2p_12),
+        ..ViewerPair::new(&small[0], &small[1])
+    };
+    write_viewer(&page, &pair).unwrap();
+    let Some(run) = run_browser(&page, "frames=60") else {
+        return;
+    };
+    assert_clean(&run);
+    println!(
+        "{n1} + {n2} vertices: {:.1} ms per orbiting frame (software WebGL)",
+        run.status["frame_ms"].as_f64().unwrap()
     );
 }
