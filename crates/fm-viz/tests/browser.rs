@@ -12,8 +12,8 @@
 //! another). The 2 x 80K-vertex timing is an ignored test:
 //! `cargo test --release -p fm-viz --test browser -- --ignored --nocapture`.
 
-use fm_eval::ground_truth::{read_map_file, IdBase};
 use fm_mesh::io::read_mesh;
+use fm_mesh::io::{ids, IdBase};
 use fm_mesh::TriMesh;
 use fm_viz::{read_png, write_viewer, RgbImage, View, ViewerPair};
 use std::path::{Path, PathBuf};
@@ -36,7 +36,15 @@ fn bundled_pair() -> (TriMesh, TriMesh, Vec<usize>) {
     let src = read_mesh(&fixture("creature_a.off")).unwrap();
     let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
     let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
-    let p2p_12 = read_map_file(&fixture("gt_a_to_b.txt"), IdBase::Zero, n1, n2, "target").unwrap();
+    let p2p_12 = ids::read_map(
+        &fixture("gt_a_to_b.txt"),
+        IdBase::Zero,
+        n1,
+        n2,
+        ("source", "target"),
+    )
+    .unwrap()
+    .into_vec();
     (src, tgt, p2p_12)
 }
 

@@ -4,13 +4,14 @@
 //! `fm_viz::viewer`; `fm match --view`, `fm eval --view` and `fm demo`
 //! write it through [`write_page`].
 
-use crate::cmd::eval::GroundTruthArgs;
+use crate::cmd::eval::{in_file, GroundTruthArgs};
 use crate::cmd::render::viz_error;
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_eval::ground_truth::{read_map_file, IdBase};
-use fm_eval::{report, EvalShape, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_eval::{report, GeodesicMethod, GroundTruth, MetricOptions};
+use fm_mesh::io::{ids, IdBase};
 use fm_mesh::TriMesh;
+use fm_spectral::{Shape, ShapeOptions};
 use fm_viz::{Coloring, ViewerPair};
 use std::path::{Path, PathBuf};
 
@@ -96,18 +97,17 @@ pub(crate) fn write_page(
 
 /// Per source vertex (original ids), the geodesic error of `p2p_12`
 /// against `gt` (x100; NaN where `gt` has no pair), and the mean error.
-pub(crate) fn vertex_errors(
-    src: &TriMesh,
-    tgt: &TriMesh,
+fn vertex_errors(
+    (src, src_path): (&TriMesh, &Path),
+    (tgt, tgt_path): (&TriMesh, &Path),
     p2p_12: &[usize],
     gt: &GroundTruth,
     geodesics: GeodesicMethod,
 ) -> Result<(Vec<f64>, f64), CliError> {
     let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
-    let (s, t) = (
-        EvalShape::new(src).map_err(input)?,
-        EvalShape::new(tgt).map_err(input)?,
-    );
+    let shape_options = ShapeOptions::default();
+    let s = Shape::new(src.clone(), &shape_options).map_err(|e| in_file(e, src_path))?;
+    let t = Shape::new(tgt.clone(), &shape_options).map_err(|e| in_file(e, tgt_path))?;
     let opts = MetricOptions {
         geodesics,
         curve_steps: 0,
@@ -128,21 +128,17 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     let src = fm_mesh::io::read_mesh(&args.src)?;
     let tgt = fm_mesh::io::read_mesh(&args.tgt)?;
     let (n_src, n_tgt) = (src.n_vertices(), tgt.n_vertices());
-    let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
-    let read = |path: &Option<PathBuf>, n_from, n_to, role| {
+    let read = |path: &Option<PathBuf>, n_from, n_to, roles| {
         path.as_ref()
-            .map(|p| read_map_file(p, IdBase::Zero, n_from, n_to, role).map_err(input))
+            .map(|p| ids::read_map(p, IdBase::Zero, n_from, n_to, roles).map(|m| m.into_vec()))
             .transpose()
     };
-    let p2p_12 = read(&args.map, n_src, n_tgt, "target")?;
-    let p2p_21 = read(&args.map_back, n_tgt, n_src, "source")?;
+    let p2p_12 = read(&args.map, n_src, n_tgt, ("source", "target"))?;
+    let p2p_21 = read(&args.map_back, n_tgt, n_src, ("target", "source"))?;
     let landmarks = match &args.landmarks {
         Some(path) => {
             let base = IdBase::from_one_based(args.one_based);
-            GroundTruth::read_pairs(path, base, n_src, n_tgt)
-                .map_err(input)?
-                .as_pairs()
-                .to_vec()
+            ids::read_pairs(path, base, n_src, n_tgt)?
         }
         None => Vec::new(),
     };
@@ -160,7 +156,13 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
                 )
             })?;
             let geodesics: GeodesicMethod = args.geodesics.parse().map_err(CliError::Input)?;
-            Some(vertex_errors(&src, &tgt, map, &gt, geodesics)?)
+            Some(vertex_errors(
+                (&src, &args.src),
+                (&tgt, &args.tgt),
+                map,
+                &gt,
+                geodesics,
+            )?)
         }
         None => None,
     };
