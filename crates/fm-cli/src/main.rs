@@ -28,7 +28,8 @@ Exit codes: 0 success, 1 bad input or failure (one `fm: error: ...` line on
 stderr, no output file written), 2 usage error.
 
 Example:
-  fm -v match a.off b.off --landmarks lmk.txt -o out/"
+  fm -v match fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --landmarks fixtures/pair/landmarks.txt -o out/"
 )]
 struct Cli {
     /// No progress bars and no messages on stderr (results on stdout and
@@ -117,5 +118,51 @@ mod tests {
             let cli = Cli::try_parse_from(args).unwrap();
             assert_eq!((cli.quiet, cli.verbose), (false, 2), "{args:?}");
         }
+    }
+
+    /// The `fm ...` example lines of a help text, continuation lines (`\`)
+    /// joined, each split into its words.
+    fn examples(help: &str) -> Vec<Vec<String>> {
+        let mut commands = Vec::new();
+        let mut current: Option<String> = None;
+        for line in help.lines() {
+            let text = line.trim();
+            let text = match current.take() {
+                Some(start) => format!("{start} {text}"),
+                None if text.starts_with("fm ") && line.starts_with("  ") => text.to_string(),
+                None => continue,
+            };
+            match text.strip_suffix('\\') {
+                Some(start) => current = Some(start.trim_end().to_string()),
+                None => commands.push(text.split_whitespace().map(String::from).collect()),
+            }
+        }
+        commands
+    }
+
+    /// Every example a user copies from `fm --help` or `fm CMD --help`
+    /// parses as the command line it shows, and every bundled file it
+    /// names (`fixtures/...`, run from the repository root) exists.
+    #[test]
+    fn every_help_example_parses_and_its_bundled_files_exist() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut top = Cli::command();
+        let mut helps = vec![top.render_long_help().to_string()];
+        for sub in top.get_subcommands_mut() {
+            helps.push(sub.render_long_help().to_string());
+        }
+        let mut n = 0;
+        for help in &helps {
+            for args in examples(help) {
+                if let Err(e) = Cli::try_parse_from(&args) {
+                    panic!("{}: {e}", args.join(" "));
+                }
+                for arg in args.iter().filter(|a| a.starts_with("fixtures/")) {
+                    assert!(root.join(arg).exists(), "{}: no {arg}", args.join(" "));
+                }
+                n += 1;
+            }
+        }
+        assert!(n >= 12, "only {n} examples found");
     }
 }

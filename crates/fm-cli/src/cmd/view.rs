@@ -33,7 +33,8 @@ Chromium, Chrome, Firefox or Safari. Source on the left, target on the right.
 Examples (after `fm demo`, which writes fm-demo/):
   fm view fm-demo/creature_a.off fm-demo/creature_b.off \\
       --map fm-demo/src_to_tgt.txt --map-back fm-demo/tgt_to_src.txt -o pair.html
-  fm view a.off b.off --map out/src_to_tgt.txt --gt-identity -o pair.html")]
+  fm view fm-demo/creature_a.off fm-demo/creature_b.off \\
+      --map fm-demo/src_to_tgt.txt --gt-map fm-demo/gt_a_to_b.txt -o errors.html")]
 pub struct ViewArgs {
     /// Source mesh (.off, .obj or .ply).
     pub src: PathBuf,

@@ -47,8 +47,10 @@ Examples:
   fm eval fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
       --map out/src_to_tgt.txt --map-back out/tgt_to_src.txt \\
       --gt-map fixtures/pair/gt_a_to_b.txt --json
-  fm eval a.off b.off --map out/src_to_tgt.txt --gt-identity \\
-      --plot errors.png --plot-mesh errors_mesh.png")]
+  fm eval fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --map out/src_to_tgt.txt --gt-map fixtures/pair/gt_a_to_b.txt \\
+      --plot errors.png --plot-mesh errors_mesh.png --view errors.html
+(out/ as written by the first example of fm match --help)")]
 pub struct EvalArgs {
     /// Source mesh (.off, .obj or .ply).
     pub src: PathBuf,

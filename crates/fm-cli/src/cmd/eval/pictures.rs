@@ -185,5 +185,8 @@ pub(super) fn text_report(args: &EvalArgs, m: &fm_eval::Metrics, gt: &GroundTrut
     if let Some(p) = &args.plot_mesh {
         let _ = writeln!(t, "  plot_mesh          {}", p.display());
     }
+    if let Some(p) = &args.view {
+        let _ = writeln!(t, "  view               {}", p.display());
+    }
     t
 }

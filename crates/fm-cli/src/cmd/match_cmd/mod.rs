@@ -46,15 +46,17 @@ Initialization: --init landmarks is the default when --landmarks is given, --ini
 --init-map or --init-map-back is given, --init wks otherwise. A missing map direction is
 derived from the given one by the nearest image in 3-D.
 
-Examples:
-  fm match ../shared/data/faust_r/tr_reg_041.off ../shared/data/faust_r/tr_reg_051.off \\
-      --landmarks lmk.txt -o out/
+Examples: (run from the repository root; fixtures/pair holds the pair of fm demo)
   fm match fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
-      --landmarks fixtures/pair/landmarks.txt --preset rhm -o out/ --json
-  fm match a.off b.off --init map --init-map start_src_to_tgt.txt --preset zoomout -o out/
-  fm match a.off b.off --landmarks lmk.txt --config my.toml -k 120 -o out/
+      --landmarks fixtures/pair/landmarks.txt -o out/
+  fm match fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --landmarks fixtures/pair/landmarks.txt --preset rhm -o out_rhm/ --json
+  fm match fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --init map --init-map out/src_to_tgt.txt --preset zoomout -o out_zoomout/
+  fm match fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --landmarks fixtures/pair/landmarks.txt --config my.toml -k 120 -o out_config/
 
-A config file overrides keys of a preset, e.g.:
+A config file (my.toml above) overrides keys of a preset, e.g.:
   preset = \"dirichlet\"
   nit = 8
   [smooth]
