@@ -120,49 +120,78 @@ mod tests {
         }
     }
 
-    /// The `fm ...` example lines of a help text, continuation lines (`\`)
-    /// joined, each split into its words.
-    fn examples(help: &str) -> Vec<Vec<String>> {
+    /// The `fm ...` command lines of a help text or a Markdown page
+    /// (a line starting with `fm ` or `  fm `, continuation lines `\\`
+    /// joined, `# comments` cut), each split into its words; synopses with
+    /// placeholders (`[--json]`, `SRC`, `(a | b)`) are left out.
+    fn examples(text: &str) -> Vec<Vec<String>> {
         let mut commands = Vec::new();
         let mut current: Option<String> = None;
-        for line in help.lines() {
-            let text = line.trim();
-            let text = match current.take() {
-                Some(start) => format!("{start} {text}"),
-                None if text.starts_with("fm ") && line.starts_with("  ") => text.to_string(),
+        for line in text.lines() {
+            let line = line.split(" # ").next().unwrap_or_default();
+            let trimmed = line.trim();
+            let command = match current.take() {
+                Some(start) => format!("{start} {trimmed}"),
+                None if line.starts_with("fm ") || line.starts_with("  fm ") => trimmed.to_string(),
                 None => continue,
             };
-            match text.strip_suffix('\\') {
-                Some(start) => current = Some(start.trim_end().to_string()),
-                None => commands.push(text.split_whitespace().map(String::from).collect()),
+            if let Some(start) = command.strip_suffix('\\') {
+                current = Some(start.trim_end().to_string());
+                continue;
+            }
+            let words: Vec<String> = command.split_whitespace().map(String::from).collect();
+            let placeholder = |w: &String| {
+                w.contains(['[', '(', '<', '|'])
+                    || (w.len() >= 3 && w.chars().all(|c| c.is_ascii_uppercase()))
+            };
+            if !words.iter().any(placeholder) {
+                commands.push(words);
             }
         }
         commands
     }
 
-    /// Every example a user copies from `fm --help` or `fm CMD --help`
-    /// parses as the command line it shows, and every bundled file it
-    /// names (`fixtures/...`, run from the repository root) exists.
+    /// Every example a user copies from `fm --help`, `fm CMD --help`, the
+    /// README or docs/cli.md parses as the command line it shows, every
+    /// bundled file it names (`fixtures/...`, from the repository root)
+    /// exists, and every `fm-demo/` file it reads is one `fm demo` writes.
     #[test]
-    fn every_help_example_parses_and_its_bundled_files_exist() {
+    fn every_documented_example_parses_and_names_files_that_exist() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         let mut top = Cli::command();
-        let mut helps = vec![top.render_long_help().to_string()];
+        let mut texts = vec![top.render_long_help().to_string()];
         for sub in top.get_subcommands_mut() {
-            helps.push(sub.render_long_help().to_string());
+            texts.push(sub.render_long_help().to_string());
+        }
+        let demo_help = texts
+            .iter()
+            .find(|t| t.contains("fm demo --out"))
+            .unwrap()
+            .clone();
+        for page in ["README.md", "docs/cli.md"] {
+            texts.push(std::fs::read_to_string(root.join(page)).unwrap());
         }
         let mut n = 0;
-        for help in &helps {
-            for args in examples(help) {
+        for text in &texts {
+            for args in examples(text) {
+                let shown = args.join(" ");
                 if let Err(e) = Cli::try_parse_from(&args) {
-                    panic!("{}: {e}", args.join(" "));
+                    panic!("{shown}: {e}");
                 }
-                for arg in args.iter().filter(|a| a.starts_with("fixtures/")) {
-                    assert!(root.join(arg).exists(), "{}: no {arg}", args.join(" "));
+                for arg in &args {
+                    if arg.starts_with("fixtures/") {
+                        assert!(root.join(arg).exists(), "{shown}: no {arg}");
+                    }
+                    if let Some(name) = arg.strip_prefix("fm-demo/") {
+                        assert!(
+                            demo_help.contains(name),
+                            "{shown}: fm demo writes no {name}"
+                        );
+                    }
                 }
                 n += 1;
             }
         }
-        assert!(n >= 12, "only {n} examples found");
+        assert!(n >= 25, "only {n} examples found");
     }
 }
