@@ -1,9 +1,5 @@
 #![no_main]
+//! OBJ files. The body is `fmkit_fuzz::targets::obj`.
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    let path = std::path::Path::new("fuzz.obj");
-    if let Ok((mesh, _)) = fm_mesh::io::parse_obj(std::io::Cursor::new(data), path) {
-        fmkit_fuzz::check_mesh(&mesh);
-    }
-});
+fuzz_target!(|data: &[u8]| fmkit_fuzz::targets::obj(data));

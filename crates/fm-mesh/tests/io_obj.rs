@@ -8,7 +8,7 @@ use std::path::Path;
 mod io_common;
 
 fn obj(text: &str) -> Result<MeshWithColors, MeshError> {
-    parse_obj(text.as_bytes(), Path::new("mesh.obj"))
+    parse_obj(text.as_bytes(), Path::new("mesh.obj")).map(|f| (f.mesh, f.colors))
 }
 
 #[test]

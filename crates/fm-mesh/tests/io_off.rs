@@ -6,7 +6,7 @@ use fm_mesh::MeshError;
 use std::path::Path;
 
 fn off(text: &str) -> Result<fm_mesh::io::MeshWithColors, MeshError> {
-    parse_off(text.as_bytes(), Path::new("mesh.off"))
+    parse_off(text.as_bytes(), Path::new("mesh.off")).map(|f| (f.mesh, f.colors))
 }
 
 #[test]
@@ -45,7 +45,7 @@ fn crlf_line_endings_and_latin1_comment() {
     let mut bytes =
         b"OFF\r\n# cr\xe9\xe9 par un outil\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n"
             .to_vec();
-    let (mesh, _) = parse_off(&bytes[..], Path::new("m.off")).unwrap();
+    let mesh = parse_off(&bytes[..], Path::new("m.off")).unwrap().mesh;
     assert_eq!(mesh.vertices()[1], [1.0, 0.0, 0.0]);
     // Outside a comment the same byte is not text: a located error, no panic.
     bytes[4] = 0xe9;

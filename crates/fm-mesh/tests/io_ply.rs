@@ -6,7 +6,7 @@ use fm_mesh::MeshError;
 use std::path::Path;
 
 fn ply(bytes: &[u8]) -> Result<MeshWithColors, MeshError> {
-    parse_ply(bytes, Path::new("mesh.ply"))
+    parse_ply(bytes, Path::new("mesh.ply")).map(|f| (f.mesh, f.colors))
 }
 
 const SQUARE: [[f32; 3]; 4] = [

@@ -4,19 +4,20 @@
 mod io_common;
 
 use fm_mesh::io::{
-    parse_obj, parse_off, parse_ply, read_mesh, write_mesh, write_ply, MeshWithColors, PlyEncoding,
+    parse_obj, parse_off, parse_ply, read_mesh, write_mesh, write_ply, MeshFile, MeshWithColors,
+    PlyEncoding,
 };
 use fm_mesh::MeshError;
 use std::path::Path;
 
 fn off(text: &str) -> Result<MeshWithColors, MeshError> {
-    parse_off(text.as_bytes(), Path::new("mesh.off"))
+    parse_off(text.as_bytes(), Path::new("mesh.off")).map(|f| (f.mesh, f.colors))
 }
 fn obj(text: &str) -> Result<MeshWithColors, MeshError> {
-    parse_obj(text.as_bytes(), Path::new("mesh.obj"))
+    parse_obj(text.as_bytes(), Path::new("mesh.obj")).map(|f| (f.mesh, f.colors))
 }
 fn ply(bytes: &[u8]) -> Result<MeshWithColors, MeshError> {
-    parse_ply(bytes, Path::new("mesh.ply"))
+    parse_ply(bytes, Path::new("mesh.ply")).map(|f| (f.mesh, f.colors))
 }
 
 const TRIANGLE_PLY_HEADER: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
@@ -268,34 +269,98 @@ fn face_declaring_more_vertices_than_listed() {
     );
 }
 
-#[test]
-fn face_with_a_repeated_vertex() {
-    let err = off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n").unwrap_err();
-    assert!(matches!(err, MeshError::AtLine { line: 6, .. }), "{err:?}");
-    assert!(matches!(
-        inner(&err),
-        MeshError::RepeatedFaceVertex {
-            face: 0,
-            vertex: 1,
-            ..
-        }
-    ));
-    // In a polygon, the fan triangle that repeats a vertex is the one reported.
-    let err = off("OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n4 0 2 3 0\n").unwrap_err();
-    assert!(matches!(err, MeshError::AtLine { line: 8, .. }), "{err:?}");
-    assert!(matches!(
-        inner(&err),
-        MeshError::RepeatedFaceVertex {
-            face: 1,
-            vertex: 0,
-            ..
-        }
-    ));
-    let err = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -2\n").unwrap_err();
+/// A square 0 1 2 3 (two triangles) plus a collapsed face on each format's
+/// line: the collapsed one is left out, recorded, and nothing else moves.
+fn assert_square_with_one_dropped(file: &MeshFile, face: usize, line: Option<usize>) {
+    assert_eq!(file.mesh.n_vertices(), 5, "every vertex kept, ids unchanged");
+    assert_eq!(file.mesh.faces(), &[[0, 1, 2], [0, 2, 3]]);
+    assert_eq!(file.dropped.n_triangles, 1);
+    let first = file.dropped.first.expect("the dropped face is recorded");
+    assert_eq!((first.face, first.line), (face, line));
+    assert_eq!(first.corners, [1, 4, 4]);
+    let warnings = file.warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(
-        matches!(inner(&err), MeshError::RepeatedFaceVertex { .. }),
-        "{err:?}"
+        warnings[0].contains("1 face triangle(s) that use a vertex twice")
+            && warnings[0].contains(&format!("face {face}")),
+        "{warnings:?}"
     );
+}
+
+const SQUARE: [&str; 5] = ["0 0 0", "1 0 0", "1 1 0", "0 1 0", "2 2 0"];
+
+#[test]
+fn off_face_with_a_repeated_vertex_is_dropped_and_recorded() {
+    let text = format!(
+        "OFF\n5 3 0\n{}\n3 0 1 2\n3 1 4 4\n3 0 2 3\n",
+        SQUARE.join("\n")
+    );
+    let file = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap();
+    assert_square_with_one_dropped(&file, 1, Some(9));
+}
+
+#[test]
+fn obj_face_with_a_repeated_vertex_is_dropped_and_recorded() {
+    let vertices: String = SQUARE.iter().map(|v| format!("v {v}\n")).collect();
+    // 1-based and negative references to the same vertex are the same vertex.
+    let text = format!("{vertices}f 1 2 3\nf 2 5 -1\nf 1 3 4\n");
+    let file = parse_obj(text.as_bytes(), Path::new("mesh.obj")).unwrap();
+    assert_square_with_one_dropped(&file, 1, Some(7));
+}
+
+#[test]
+fn ply_face_with_a_repeated_vertex_is_dropped_and_recorded() {
+    let header = "element vertex 5\nproperty float x\nproperty float y\nproperty float z\nelement face 3\nproperty list uchar int vertex_indices\nend_header\n";
+    let ascii = format!(
+        "ply\nformat ascii 1.0\n{header}{}\n3 0 1 2\n3 1 4 4\n3 0 2 3\n",
+        SQUARE.join("\n")
+    );
+    let file = parse_ply(ascii.as_bytes(), Path::new("mesh.ply")).unwrap();
+    assert_square_with_one_dropped(&file, 1, Some(16));
+    let mut binary = format!("ply\nformat binary_little_endian 1.0\n{header}").into_bytes();
+    for v in SQUARE {
+        for c in v.split(' ') {
+            binary.extend(c.parse::<f32>().unwrap().to_le_bytes());
+        }
+    }
+    for face in [[0i32, 1, 2], [1, 4, 4], [0, 2, 3]] {
+        binary.push(3);
+        face.iter().for_each(|i| binary.extend(i.to_le_bytes()));
+    }
+    let file = parse_ply(&binary, Path::new("mesh.ply")).unwrap();
+    assert_square_with_one_dropped(&file, 1, None);
+}
+
+#[test]
+fn polygon_fan_keeps_the_triangles_that_are_triangles() {
+    // `4 0 1 1 2`: the fan (0 1 1), (0 1 2): the first is a segment, the
+    // second the face the quad really is. `5 0 2 0 3 3`: nothing left of it.
+    let text = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 1 2\n5 0 2 0 3 3\n";
+    let file = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap();
+    assert_eq!(file.mesh.faces(), &[[0, 1, 2]]);
+    assert_eq!(file.dropped.n_triangles, 4);
+    assert_eq!(file.dropped.first.unwrap().corners, [0, 1, 1]);
+}
+
+#[test]
+fn a_file_of_only_repeated_vertex_faces_is_a_clear_error() {
+    let err = off("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n3 2 2 2\n").unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("every face uses a vertex twice") && message.contains("line 6"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_clean_file_has_no_warning() {
+    let file = parse_off(
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n".as_bytes(),
+        Path::new("mesh.off"),
+    )
+    .unwrap();
+    assert_eq!(file.dropped, fm_mesh::io::DroppedFaces::default());
+    assert!(file.warnings().is_empty());
 }
 
 #[test]

@@ -26,11 +26,13 @@ fn match_preprocessing(mesh: &fm_mesh::TriMesh) -> Vec<String> {
 }
 
 /// Print the mesh report. Every valid mesh, however unusual, exits 0; its
-/// oddities are listed as warnings, followed by what `fm match` does about
-/// them.
+/// oddities are listed as warnings (first what reading left out: faces that
+/// use a vertex twice), followed by what `fm match` does about them.
 pub fn run(args: &InfoArgs) -> Result<(), CliError> {
     let start = std::time::Instant::now();
-    let mesh = fm_mesh::io::read_mesh(&args.mesh)?;
+    let file = fm_mesh::io::read_mesh_file(&args.mesh)?;
+    let read = file.warnings();
+    let mesh = file.mesh;
     let r = MeshReport::of(&mesh);
     let will = match_preprocessing(&mesh);
     crate::output::detail(&format!(
@@ -66,6 +68,8 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
             "euler_characteristic": r.euler_characteristic,
             "manifold": r.is_manifold,
             "closed": r.is_closed,
+            "dropped_face_triangles": file.dropped.n_triangles,
+            "read_warnings": read,
             "warnings": r.warnings(),
             "fm_match_preprocessing": will,
         }))
@@ -109,7 +113,7 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
         let _ = writeln!(text, "  area                   {:.6}", r.area);
         let _ = writeln!(text, "  mean edge length       {:.6}", r.mean_edge_length);
         let _ = writeln!(text, "  euler characteristic   {}", r.euler_characteristic);
-        for w in r.warnings() {
+        for w in read.iter().chain(&r.warnings()) {
             let _ = writeln!(text, "  warning: {w}");
         }
         for w in &will {

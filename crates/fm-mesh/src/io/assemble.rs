@@ -1,7 +1,7 @@
 //! Collecting the vertices and polygons a reader parses into a validated
 //! [`TriMesh`], with every error located in the file (line or element).
 
-use super::MeshWithColors;
+use super::{DroppedFace, DroppedFaces, MeshFile};
 use crate::{MeshError, TriMesh};
 use std::path::{Path, PathBuf};
 
@@ -59,6 +59,7 @@ pub(crate) struct MeshBuilder {
     colors: Vec<[f64; 3]>,
     faces: Vec<[usize; 3]>,
     n_polygons: usize,
+    dropped: DroppedFaces,
 }
 
 impl MeshBuilder {
@@ -69,6 +70,7 @@ impl MeshBuilder {
             colors: Vec::new(),
             faces: Vec::with_capacity(capped(declared_faces)),
             n_polygons: 0,
+            dropped: DroppedFaces::default(),
         }
     }
 
@@ -139,9 +141,12 @@ impl MeshBuilder {
     }
 
     /// Add a polygon (0-based vertex ids, already range-checked) as the triangle
-    /// fan `(p0, p_i, p_i+1)`. A polygon with fewer than 3 vertices, or whose fan
-    /// has a triangle using a vertex twice, is an error: TriMesh cannot hold it,
-    /// and dropping it silently would change the surface.
+    /// fan `(p0, p_i, p_i+1)`. A polygon with fewer than 3 vertices is an error
+    /// (a syntax error, not a shape). A fan triangle using a vertex twice
+    /// (`f 1 2 2`, or `f 1 2 2 3`'s first triangle) is a segment or a point:
+    /// exporters write them for collapsed edges, `TriMesh` cannot hold them,
+    /// and they have no area, so they are dropped and counted in
+    /// [`DroppedFaces`] (the vertices keep their ids).
     pub(crate) fn push_polygon(
         &mut self,
         polygon: &[usize],
@@ -157,24 +162,20 @@ impl MeshBuilder {
                 ),
             ));
         }
-        let first_new = self.faces.len();
         for pair in polygon[1..].windows(2) {
             let (a, b, c) = (polygon[0], pair[0], pair[1]);
             if a == b || a == c || b == c {
-                self.faces.truncate(first_new);
-                let vertex = if a == b || a == c { a } else { b };
-                return Err(place.locate(
-                    &self.path,
-                    MeshError::RepeatedFaceVertex {
-                        face,
-                        vertex,
-                        a,
-                        b,
-                        c,
+                self.dropped.record(DroppedFace {
+                    face,
+                    line: match place {
+                        Place::Line(line) => Some(line),
+                        Place::Binary => None,
                     },
-                ));
+                    corners: [a, b, c],
+                });
+            } else {
+                self.faces.push([a, b, c]);
             }
-            self.faces.push([a, b, c]);
         }
         self.n_polygons += 1;
         Ok(())
@@ -182,11 +183,28 @@ impl MeshBuilder {
 
     /// Validate into a [`TriMesh`]; colours are returned only when every vertex
     /// has one. `unit_colors`: the colour components are in `[0, 1]` (else 0-255).
-    pub(crate) fn finish(self, unit_colors: bool) -> Result<MeshWithColors, MeshError> {
+    pub(crate) fn finish(self, unit_colors: bool) -> Result<MeshFile, MeshError> {
+        if self.faces.is_empty() {
+            if let Some(first) = self.dropped.first {
+                // Say why there is no face left, rather than "no faces".
+                return Err(MeshError::Format {
+                    path: self.path,
+                    message: format!(
+                        "every face uses a vertex twice (the first: {}), so there is no surface; \
+                         check the file's face lines",
+                        first.describe()
+                    ),
+                });
+            }
+        }
         let colors = (!self.colors.is_empty() && self.colors.len() == self.vertices.len())
             .then(|| colors_to_bytes(&self.colors, unit_colors));
         let mesh = TriMesh::new(self.vertices, self.faces).map_err(|e| e.in_file(&self.path))?;
-        Ok((mesh, colors))
+        Ok(MeshFile {
+            mesh,
+            colors,
+            dropped: self.dropped,
+        })
     }
 }
 

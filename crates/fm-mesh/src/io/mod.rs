@@ -6,7 +6,9 @@
 //! accept "hard but valid" meshes as they are (unreferenced vertices,
 //! duplicate or zero-area faces, non-manifold edges: see
 //! [`crate::report::MeshReport`]) and never panic, whatever the bytes. A
-//! count declared in a header is never trusted for allocation.
+//! count declared in a header is never trusted for allocation. The one
+//! thing they leave out is a triangle that uses a vertex twice (`f 1 2 2`):
+//! it is not a triangle, and [`MeshFile::dropped`] says where it was.
 //!
 //! Writers go through [`write_atomic`]; text formats write the shortest
 //! decimal that parses back to the same f64, so a round trip is exact.
@@ -31,6 +33,85 @@ use std::path::Path;
 /// A mesh and, when the file has a colour for every vertex, one `[r, g, b]`
 /// byte triple per vertex (#V entries).
 pub type MeshWithColors = (TriMesh, Option<Vec<[u8; 3]>>);
+
+/// What a reader returns: the mesh, its colours, and the faces it dropped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshFile {
+    /// #V vertices in file order (every one, referenced or not) and #F
+    /// triangles, 0-based.
+    pub mesh: TriMesh,
+    /// One `[r, g, b]` byte triple per vertex (#V entries) when the file
+    /// has a colour for every vertex.
+    pub colors: Option<Vec<[u8; 3]>>,
+    /// The file's triangles that use a vertex twice, left out of `mesh`.
+    pub dropped: DroppedFaces,
+}
+
+impl MeshFile {
+    /// What the reader changed, in words (empty when the file is read as
+    /// it is): the sentences `fm info` prints and `fm match` puts in
+    /// `summary.json`.
+    pub fn warnings(&self) -> Vec<String> {
+        self.dropped.warning().into_iter().collect()
+    }
+}
+
+/// Triangles (of the file's fan-triangulated polygons) that use a vertex
+/// twice: `f 1 2 2` in OBJ, `3 0 1 1` in OFF or PLY. Such a "triangle" is a
+/// segment or a point with no area; exporters write them for edges they
+/// collapsed. The reader leaves them out of the mesh and every vertex keeps
+/// its id (one that only they used becomes unreferenced, and matching gives
+/// it the match of its nearest vertex).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct DroppedFaces {
+    /// How many triangles were left out.
+    pub n_triangles: usize,
+    /// The first one, to point the user at the file.
+    pub first: Option<DroppedFace>,
+}
+
+/// Where a dropped triangle was in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DroppedFace {
+    /// The face (polygon) of the file, 0-based, in file order.
+    pub face: usize,
+    /// Its 1-based line, for text formats.
+    pub line: Option<usize>,
+    /// Its three corners, 0-based vertex ids (two are equal).
+    pub corners: [usize; 3],
+}
+
+impl DroppedFaces {
+    pub(crate) fn record(&mut self, face: DroppedFace) {
+        self.n_triangles += 1;
+        self.first.get_or_insert(face);
+    }
+
+    /// The sentence saying what was dropped, or `None` when nothing was.
+    pub fn warning(&self) -> Option<String> {
+        let first = self.first?;
+        Some(format!(
+            "dropped {} face triangle(s) that use a vertex twice (segments or points, no area; \
+             the first: {}); vertex ids are the file's",
+            self.n_triangles,
+            first.describe()
+        ))
+    }
+}
+
+impl DroppedFace {
+    /// "face 7 (line 12), vertices 1 2 2 (0-based)".
+    pub(crate) fn describe(&self) -> String {
+        let [a, b, c] = self.corners;
+        match self.line {
+            Some(line) => format!(
+                "face {} on line {line}, vertices {a} {b} {c} (0-based)",
+                self.face
+            ),
+            None => format!("face {}, vertices {a} {b} {c} (0-based)", self.face),
+        }
+    }
+}
 
 /// A mesh file format, chosen by file extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,15 +143,22 @@ impl MeshFormat {
 }
 
 /// Read the mesh at `path` (format from the extension): #V vertices in file
-/// order and #F triangles (polygons fan-triangulated), 0-based.
+/// order and #F triangles (polygons fan-triangulated), 0-based. Triangles
+/// that use a vertex twice are left out; [`read_mesh_file`] says which.
 pub fn read_mesh(path: &Path) -> Result<TriMesh, MeshError> {
-    read_mesh_with_colors(path).map(|(mesh, _)| mesh)
+    read_mesh_file(path).map(|file| file.mesh)
 }
 
 /// Read the mesh at `path` and its per-vertex colours when the file has them
 /// for every vertex (COFF; PLY `red green blue`; OBJ `v x y z r g b`): one
 /// `[r, g, b]` byte triple per vertex, #V entries.
 pub fn read_mesh_with_colors(path: &Path) -> Result<MeshWithColors, MeshError> {
+    read_mesh_file(path).map(|file| (file.mesh, file.colors))
+}
+
+/// Read the mesh at `path` with its colours and what the reader left out
+/// (see [`MeshFile`]).
+pub fn read_mesh_file(path: &Path) -> Result<MeshFile, MeshError> {
     let format = MeshFormat::from_path(path)?;
     let io_error = |source| MeshError::Io {
         path: path.to_path_buf(),

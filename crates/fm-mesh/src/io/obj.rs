@@ -14,7 +14,7 @@
 
 use super::assemble::{MeshBuilder, Place};
 use super::lines::Lines;
-use super::MeshWithColors;
+use super::MeshFile;
 use crate::{MeshError, TriMesh};
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -30,9 +30,10 @@ struct ForwardReference {
 /// Parse an OBJ file from `reader`; `path` is only used in error messages.
 ///
 /// Returns the mesh (vertices in file order, #V by 3, unreferenced ones kept;
-/// faces fan-triangulated, #F by 3, 0-based) and, when every vertex line has
-/// `r g b`, one `[r, g, b]` byte triple per vertex.
-pub fn parse_obj<R: BufRead>(reader: R, path: &Path) -> Result<MeshWithColors, MeshError> {
+/// faces fan-triangulated, #F by 3, 0-based), when every vertex line has
+/// `r g b` one `[r, g, b]` byte triple per vertex, and the faces left out
+/// (`f 1 2 2`).
+pub fn parse_obj<R: BufRead>(reader: R, path: &Path) -> Result<MeshFile, MeshError> {
     let mut lines = Lines::new(reader, path);
     let mut mesh = MeshBuilder::new(path, 0, 0);
     let mut statement = String::new();

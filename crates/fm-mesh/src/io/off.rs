@@ -9,7 +9,7 @@
 
 use super::assemble::{MeshBuilder, Place};
 use super::lines::Lines;
-use super::MeshWithColors;
+use super::MeshFile;
 use crate::{MeshError, TriMesh};
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -24,9 +24,9 @@ struct VertexLayout {
 /// Parse an OFF file from `reader`; `path` is only used in error messages.
 ///
 /// Returns the mesh (vertices in file order, #V by 3; faces fan-triangulated,
-/// #F by 3, 0-based) and, for a `COFF` file whose every vertex has a colour,
-/// one `[r, g, b]` byte triple per vertex.
-pub fn parse_off<R: BufRead>(reader: R, path: &Path) -> Result<MeshWithColors, MeshError> {
+/// #F by 3, 0-based), for a `COFF` file whose every vertex has a colour one
+/// `[r, g, b]` byte triple per vertex, and the faces left out (`3 0 1 1`).
+pub fn parse_off<R: BufRead>(reader: R, path: &Path) -> Result<MeshFile, MeshError> {
     let mut lines = Lines::new(reader, path);
     let (layout, n_vertices, n_faces, counts_line) = read_header(&mut lines)?;
     let mut mesh = MeshBuilder::new(path, n_vertices, n_faces);

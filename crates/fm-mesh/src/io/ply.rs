@@ -9,7 +9,7 @@
 //! Writing is done by hand (the format is a few lines of header).
 
 use super::assemble::{MeshBuilder, Place};
-use super::MeshWithColors;
+use super::MeshFile;
 use crate::{MeshError, TriMesh};
 use ply_rs_bw::parser::{ParseError, Parser, Reader};
 use ply_rs_bw::ply::{
@@ -34,9 +34,10 @@ pub enum PlyEncoding {
 /// Parse a PLY file held in memory; `path` is only used in error messages.
 ///
 /// Returns the mesh (vertices in file order, #V by 3; faces fan-triangulated,
-/// #F by 3, 0-based) and, when the vertices have `red green blue`, one
-/// `[r, g, b]` byte triple per vertex. Never panics, whatever the bytes.
-pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshWithColors, MeshError> {
+/// #F by 3, 0-based), when the vertices have `red green blue` one
+/// `[r, g, b]` byte triple per vertex, and the faces left out (a list
+/// `3 0 1 1`). Never panics, whatever the bytes.
+pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshFile, MeshError> {
     // The header is validated before any payload is decoded, and ply-rs-bw
     // caps its own reservations; this guard is the last resort should the
     // third-party decoder still panic on some byte pattern.
@@ -53,7 +54,7 @@ struct Layout {
     has_colors: bool,
 }
 
-fn parse_ply_checked(bytes: &[u8], path: &Path) -> Result<MeshWithColors, MeshError> {
+fn parse_ply_checked(bytes: &[u8], path: &Path) -> Result<MeshFile, MeshError> {
     let format_error = |message: String| MeshError::Format {
         path: path.to_path_buf(),
         message,
