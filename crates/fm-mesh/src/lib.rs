@@ -2,8 +2,13 @@
 //!
 //! The mesh layer of the shape-matching toolkit. It owns:
 //! - [`TriMesh`], a validated triangle mesh (f64 coordinates, 0-based faces);
+//! - [`vertex_map`]: [`VertexMap`], a validated pointwise map between two
+//!   vertex sets that knows both sizes, and the one validator of maps given
+//!   as slices;
 //! - [`io`]: reading OFF / OBJ / PLY and writing them (atomically), with typed
-//!   errors that name the file and the line or element;
+//!   errors that name the file and the line or element, and
+//!   [`io::ids`]: every text file of vertex ids (landmarks, maps, `.vts`)
+//!   and the functional-map matrices;
 //! - [`report`]: what is unusual about a valid mesh (components, boundaries,
 //!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
 //!   clean-up (welding coincident vertices, collapsed and duplicate faces,
@@ -13,6 +18,8 @@
 //!   coordinates) with their correspondence to the clean vertices, for tests;
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
+//! - [`intrinsic_mesh`]: a triangulation known by its edge lengths, the one
+//!   type the intrinsic Laplacian and the heat method compute on;
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
 //!   geometry, for tests, examples and benches;
@@ -36,7 +43,9 @@ pub mod report;
 mod spatial;
 pub mod subdivide;
 pub mod topology;
+pub mod vertex_map;
 
 pub use error::MeshError;
 pub use laplacian::{laplacian, Laplacian, LaplacianKind};
 pub use mesh::TriMesh;
+pub use vertex_map::{VertexMap, VertexMapError};
