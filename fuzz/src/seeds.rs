@@ -49,17 +49,45 @@ pub fn seeds(repo: &Path) -> Vec<Seed> {
                     bytes,
                 })
             };
-            push("off", ".off", off_text(&vertices, &faces, "OFF").into_bytes());
+            push(
+                "off",
+                ".off",
+                off_text(&vertices, &faces, "OFF").into_bytes(),
+            );
             push("obj", ".obj", obj_text(&vertices, &faces, "").into_bytes());
             push("ply_ascii", "", ply_ascii_body(&vertices, &faces, false));
             push("ply_binary", "", ply_binary_body(&vertices, &faces, false));
             if n == 12 {
-                push("off", "_color.off", off_text(&vertices, &faces, "COFF").into_bytes());
-                push("off", "_normal.off", off_text(&vertices, &faces, "NOFF").into_bytes());
-                push("obj", "_refs.obj", obj_text(&vertices, &faces, "refs").into_bytes());
-                push("obj", "_negative.obj", obj_text(&vertices, &faces, "negative").into_bytes());
-                push("ply_ascii", "_color", ply_ascii_body(&vertices, &faces, true));
-                push("ply_binary", "_color", ply_binary_body(&vertices, &faces, true));
+                push(
+                    "off",
+                    "_color.off",
+                    off_text(&vertices, &faces, "COFF").into_bytes(),
+                );
+                push(
+                    "off",
+                    "_normal.off",
+                    off_text(&vertices, &faces, "NOFF").into_bytes(),
+                );
+                push(
+                    "obj",
+                    "_refs.obj",
+                    obj_text(&vertices, &faces, "refs").into_bytes(),
+                );
+                push(
+                    "obj",
+                    "_negative.obj",
+                    obj_text(&vertices, &faces, "negative").into_bytes(),
+                );
+                push(
+                    "ply_ascii",
+                    "_color",
+                    ply_ascii_body(&vertices, &faces, true),
+                );
+                push(
+                    "ply_binary",
+                    "_color",
+                    ply_binary_body(&vertices, &faces, true),
+                );
             }
         }
     }
@@ -98,7 +126,10 @@ pub fn seeds(repo: &Path) -> Vec<Seed> {
         (
             "landmarks",
             "vts",
-            head(&repo.join("../shared/data/faust_r/corres/tr_reg_000.vts"), 50),
+            head(
+                &repo.join("../shared/data/faust_r/corres/tr_reg_000.vts"),
+                50,
+            ),
         ),
         (
             "map",
@@ -137,7 +168,10 @@ pub fn seeds(repo: &Path) -> Vec<Seed> {
         ),
     ];
     for preset in fm_match::config::preset_names() {
-        configs.push((format!("preset_{preset}"), format!("preset = \"{preset}\"\n")));
+        configs.push((
+            format!("preset_{preset}"),
+            format!("preset = \"{preset}\"\n"),
+        ));
     }
     for (name, text) in configs {
         out.push(Seed {
@@ -149,9 +183,12 @@ pub fn seeds(repo: &Path) -> Vec<Seed> {
     out
 }
 
+/// Vertices (#V by 3) and triangles (#F by 3) of a small mesh.
+type Piece = (Vec<[f64; 3]>, Vec<[usize; 3]>);
+
 /// The first `n` vertices of `mesh` and the faces among them, or `None`
 /// when no face is left.
-fn cut(mesh: &TriMesh, n: usize) -> Option<(Vec<[f64; 3]>, Vec<[usize; 3]>)> {
+fn cut(mesh: &TriMesh, n: usize) -> Option<Piece> {
     let n = n.min(mesh.n_vertices());
     let faces: Vec<[usize; 3]> = mesh
         .faces()
@@ -164,7 +201,11 @@ fn cut(mesh: &TriMesh, n: usize) -> Option<(Vec<[f64; 3]>, Vec<[usize; 3]>)> {
 
 /// A fake colour per vertex (bytes).
 fn color(v: usize) -> [u8; 3] {
-    [(v * 37 % 256) as u8, (v * 91 % 256) as u8, (v * 13 % 256) as u8]
+    [
+        (v * 37 % 256) as u8,
+        (v * 91 % 256) as u8,
+        (v * 13 % 256) as u8,
+    ]
 }
 
 /// OFF with header `keyword` (`OFF`, `COFF`: colours, `NOFF`: normals).

@@ -9,12 +9,12 @@
 //! mesh or configuration, an id out of the range the reader was given.
 //! Errors are the expected answer to bad bytes and are ignored.
 
-use fm_eval::ground_truth::{read_map_file, read_vts_file, GroundTruth, IdBase};
 use fm_match::config::SolverConfig;
+use fm_mesh::io::{ids, IdBase};
 use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::report::MeshReport;
 use fm_mesh::{laplacian, LaplacianKind, TriMesh};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The fuzz targets, by name (the names of `fuzz/fuzz_targets/*.rs` and of
 /// the corpus folders).
@@ -80,34 +80,42 @@ fn ply(start: &[u8], data: &[u8]) {
     }
 }
 
-/// Landmark / ground-truth pair files (`i j` lines) and `.vts` files.
+/// Landmark / ground-truth pair files (`i j` lines) and `.vts` files, read
+/// by the id-file module (`fm_mesh::io::ids`).
 pub fn landmarks(data: &[u8]) {
-    with_file(data, |path| {
-        for base in [IdBase::Zero, IdBase::One] {
-            if let Ok(gt) = GroundTruth::read_pairs(path, base, 5000, 7000) {
-                assert!(gt.as_pairs().iter().all(|&(a, b)| a < 5000 && b < 7000));
-            }
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let path = Path::new("fuzz.txt");
+    for base in [IdBase::Zero, IdBase::One] {
+        if let Ok(pairs) = ids::parse_pairs(text, path, base, 5000, 7000) {
+            assert!(pairs.iter().all(|&(a, b)| a < 5000 && b < 7000));
         }
-        if let Ok(ids) = read_vts_file(path, 5000, "source") {
-            assert!(ids.iter().all(|&i| i < 5000));
-        }
-    });
+    }
+    if let Ok(vts) = ids::parse_vts(text, path, 5000, "source") {
+        assert!(vts.iter().all(|&i| i < 5000));
+    }
 }
 
-/// Pointwise map files (one id per line), as `fm match` writes them.
+/// Pointwise map files (one id per line), as `fm match` writes them, read
+/// by the id-file module (`fm_mesh::io::ids`).
 pub fn map(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let path = Path::new("fuzz.txt");
     // The lines a map of this file would need, and one more (a wrong length).
     let n_domain = data.iter().filter(|&&b| b == b'\n').count().max(1);
-    with_file(data, |path| {
-        for base in [IdBase::Zero, IdBase::One] {
-            for n in [n_domain, n_domain + 1] {
-                if let Ok(map) = read_map_file(path, base, n, 1000, "target") {
-                    assert_eq!(map.len(), n);
-                    assert!(map.iter().all(|&i| i < 1000));
-                }
+    for base in [IdBase::Zero, IdBase::One] {
+        for n in [n_domain, n_domain + 1] {
+            let roles = ("source", "target");
+            if let Ok(map) = ids::parse_map(text, path, base, n, 1000, roles) {
+                assert_eq!(map.n_from(), n);
+                assert_eq!(map.n_to(), 1000);
+                assert!(map.as_slice().iter().all(|&i| i < 1000));
             }
         }
-    });
+    }
 }
 
 /// TOML solver configurations (`fm match --config`): an accepted one has a
@@ -165,19 +173,4 @@ fn check_mesh(mesh: &TriMesh) {
             }
         }
     }
-}
-
-/// Run `read` on `data` written to a file (the id readers take paths): one
-/// file per process and thread under `FUZZ_TMPDIR` (default: the temporary
-/// folder), removed afterwards.
-fn with_file(data: &[u8], read: impl FnOnce(&Path)) {
-    let dir = std::env::var_os("FUZZ_TMPDIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(std::env::temp_dir);
-    let thread = format!("{:?}", std::thread::current().id());
-    let thread: String = thread.chars().filter(char::is_ascii_digit).collect();
-    let path = dir.join(format!("fmkit-fuzz-{}-{thread}.txt", std::process::id()));
-    std::fs::write(&path, data).expect("write the fuzz input");
-    read(&path);
-    let _ = std::fs::remove_file(&path);
 }

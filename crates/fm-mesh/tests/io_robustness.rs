@@ -272,7 +272,11 @@ fn face_declaring_more_vertices_than_listed() {
 /// A square 0 1 2 3 (two triangles) plus a collapsed face on each format's
 /// line: the collapsed one is left out, recorded, and nothing else moves.
 fn assert_square_with_one_dropped(file: &MeshFile, face: usize, line: Option<usize>) {
-    assert_eq!(file.mesh.n_vertices(), 5, "every vertex kept, ids unchanged");
+    assert_eq!(
+        file.mesh.n_vertices(),
+        5,
+        "every vertex kept, ids unchanged"
+    );
     assert_eq!(file.mesh.faces(), &[[0, 1, 2], [0, 2, 3]]);
     assert_eq!(file.dropped.n_triangles, 1);
     let first = file.dropped.first.expect("the dropped face is recorded");

@@ -3,9 +3,9 @@
 //! - pair files: lines `i j` (landmarks: source vertex i <-> target vertex
 //!   j; sparse ground truth), [`read_pairs`] / [`parse_pairs`];
 //! - map files: one id per line, a line per vertex of the map's domain
-//!   (`src_to_tgt.txt`), [`read_map`] / [`write_map`];
-//! - `.vts` files: 1-based ids, one per line ([`read_vts`]), and raw id
-//!   columns ([`read_column`]);
+//!   (`src_to_tgt.txt`), [`read_map`] / [`parse_map`] / [`write_map`];
+//! - `.vts` files: 1-based ids, one per line ([`read_vts`] /
+//!   [`parse_vts`]), and raw id columns ([`read_column`]);
 //! - per-vertex values one per line ([`write_lines`]) and dense matrices
 //!   with a `#` header ([`write_matrix`], `fmap_12.txt`).
 //!
@@ -194,9 +194,20 @@ pub fn read_map(
     n_to: usize,
     roles: (&str, &str),
 ) -> Result<VertexMap, MeshError> {
+    parse_map(&read_text(path)?, path, base, n_from, n_to, roles)
+}
+
+/// [`read_map`] of the text of a map file; `path` names the file in errors.
+pub fn parse_map(
+    text: &str,
+    path: &Path,
+    base: IdBase,
+    n_from: usize,
+    n_to: usize,
+    roles: (&str, &str),
+) -> Result<VertexMap, MeshError> {
     let (domain, image) = roles;
-    let text = read_text(path)?;
-    let rows = parse_rows(&text, path, 1, "one vertex id per line")?;
+    let rows = parse_rows(text, path, 1, "one vertex id per line")?;
     if rows.len() != n_from {
         return Err(MeshError::IdCount {
             path: path.to_path_buf(),
@@ -214,8 +225,12 @@ pub fn read_map(
 
 /// The ids of a one-column file as written: `(line, id)` per data line.
 pub fn read_column(path: &Path) -> Result<Vec<(usize, i64)>, MeshError> {
-    let text = read_text(path)?;
-    Ok(parse_rows(&text, path, 1, "one vertex id per line")?
+    parse_column(&read_text(path)?, path)
+}
+
+/// [`read_column`] of the text of a file; `path` names the file in errors.
+pub fn parse_column(text: &str, path: &Path) -> Result<Vec<(usize, i64)>, MeshError> {
+    Ok(parse_rows(text, path, 1, "one vertex id per line")?
         .into_iter()
         .map(|(line, ids)| (line, ids[0]))
         .collect())
@@ -225,7 +240,18 @@ pub fn read_column(path: &Path) -> Result<Vec<(usize, i64)>, MeshError> {
 /// `n_vertices` vertices (`role` names it in errors); any number of lines.
 /// Returns 0-based ids in file order.
 pub fn read_vts(path: &Path, n_vertices: usize, role: &str) -> Result<Vec<usize>, MeshError> {
-    read_column(path)?
+    parse_vts(&read_text(path)?, path, n_vertices, role)
+}
+
+/// [`read_vts`] of the text of a `.vts` file; `path` names the file in
+/// errors.
+pub fn parse_vts(
+    text: &str,
+    path: &Path,
+    n_vertices: usize,
+    role: &str,
+) -> Result<Vec<usize>, MeshError> {
+    parse_column(text, path)?
         .into_iter()
         .map(|(line, id)| check_id(path, line, id, IdBase::One, n_vertices, role))
         .collect()
