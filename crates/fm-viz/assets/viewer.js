@@ -23,7 +23,8 @@
 //
 // URL hash (read on load and on change): pick=src:ID or pick=tgt:ID
 // (0-based vertex ids of the files), view=AZ:EL (degrees), mode=position|
-// pattern|error, frames=N (time N orbiting frames: status.frame_ms), e.g.
+// pattern|error, frames=N (time N orbiting frames: status.frame_ms and the
+// line at the bottom), e.g.
 // pair.html#pick=src:123&mode=pattern.
 //
 // The page reports its state as JSON in <pre id="fm-status"> (ready,
@@ -672,6 +673,10 @@
     camera.az -= 3 * frames;
     lastLogged = "";
     draw();
+    // Shown to the user too: #frames=60 is how a desktop browser's frame
+    // rate is measured (docs/cli.md).
+    $("info").textContent += "  |  " + frames + " orbiting frames: " +
+      status.frame_ms.toFixed(1) + " ms each (" + (1000 / status.frame_ms).toFixed(0) + " fps)";
   }
   status.meshes = meshes.map(function (m) { return { name: m.name, n_vertices: m.n, n_faces: m.faces.length / 3 }; });
   publish();
