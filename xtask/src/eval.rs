@@ -399,6 +399,9 @@ fn run_pair(
     };
     let start = Matcher::start(s1, s2, &init, &options, &mut NoProgress)
         .map_err(|e| format!("initialization: {e}"))?;
+    // What the pipeline lowered or repaired, said as `fm match` says it.
+    let say = |warning: &String| eprintln!("xtask eval: {} -> {}: {warning}", pair.src, pair.tgt);
+    start.warnings.iter().for_each(say);
 
     let mut computed: Vec<(String, Vec<usize>, Vec<usize>, f64)> = Vec::new();
     for method in &args.methods {
@@ -417,6 +420,11 @@ fn run_pair(
         let config = SolverConfig::preset(method).map_err(|e| e.to_string())?;
         let outcome = Matcher::refine(&start, &config, &mut NoProgress)
             .map_err(|e| format!("{method}: {e}"))?;
+        outcome
+            .warnings
+            .iter()
+            .filter(|w| !start.warnings.contains(w))
+            .for_each(say);
         let result = outcome.result;
         computed.push((method.clone(), result.p2p_12, result.p2p_21, result.seconds));
     }

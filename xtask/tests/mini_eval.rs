@@ -1,6 +1,7 @@
 //! `cargo xtask eval` on the bundled dataset (fixtures/creatures): tables
 //! are written, a second run resumes from the cache, shards merge into the
-//! full table; a dataset that is not bundled needs --root.
+//! full table; a dataset that is not bundled needs --root; K is lowered on
+//! small meshes, with a message.
 
 use std::path::Path;
 use std::process::Command;
@@ -120,4 +121,46 @@ fn a_dataset_without_its_root_is_refused() {
     }
     let (ok, log) = xtask(&["eval", "--root", "/tmp"]);
     assert!(!ok && log.contains("takes no --root"), "{log}");
+}
+
+/// A dataset of meshes smaller than the default K = 200: K is lowered to
+/// the vertex count and the run says so on stderr, as `fm match` does.
+#[test]
+fn k_is_lowered_on_small_meshes_and_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    let sphere = fm_mesh::primitives::icosphere(2).unwrap();
+    let n = sphere.n_vertices();
+    assert!(n < 200, "{n}");
+    std::fs::create_dir(root.join("corres")).unwrap();
+    let vts: String = (1..=n).map(|i| format!("{i}\n")).collect();
+    for name in ["ball_a", "ball_b"] {
+        fm_mesh::io::write_mesh(&root.join(format!("{name}.off")), &sphere, None).unwrap();
+        std::fs::write(root.join(format!("corres/{name}.vts")), &vts).unwrap();
+    }
+    std::fs::write(root.join("pairs.txt"), "ball_a ball_b\n").unwrap();
+    std::fs::write(
+        root.join("dataset.toml"),
+        "name = \"balls\"\nmeshes = \".\"\npairs = \"pairs.txt\"\n\n[ground_truth]\nkind = \"vts\"\nfolder = \"corres\"\n",
+    )
+    .unwrap();
+    let description = root.join("dataset.toml");
+    let out = root.join("run");
+    let (ok, log) = xtask(&[
+        "eval",
+        "--dataset",
+        "described",
+        "--root",
+        description.to_str().unwrap(),
+        "--methods",
+        "init,zoomout",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{log}");
+    assert!(
+        log.contains(&format!("the basis size K is lowered from 200 to {n}")),
+        "{log}"
+    );
+    assert_eq!(csv_rows(&out).len(), 2);
 }
