@@ -28,7 +28,8 @@
 // pair.html#pick=src:123&mode=pattern.
 //
 // The page reports its state as JSON in <pre id="fm-status"> (ready,
-// errors, canvas rectangle, markers with their page coordinates) so a
+// errors, canvas rectangle, markers with their page coordinates, the
+// fraction of drawn pixels in each half read back from WebGL) so a
 // headless browser can check it.
 (function () {
   "use strict";
@@ -426,6 +427,22 @@
     return loc;
   }
 
+  // The fraction of non-background pixels of each half of the canvas, as
+  // WebGL drew them (a check that needs no screenshot: headless Firefox's
+  // screenshots leave WebGL canvases out).
+  function drawnFractions() {
+    var w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    var px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    var drawn = [0, 0], half = w / 2;
+    for (var i = 0; i < w * h; i++) {
+      if (px[4 * i] < 255 || px[4 * i + 1] < 255 || px[4 * i + 2] < 255) {
+        drawn[(i % w) < half ? 0 : 1]++;
+      }
+    }
+    return drawn.map(function (n) { return n / (half * h); });
+  }
+
   function draw() {
     var dpr = window.devicePixelRatio || 1;
     var W = Math.max(1, Math.round(canvas.clientWidth * dpr));
@@ -656,6 +673,7 @@
   readHash();
   uploadColors();
   draw();
+  status.drawn = drawnFractions();
   status.ready = true;
   // Milliseconds since the navigation started (parsing included).
   status.load_ms = performance.now();

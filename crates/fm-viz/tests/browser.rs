@@ -9,8 +9,12 @@
 //!
 //! Skipped, with a printed reason, when no Chromium is installed (`.ci/run`
 //! installs Debian's `chromium`; `FM_CHROMIUM=/path/to/chrome` picks
-//! another). The 2 x 80K-vertex timing is an ignored test:
-//! `cargo test --release -p fm-viz --test browser -- --ignored --nocapture`.
+//! another). The same page in Firefox (on a virtual display, `xvfb-run`;
+//! `FM_FIREFOX` picks the binary) is checked through the page's own
+//! read-back of its pixels and the markers it reports (an ignored test,
+//! skipped without Firefox or xvfb-run). The 2 x 80K-vertex timing is an
+//! ignored test too:
+//! `cargo test -p fm-viz --test browser large_pair -- --ignored --nocapture`.
 
 use fm_mesh::io::read_mesh;
 use fm_mesh::io::{ids, IdBase};
@@ -80,7 +84,7 @@ fn run_browser(page: &Path, hash: &str) -> Option<Run> {
     let shot = dir.join("shot.png");
     let url = format!("file://{}#{hash}", page.display());
     let start = Instant::now();
-    let mut child = Command::new(&browser)
+    let child = Command::new(&browser)
         .args([
             "--headless",
             "--no-sandbox",
@@ -105,26 +109,9 @@ fn run_browser(page: &Path, hash: &str) -> Option<Run> {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap_or_else(|e| panic!("{}: {e}", browser.display()));
-    let stderr = child.stderr.take().unwrap();
-    let reader = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(90) {
-            let _ = child.kill();
-            panic!("{} did not finish within 90 s", browser.display());
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let log = wait_for(child, &browser);
     let seconds = start.elapsed().as_secs_f64();
-    let log = reader.join().unwrap();
-    let status = log
-        .lines()
-        .rev()
-        .find_map(|line| {
-            let json = line.split_once("\"fm-status ")?.1;
-            let json = json.rsplit_once("\", source:").map_or(json, |(j, _)| j);
-            serde_json::from_str::<serde_json::Value>(json).ok()
-        })
-        .unwrap_or_else(|| panic!("the page logged no status; browser log:\n{log}"));
+    let status = last_status(&log);
     let shot = read_png(&shot).unwrap_or_else(|e| panic!("no screenshot ({e}); log:\n{log}"));
     Some(Run {
         shot,
@@ -132,6 +119,125 @@ fn run_browser(page: &Path, hash: &str) -> Option<Run> {
         log,
         seconds,
     })
+}
+
+/// Firefox and a virtual X display (`xvfb-run`; headless Firefox has no
+/// software WebGL without one), or `None` with the reason.
+fn firefox() -> Result<(PathBuf, PathBuf), &'static str> {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let find = |names: &[&str]| {
+        names
+            .iter()
+            .flat_map(|name| std::env::split_paths(&path).map(move |dir| dir.join(name)))
+            .find(|candidate| candidate.is_file())
+    };
+    let browser = std::env::var_os("FM_FIREFOX")
+        .map(PathBuf::from)
+        .or_else(|| find(&["firefox", "firefox-esr"]))
+        .ok_or("no Firefox found (apt-get install firefox-esr, or set FM_FIREFOX)")?;
+    let xvfb = find(&["xvfb-run"]).ok_or("no xvfb-run found (apt-get install xvfb)")?;
+    Ok((browser, xvfb))
+}
+
+/// Load `page` with `hash` in Firefox on a virtual display (Mesa's software
+/// GL) with a fresh profile that prints the console on stdout; the status
+/// the page logged and the whole log. Firefox's `--screenshot` leaves
+/// WebGL canvases out, so drawing is checked by the page's own read-back
+/// (`status.drawn`), and the run only serves to load the page and exit.
+fn run_firefox(page: &Path, hash: &str) -> Option<(serde_json::Value, String, f64)> {
+    let (browser, xvfb) = match firefox() {
+        Ok(found) => found,
+        Err(reason) => {
+            eprintln!("skipped: {reason}");
+            return None;
+        }
+    };
+    let dir = page.parent().unwrap();
+    let profile = dir.join("firefox-profile");
+    std::fs::create_dir_all(&profile).unwrap();
+    std::fs::write(
+        profile.join("user.js"),
+        [
+            "devtools.console.stdout.content\", true",
+            "webgl.force-enabled\", true",
+            "browser.shell.checkDefaultBrowser\", false",
+            "app.update.enabled\", false",
+            "datareporting.policy.dataSubmissionEnabled\", false",
+        ]
+        .map(|pref| format!("user_pref(\"{pref});\n"))
+        .concat(),
+    )
+    .unwrap();
+    let start = Instant::now();
+    let child = Command::new(&xvfb)
+        .args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(&browser)
+        .arg("-no-remote")
+        .arg("-profile")
+        .arg(&profile)
+        .arg(format!("--window-size={},{}", WINDOW.0, WINDOW.1))
+        .arg("--screenshot")
+        .arg(dir.join("firefox.png"))
+        .arg(format!("file://{}#{hash}", page.display()))
+        .env("LIBGL_ALWAYS_SOFTWARE", "1")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{}: {e}", xvfb.display()));
+    let log = wait_for(child, &browser);
+    let seconds = start.elapsed().as_secs_f64();
+    Some((last_status(&log), log, seconds))
+}
+
+/// Wait (at most 90 s) for `child` to exit; its stdout and stderr, which
+/// it must have been given as pipes (either may be absent).
+fn wait_for(mut child: std::process::Child, browser: &Path) -> String {
+    let start = Instant::now();
+    let pipes: Vec<Box<dyn std::io::Read + Send>> = [
+        child
+            .stdout
+            .take()
+            .map(|p| Box::new(p) as Box<dyn std::io::Read + Send>),
+        child
+            .stderr
+            .take()
+            .map(|p| Box::new(p) as Box<dyn std::io::Read + Send>),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let readers: Vec<_> = pipes
+        .into_iter()
+        .map(|p| std::thread::spawn(move || std::io::read_to_string(p).unwrap_or_default()))
+        .collect();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(90) {
+            let _ = child.kill();
+            panic!("{} did not finish within 90 s", browser.display());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    readers.into_iter().map(|r| r.join().unwrap()).collect()
+}
+
+/// The last status the page logged (`console.log("fm-status {...}")`):
+/// Chromium writes the message as is (`"fm-status {..}", source: ...`),
+/// Firefox as a JavaScript string (`console.log: "fm-status {\"ready\"..}"`).
+fn last_status(log: &str) -> serde_json::Value {
+    log.lines()
+        .rev()
+        .find_map(|line| {
+            let json = line.split_once("\"fm-status ")?.1;
+            let json = json.rsplit_once("\", source:").map_or(json, |(j, _)| j);
+            if json.starts_with("{\\\"") {
+                let json = json.strip_suffix('"').unwrap_or(json);
+                let json = json.replace("\\\"", "\"").replace("\\\\", "\\");
+                return serde_json::from_str::<serde_json::Value>(&json).ok();
+            }
+            serde_json::from_str::<serde_json::Value>(json).ok()
+        })
+        .unwrap_or_else(|| panic!("the page logged no status; browser log:\n{log}"))
 }
 
 /// Ready, no error caught by the page, no uncaught exception in the log.
@@ -198,12 +304,7 @@ fn marker(status: &serde_json::Value, kind: &str) -> (String, usize, (f64, f64))
 /// The markers at `centres` (expected pixels) are reported there (within
 /// half a pixel), drawn in the pick colour, and no other pixel has it.
 fn assert_pick_markers(run: &Run, reported: [(f64, f64); 2], centres: [(f64, f64); 2]) {
-    for (r, e) in reported.iter().zip(&centres) {
-        assert!(
-            (r.0 - e.0).abs() < 0.5 && (r.1 - e.1).abs() < 0.5,
-            "reported {r:?}, camera model {e:?}"
-        );
-    }
+    assert_at_camera_model(reported, centres);
     let shot = &run.shot;
     for &(cx, cy) in &centres {
         for (dx, dy) in [(0, 0), (-2, 0), (2, 0), (0, -2), (0, 2)] {
@@ -226,6 +327,31 @@ fn assert_pick_markers(run: &Run, reported: [(f64, f64); 2], centres: [(f64, f64
             }
         }
     }
+}
+
+/// The marker positions the page reports are those of the camera model
+/// (within half a pixel).
+fn assert_at_camera_model(reported: [(f64, f64); 2], centres: [(f64, f64); 2]) {
+    for (r, e) in reported.iter().zip(&centres) {
+        assert!(
+            (r.0 - e.0).abs() < 0.5 && (r.1 - e.1).abs() < 0.5,
+            "reported {r:?}, camera model {e:?}"
+        );
+    }
+}
+
+/// The page read back non-background pixels on both halves of its canvas.
+fn assert_drawn(status: &serde_json::Value) {
+    let drawn: Vec<f64> = status["drawn"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no drawn fractions: {status}"))
+        .iter()
+        .map(|f| f.as_f64().unwrap())
+        .collect();
+    assert!(
+        drawn.len() == 2 && drawn.iter().all(|&f| f > 0.05 && f < 0.95),
+        "{drawn:?}"
+    );
 }
 
 fn near(a: [u8; 3], b: [u8; 3]) -> bool {
@@ -278,6 +404,9 @@ fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
             "side {side}: {fraction:.3} of the half drawn"
         );
     }
+
+    // The page's own read-back agrees.
+    assert_drawn(&run.status);
 
     // The two markers: the pick and its image under p2p_12.
     let (pick_side, pick_vertex, pick_xy) = marker(&run.status, "pick");
@@ -342,6 +471,49 @@ fn a_target_pick_follows_the_map_back_in_a_turned_view() {
     assert_eq!(n_landmarks, 2 * landmarks.len());
 }
 
+/// The same page in Firefox: ready, no error, both meshes drawn (the page's
+/// read-back), a pick's markers where the camera model puts the picked
+/// vertex and its image. Skipped without Firefox and xvfb-run.
+/// Ignored in `cargo test` (a fresh Firefox profile starts in about 11 s);
+/// `.ci/run` runs it when Firefox is installed:
+/// `cargo test -p fm-viz --test browser firefox -- --ignored`.
+#[test]
+#[ignore = "starts Firefox (about 11 s): run with --ignored"]
+fn firefox_draws_the_page_and_places_a_pick_where_the_map_says() {
+    let (src, tgt, p2p_12) = bundled_pair();
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("pair.html");
+    let pair = ViewerPair {
+        p2p_12: Some(&p2p_12),
+        ..ViewerPair::new(&src, &tgt)
+    };
+    write_viewer(&page, &pair).unwrap();
+    let picked = 123;
+    let Some((status, log, seconds)) = run_firefox(&page, &format!("pick=src:{picked}")) else {
+        return;
+    };
+    eprintln!("Firefox run: {seconds:.2} s wall");
+    assert_eq!(status["ready"], true, "{status}\n{log}");
+    assert_eq!(
+        status["errors"].as_array().map(Vec::len),
+        Some(0),
+        "{status}"
+    );
+    for line in log.lines() {
+        assert!(!line.contains("JavaScript error: file:"), "{line}");
+    }
+    assert_drawn(&status);
+    let canvas = &status["canvas"];
+    let (_, _, pick_xy) = marker(&status, "pick");
+    let (image_side, image_vertex, image_xy) = marker(&status, "image");
+    assert_eq!((image_side.as_str(), image_vertex), ("tgt", p2p_12[picked]));
+    let expected = [
+        expected_pixel(&src, picked, 0, View::Front, canvas),
+        expected_pixel(&tgt, p2p_12[picked], 1, View::Front, canvas),
+    ];
+    assert_at_camera_model([pick_xy, image_xy], expected);
+}
+
 fn shared(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data")
@@ -353,7 +525,7 @@ fn shared(relative: &str) -> PathBuf {
 /// be at most 3x the two meshes' OFF files (as our writer writes them);
 /// the time from navigation to the first frame (`load_ms`) and the wall
 /// time of the whole headless run (browser start included) are printed.
-/// `cargo test --release -p fm-viz --test browser -- --ignored --nocapture`
+/// `cargo test -p fm-viz --test browser large_pair -- --ignored --nocapture`
 #[test]
 #[ignore = "measures a 2 x 80K-vertex page: run with --ignored --nocapture"]
 fn a_large_pair_is_small_enough_and_opens_quickly() {
