@@ -23,11 +23,13 @@
 //
 // URL hash (read on load and on change): pick=src:ID or pick=tgt:ID
 // (0-based vertex ids of the files), view=AZ:EL (degrees), mode=position|
-// pattern|error, frames=N (time N orbiting frames: status.frame_ms), e.g.
+// pattern|error, frames=N (time N orbiting frames: status.frame_ms and the
+// line at the bottom), e.g.
 // pair.html#pick=src:123&mode=pattern.
 //
 // The page reports its state as JSON in <pre id="fm-status"> (ready,
-// errors, canvas rectangle, markers with their page coordinates) so a
+// errors, canvas rectangle, markers with their page coordinates, the
+// fraction of drawn pixels in each half read back from WebGL) so a
 // headless browser can check it.
 (function () {
   "use strict";
@@ -425,6 +427,22 @@
     return loc;
   }
 
+  // The fraction of non-background pixels of each half of the canvas, as
+  // WebGL drew them (a check that needs no screenshot: headless Firefox's
+  // screenshots leave WebGL canvases out).
+  function drawnFractions() {
+    var w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    var px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    var drawn = [0, 0], half = w / 2;
+    for (var i = 0; i < w * h; i++) {
+      if (px[4 * i] < 255 || px[4 * i + 1] < 255 || px[4 * i + 2] < 255) {
+        drawn[(i % w) < half ? 0 : 1]++;
+      }
+    }
+    return drawn.map(function (n) { return n / (half * h); });
+  }
+
   function draw() {
     var dpr = window.devicePixelRatio || 1;
     var W = Math.max(1, Math.round(canvas.clientWidth * dpr));
@@ -655,6 +673,7 @@
   readHash();
   uploadColors();
   draw();
+  status.drawn = drawnFractions();
   status.ready = true;
   // Milliseconds since the navigation started (parsing included).
   status.load_ms = performance.now();
@@ -672,6 +691,10 @@
     camera.az -= 3 * frames;
     lastLogged = "";
     draw();
+    // Shown to the user too: #frames=60 is how a desktop browser's frame
+    // rate is measured (docs/cli.md).
+    $("info").textContent += "  |  " + frames + " orbiting frames: " +
+      status.frame_ms.toFixed(1) + " ms each (" + (1000 / status.frame_ms).toFixed(0) + " fps)";
   }
   status.meshes = meshes.map(function (m) { return { name: m.name, n_vertices: m.n, n_faces: m.faces.length / 3 }; });
   publish();
