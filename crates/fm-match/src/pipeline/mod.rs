@@ -29,7 +29,7 @@ mod request;
 pub use init_method::InitMethod;
 pub use outcome::{MatchOutcome, Timings};
 pub use request::{
-    fit_config, fit_to_meshes, resolve_config, MatchOptions, MatchRequest, MeshSource,
+    fit_config, fit_to_meshes, resolve_config, resolve_config_toml, MatchOptions, MatchRequest, MeshSource,
     DEFAULT_PRESET,
 };
 

@@ -154,10 +154,9 @@ pub struct MatchRequest {
 /// The solver configuration from a preset name and/or a TOML file of
 /// overrides (`config_file`, which may name its own `preset`).
 ///
-/// Without a file: the preset (default [`DEFAULT_PRESET`]). With one: its
-/// keys override the preset the caller names, else the file's `preset`,
-/// else the default; naming two different presets is an error. Every error
-/// names the file; the result is validated.
+/// Without a file: the preset (default [`DEFAULT_PRESET`]). With one: as
+/// [`resolve_config_toml`] with the file's text. Every error names the
+/// file; the result is validated.
 pub fn resolve_config(
     preset: Option<&str>,
     config_file: Option<&Path>,
@@ -165,36 +164,50 @@ pub fn resolve_config(
     let config = match config_file {
         None => SolverConfig::preset(preset.unwrap_or(DEFAULT_PRESET))?,
         Some(path) => {
-            let in_file = |e: MatchError| match e {
-                MatchError::Config(m) => MatchError::Config(format!("{}: {m}", path.display())),
-                MatchError::UnknownConfigKey { key, valid } => MatchError::Config(format!(
-                    "{}: unknown configuration key '{key}' (valid keys here: {valid})",
-                    path.display()
-                )),
-                other => other,
-            };
             let text = std::fs::read_to_string(path).map_err(|source| MatchError::Io {
                 path: path.to_path_buf(),
                 source,
             })?;
-            let file_preset = SolverConfig::toml_preset(&text).map_err(in_file)?;
-            if let (Some(given), Some(file)) = (preset, &file_preset) {
-                if given != file {
-                    return Err(MatchError::Config(format!(
-                        "preset {given} conflicts with preset = \"{file}\" in {}; give one of them",
-                        path.display()
-                    )));
-                }
-            }
-            let base = preset
-                .map(str::to_string)
-                .or(file_preset)
-                .unwrap_or_else(|| DEFAULT_PRESET.into());
-            SolverConfig::preset(&base)
-                .and_then(|c| c.with_toml(&text))
-                .map_err(in_file)?
+            return resolve_config_toml(preset, &text, &path.display().to_string());
         }
     };
+    config.validate()?;
+    Ok(config)
+}
+
+/// The solver configuration from a preset name and TOML text of overrides
+/// (a configuration file's text, or the Python package's `config` dict),
+/// which may name its own `preset`: its keys override the preset the
+/// caller names, else the text's `preset`, else [`DEFAULT_PRESET`]; naming
+/// two different presets is an error. `origin` names the text in errors
+/// (a file's path). The result is validated.
+pub fn resolve_config_toml(
+    preset: Option<&str>,
+    text: &str,
+    origin: &str,
+) -> Result<SolverConfig, MatchError> {
+    let in_origin = |e: MatchError| match e {
+        MatchError::Config(m) => MatchError::Config(format!("{origin}: {m}")),
+        MatchError::UnknownConfigKey { key, valid } => MatchError::Config(format!(
+            "{origin}: unknown configuration key '{key}' (valid keys here: {valid})"
+        )),
+        other => other,
+    };
+    let text_preset = SolverConfig::toml_preset(text).map_err(in_origin)?;
+    if let (Some(given), Some(named)) = (preset, &text_preset) {
+        if given != named {
+            return Err(MatchError::Config(format!(
+                "preset {given} conflicts with preset = \"{named}\" in {origin}; give one of them"
+            )));
+        }
+    }
+    let base = preset
+        .map(str::to_string)
+        .or(text_preset)
+        .unwrap_or_else(|| DEFAULT_PRESET.into());
+    let config = SolverConfig::preset(&base)
+        .and_then(|c| c.with_toml(text))
+        .map_err(in_origin)?;
     config.validate()?;
     Ok(config)
 }
