@@ -12,6 +12,7 @@ to the target, ``fmap_21`` the other way.
 """
 
 import os
+import pathlib
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
@@ -56,7 +57,7 @@ class Mesh:
     @property
     def n_faces(self) -> int: ...
     @property
-    def path(self) -> Optional[str]:
+    def path(self) -> Optional[pathlib.Path]:
         """The file the mesh was read from (``load_mesh``), else None."""
     def save(self, path: PathLike) -> None:
         """Write .off, .obj or .ply (by the extension), atomically.
@@ -101,7 +102,7 @@ class MatchResult:
     @property
     def n_eigen(self) -> int:
         """The basis size K used (lowered for small meshes)."""
-    def write(self, dir: PathLike) -> List[str]:
+    def write(self, dir: PathLike) -> List[pathlib.Path]:
         """Write the files of ``fm match -o DIR`` (atomically); their paths."""
 
 def match(

@@ -37,7 +37,7 @@ fn as_array<'py>(
     let array = array.cast_into::<PyUntypedArray>()?;
     let kind = array.dtype().kind() as char;
     // An empty list becomes float64: let it through to the size checks.
-    let empty = array.shape().iter().any(|&d| d == 0);
+    let empty = array.shape().contains(&0);
     if !kinds.contains(kind) && !empty {
         return Err(PyValueError::new_err(format!(
             "{what} must be {expected}, got an array of dtype {}",
@@ -135,10 +135,7 @@ pub fn tri_mesh(
     let flat = positions
         .as_slice()
         .map_err(|e| PyValueError::new_err(format!("vertices: {e}")))?;
-    let points: Vec<[f64; 3]> = flat
-        .chunks_exact(3)
-        .map(|p| [p[0], p[1], p[2]])
-        .collect();
+    let points: Vec<[f64; 3]> = flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
     let n = points.len();
     let faces = if let Ok(a) = faces.cast::<PyArray2<i64>>() {
         face_rows(a, n)?

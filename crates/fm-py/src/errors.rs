@@ -59,7 +59,10 @@ pub fn match_error(e: MatchError) -> PyErr {
     match e {
         MatchError::Mesh(m) => mesh_error(m),
         MatchError::Spectral(s) => spectral_error(s),
-        MatchError::Io { ref path, ref source } => os_error(path, source, e.to_string()),
+        MatchError::Io {
+            ref path,
+            ref source,
+        } => os_error(path, source, e.to_string()),
         MatchError::InShape { name, source } => {
             // Keep the class of the inner error, prefix the mesh's name.
             let inner = match_error(*source);
@@ -85,7 +88,10 @@ pub fn eval_error(e: EvalError) -> PyErr {
     match e {
         EvalError::Mesh(m) => mesh_error(m),
         EvalError::Spectral(s) => spectral_error(s),
-        EvalError::Io { ref path, ref source } => os_error(path, source, e.to_string()),
+        EvalError::Io {
+            ref path,
+            ref source,
+        } => os_error(path, source, e.to_string()),
         other => PyValueError::new_err(other.to_string()),
     }
 }
@@ -98,7 +104,6 @@ pub fn viz_error(e: VizError) -> PyErr {
         other => PyValueError::new_err(other.to_string()),
     }
 }
-
 
 /// Run `f`, turning a panic into a `RuntimeError` (a bug of the library:
 /// the interpreter must survive it, and `except Exception` catch it).

@@ -14,11 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// The one ground truth among the arguments (original ids).
-fn ground_truth(
-    gt: GroundTruthArgs<'_, '_>,
-    n_src: usize,
-    n_tgt: usize,
-) -> PyResult<GroundTruth> {
+fn ground_truth(gt: GroundTruthArgs<'_, '_>, n_src: usize, n_tgt: usize) -> PyResult<GroundTruth> {
     let given = [
         gt.map.is_some(),
         gt.src.is_some() || gt.tgt.is_some(),

@@ -41,7 +41,11 @@ fn fmkit_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PRESETS", fm_match::preset_names().to_vec())?;
     m.add(
         "LAPLACIANS",
-        [fm_mesh::LaplacianKind::Intrinsic, fm_mesh::LaplacianKind::Cotan].map(|k| k.name()),
+        [
+            fm_mesh::LaplacianKind::Intrinsic,
+            fm_mesh::LaplacianKind::Cotan,
+        ]
+        .map(|k| k.name()),
     )?;
     m.add_class::<mesh::Mesh>()?;
     m.add_class::<matching::MatchResult>()?;

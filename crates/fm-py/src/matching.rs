@@ -90,15 +90,14 @@ fn init_method(
         (None, Some(m)) => {
             // One array (src_to_tgt) or a pair (src_to_tgt, tgt_to_src),
             // either of which may be None.
-            let (a, b) = match m.cast::<PyTuple>() {
-                Ok(t) if t.len() == 2 => (Some(t.get_item(0)?), Some(t.get_item(1)?)),
-                Ok(_) => {
-                    return Err(PyValueError::new_err(
+            let (a, b) =
+                match m.cast::<PyTuple>() {
+                    Ok(t) if t.len() == 2 => (Some(t.get_item(0)?), Some(t.get_item(1)?)),
+                    Ok(_) => return Err(PyValueError::new_err(
                         "init_map must be an array (src_to_tgt) or a pair (src_to_tgt, tgt_to_src)",
-                    ))
-                }
-                Err(_) => (Some(m.clone()), None),
-            };
+                    )),
+                    Err(_) => (Some(m.clone()), None),
+                };
             let map = |obj: Option<Bound<'_, PyAny>>, what: &str, n_to| -> PyResult<_> {
                 match obj.filter(|o| !o.is_none()) {
                     None => Ok(None),
@@ -188,7 +187,10 @@ pub fn match_meshes(
     let mut outcome = match result {
         Ok(outcome) => outcome,
         Err(MatchError::Cancelled) => {
-            let raised = progress.raised.into_inner().unwrap_or_else(|e| e.into_inner());
+            let raised = progress
+                .raised
+                .into_inner()
+                .unwrap_or_else(|e| e.into_inner());
             return Err(raised.unwrap_or_else(|| match_error(MatchError::Cancelled)));
         }
         Err(e) => return Err(match_error(e)),

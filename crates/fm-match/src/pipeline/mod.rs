@@ -29,8 +29,8 @@ mod request;
 pub use init_method::InitMethod;
 pub use outcome::{MatchOutcome, Timings};
 pub use request::{
-    fit_config, fit_to_meshes, resolve_config, resolve_config_toml, MatchOptions, MatchRequest, MeshSource,
-    DEFAULT_PRESET,
+    fit_config, fit_to_meshes, resolve_config, resolve_config_toml, MatchOptions, MatchRequest,
+    MeshSource, DEFAULT_PRESET,
 };
 
 use crate::config::SolverConfig;

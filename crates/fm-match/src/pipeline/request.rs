@@ -259,3 +259,50 @@ pub fn fit_config(config: &SolverConfig, k: usize) -> (SolverConfig, Vec<String>
     }
     (config, warnings)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A TOML text and the same text in a file resolve to one
+    /// configuration; presets named twice must agree; errors name the origin.
+    #[test]
+    fn toml_text_resolves_as_its_file() {
+        let text = "nit = 3\nstep = 7\n[smooth]\nsmooth_weight = 0.25\n";
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, text).unwrap();
+        let from_file = resolve_config(Some("dirichlet"), Some(&path)).unwrap();
+        let from_text = resolve_config_toml(Some("dirichlet"), text, "config").unwrap();
+        let json = |c: &SolverConfig| serde_json::to_value(c).unwrap();
+        assert_eq!(json(&from_file), json(&from_text));
+        assert_eq!((from_text.nit, from_text.step), (3, 7));
+        let weight = |c: &SolverConfig| c.smooth.as_ref().map(|s| s.smooth_weight);
+        assert_eq!(weight(&from_text), Some(0.25));
+        assert_ne!(
+            weight(&SolverConfig::preset("dirichlet").unwrap()),
+            Some(0.25)
+        );
+        // The text's own preset, else the default.
+        let named = resolve_config_toml(None, "preset = \"zoomout\"\n", "config").unwrap();
+        assert_eq!(named.preset, "zoomout");
+        assert_eq!(
+            resolve_config_toml(None, "", "config").unwrap().preset,
+            DEFAULT_PRESET
+        );
+        let conflict = resolve_config_toml(Some("rhm"), "preset = \"zoomout\"\n", "my dict")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            conflict.contains("conflicts") && conflict.contains("my dict"),
+            "{conflict}"
+        );
+        let unknown = resolve_config_toml(None, "no_such_key = 1\n", "my dict")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            unknown.starts_with("my dict: unknown configuration key 'no_such_key'"),
+            "{unknown}"
+        );
+    }
+}
