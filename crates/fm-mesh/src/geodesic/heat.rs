@@ -17,10 +17,10 @@
 //! `e_1, e_2` the face's edges leaving the vertex and `theta_1, theta_2` the
 //! angles opposite them.
 
-use super::block_cholesky::{LowerPattern, SharedPattern};
 use super::{check_pairs, check_vertices, PairsBySource};
 use crate::intrinsic_mesh::IntrinsicMesh;
 use crate::laplacian::LaplacianKind;
+use crate::linalg::{CholeskyPattern, SpdFactor};
 use crate::{MeshError, TriMesh};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -80,11 +80,10 @@ pub struct HeatGeodesics {
     n_components: usize,
     /// The pinned vertex of each component, in the factorization order.
     pinned: Vec<usize>,
-    /// The heat and Poisson matrices share one sparsity pattern; unknowns
-    /// are numbered in its fill-reducing order.
-    pattern: SharedPattern,
-    heat_factor: Vec<f64>,
-    poisson_factor: Vec<f64>,
+    /// `A + t W`; it shares its pattern with the Poisson factor, and the
+    /// unknowns of both are numbered in the pattern's fill-reducing order.
+    heat_factor: SpdFactor,
+    poisson_factor: SpdFactor,
 }
 
 /// What a face contributes to gradients and divergences, in its own 2D
@@ -169,38 +168,47 @@ impl HeatGeodesics {
         }
 
         let laplacian = triangulation.cotan_laplacian(LaplacianKind::Cotan);
-        let (lower, stiffness) = lower_with_diagonal(laplacian.stiffness);
+        let stiffness = crate::linalg::csc(laplacian.stiffness);
+        // The lower triangle of W (the factorization reads no other).
+        let lower = stiffness
+            .outer_iterator()
+            .enumerate()
+            .flat_map(|(col, column)| {
+                column
+                    .iter()
+                    .filter(move |&(row, _)| row >= col)
+                    .map(move |(row, &w)| (row, col, w))
+                    .collect::<Vec<_>>()
+            });
+        let (pattern, stiffness) =
+            CholeskyPattern::from_triplets("the heat-method pattern", n, lower)?;
         let mut heat_values = Vec::with_capacity(stiffness.len());
         let mut poisson_values = Vec::with_capacity(stiffness.len());
-        for col in 0..n {
-            let entries = lower.col_ptr[col]..lower.col_ptr[col + 1];
-            for (&row, &w) in lower.row_idx[entries.clone()]
-                .iter()
-                .zip(&stiffness[entries])
-            {
-                let identity = if row == col { 1.0 } else { 0.0 };
-                heat_values.push(if !on_a_face[row] || !on_a_face[col] {
-                    identity
-                } else if row == col {
-                    laplacian.mass[row] + time_step * w
-                } else {
-                    time_step * w
-                });
-                poisson_values.push(if is_pinned[row] || is_pinned[col] {
-                    identity
-                } else {
-                    w
-                });
-            }
+        for ((row, col), &w) in pattern.entries().zip(&stiffness) {
+            let identity = if row == col { 1.0 } else { 0.0 };
+            heat_values.push(if !on_a_face[row] || !on_a_face[col] {
+                identity
+            } else if row == col {
+                laplacian.mass[row] + time_step * w
+            } else {
+                time_step * w
+            });
+            poisson_values.push(if is_pinned[row] || is_pinned[col] {
+                identity
+            } else {
+                w
+            });
         }
 
-        let pattern = SharedPattern::new(&lower)?;
-        let heat_factor = pattern.factor(&heat_values, "A + t W (heat flow)")?;
-        let poisson_factor = pattern.factor(
-            &poisson_values,
+        let heat_factor = SpdFactor::new(pattern.clone(), heat_values, "A + t W (heat flow)")
+            .map_err(near_degenerate_hint)?;
+        let poisson_factor = SpdFactor::new(
+            pattern,
+            poisson_values,
             "W (Poisson, one vertex pinned per component)",
-        )?;
-        let new_of_old = pattern.new_of_old();
+        )
+        .map_err(near_degenerate_hint)?;
+        let new_of_old = heat_factor.pattern().new_of_old();
         for face in &mut faces {
             face.vertices = face.vertices.map(|v| new_of_old[v]);
         }
@@ -212,7 +220,6 @@ impl HeatGeodesics {
             component,
             n_components,
             pinned,
-            pattern,
             heat_factor,
             poisson_factor,
         })
@@ -274,7 +281,7 @@ impl HeatGeodesics {
         check_pairs(pairs, self.n_vertices)?;
         let grouped = PairsBySource::new(pairs);
         let group_ids: Vec<usize> = (0..grouped.sources.len()).collect();
-        let new_of_old = self.pattern.new_of_old();
+        let new_of_old = self.new_of_old();
         let per_block: Vec<Vec<(usize, f64)>> = group_ids
             .par_chunks(block_size(self.n_vertices))
             .map(|block| {
@@ -307,26 +314,31 @@ impl HeatGeodesics {
         Ok(out)
     }
 
+    /// Position of each vertex among the unknowns (the factors' order).
+    fn new_of_old(&self) -> &[usize] {
+        self.heat_factor.pattern().new_of_old()
+    }
+
     /// Unshifted potentials for heat started at each of `columns`: a
     /// row-major `#V x k` block (`k = columns.len()`), rows in the
     /// factorization order (`potential[new_of_old[v] * k + j]`).
     fn solve_block(&self, columns: &[&[usize]]) -> Vec<f64> {
         let k = columns.len();
-        let new_of_old = self.pattern.new_of_old();
+        let new_of_old = self.new_of_old();
         let mut heat = vec![0.0; self.n_vertices * k];
         for (j, sources) in columns.iter().enumerate() {
             for &s in *sources {
                 heat[new_of_old[s] * k + j] += 1.0;
             }
         }
-        self.pattern.solve_in_place(&self.heat_factor, &mut heat, k);
+        self.heat_factor.solve_rows_in_factor_order(&mut heat, k);
         let mut potential = vec![0.0; self.n_vertices * k];
         self.divergence_of_unit_gradient(&heat, &mut potential, k);
         for &p in &self.pinned {
             potential[p * k..(p + 1) * k].fill(0.0);
         }
-        self.pattern
-            .solve_in_place(&self.poisson_factor, &mut potential, k);
+        self.poisson_factor
+            .solve_rows_in_factor_order(&mut potential, k);
         potential
     }
 
@@ -374,7 +386,7 @@ impl HeatGeodesics {
         j: usize,
         sources: &[usize],
     ) -> Vec<f64> {
-        let new_of_old = self.pattern.new_of_old();
+        let new_of_old = self.new_of_old();
         let value = |v: usize| potential[new_of_old[v] * k + j];
         let mut sum = vec![0.0; self.n_components];
         let mut count = vec![0usize; self.n_components];
@@ -566,31 +578,15 @@ fn components(n: usize, faces: &[FaceOperators]) -> (Vec<usize>, usize) {
     (label, count)
 }
 
-/// The lower triangle of a symmetric CSC matrix (diagonal included and
-/// present for every column, even when zero) and its values.
-fn lower_with_diagonal(matrix: sprs::CsMat<f64>) -> (LowerPattern, Vec<f64>) {
-    let matrix = crate::linalg::csc(matrix);
-    let mut col_ptr = Vec::with_capacity(matrix.cols() + 1);
-    let mut row_idx = Vec::new();
-    let mut values = Vec::new();
-    col_ptr.push(0);
-    for (col, column) in matrix.outer_iterator().enumerate() {
-        let mut entries: Vec<(usize, f64)> = column
-            .iter()
-            .filter(|&(row, _)| row >= col)
-            .map(|(row, &w)| (row, w))
-            .collect();
-        entries.sort_unstable_by_key(|e| e.0);
-        if entries.first().map(|e| e.0) != Some(col) {
-            entries.insert(0, (col, 0.0));
-        }
-        for (row, w) in entries {
-            row_idx.push(row);
-            values.push(w);
-        }
-        col_ptr.push(row_idx.len());
+/// A factorization failure of a heat-method system, with the usual cause.
+fn near_degenerate_hint(e: MeshError) -> MeshError {
+    match e {
+        MeshError::Factorization { matrix, reason } => MeshError::Factorization {
+            matrix,
+            reason: format!("{reason}: near-degenerate triangles? use the robust option"),
+        },
+        other => other,
     }
-    (LowerPattern { col_ptr, row_idx }, values)
 }
 
 #[cfg(test)]

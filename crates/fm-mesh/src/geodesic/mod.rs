@@ -15,7 +15,6 @@
 //! connected component, an unreferenced vertex) is at `f64::INFINITY`; a
 //! vertex id outside the mesh is a [`MeshError::VertexOutOfRange`] error.
 
-mod block_cholesky;
 mod dijkstra;
 mod heat;
 

@@ -1,6 +1,12 @@
 //! Zero-copy bridges between the interchange types that cross crate
 //! boundaries (ndarray `Array2`, sprs `CsMat` in CSC storage) and faer, which
-//! does the computing inside every crate. See `docs/architecture.md`.
+//! does the computing inside every crate, and the one sparse SPD
+//! factorization every crate uses ([`sparse_cholesky`]). See
+//! `docs/architecture.md`.
+
+pub mod sparse_cholesky;
+
+pub use sparse_cholesky::{CholeskyPattern, SpdFactor};
 
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::MatRef;
