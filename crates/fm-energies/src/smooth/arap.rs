@@ -15,12 +15,13 @@
 //! `energy(solve()) <= energy(guess)`.
 
 use super::dirichlet::weighted_sq_distance;
-use super::linear::{csc_triplets, SparseSpd};
+use super::linear::{self, csc_triplets};
 use super::rigid::ArapCore;
 pub use super::rigid::Rotation;
 use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
 
@@ -31,7 +32,7 @@ pub struct ArapEnergy {
     mu: f64,
     iterations: usize,
     warm_start: bool,
-    system: SparseSpd,
+    system: SpdFactor,
 }
 
 impl ArapEnergy {
@@ -57,7 +58,7 @@ impl ArapEnergy {
             ));
         }
         let triplets = csc_triplets(&laplacian_2.stiffness).chain((0..n).map(|j| (j, j, mu)));
-        let system = SparseSpd::new("ARAP global step W_2 + mu I", n, triplets)?;
+        let system = linear::factor("ARAP global step W_2 + mu I", n, triplets)?;
         Ok(ArapEnergy {
             core: ArapCore::new(mesh_2.vertex_view(), &laplacian_2.stiffness),
             n,
@@ -129,7 +130,7 @@ impl SmoothnessEnergy for ArapEnergy {
             let rotations = self.core.rotations(guess.view());
             let mut rhs = self.core.rhs(&rotations);
             rhs.scaled_add(self.mu, &target);
-            guess = self.system.solve(rhs.view())?;
+            guess = linear::solve(&self.system, rhs.view())?;
         }
         Ok(guess)
     }

@@ -7,10 +7,11 @@
 //! The matrix depends on S2 only: it is factored (sparse Cholesky) once, at
 //! construction; each solve is a triangular solve with 3 right-hand sides.
 
-use super::linear::{csc_triplets, SparseSpd};
+use super::linear::{self, csc_triplets};
 use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
@@ -51,7 +52,7 @@ pub struct DirichletEnergy {
     stiffness: CsMat<f64>,
     mass: Vec<f64>,
     mu: f64,
-    system: SparseSpd,
+    system: SpdFactor,
 }
 
 impl DirichletEnergy {
@@ -64,7 +65,7 @@ impl DirichletEnergy {
         let mass = laplacian_2.mass.clone();
         let triplets = csc_triplets(&laplacian_2.stiffness)
             .chain(mass.iter().enumerate().map(|(j, &a)| (j, j, mu * a)));
-        let system = SparseSpd::new("Dirichlet system W_2 + mu A_2", n, triplets)?;
+        let system = linear::factor("Dirichlet system W_2 + mu A_2", n, triplets)?;
         Ok(DirichletEnergy {
             stiffness: laplacian_2.stiffness.clone(),
             mass,
@@ -103,7 +104,7 @@ impl SmoothnessEnergy for DirichletEnergy {
         input.check_coupling("DirichletEnergy::solve", self.mass.len())?;
         let mut rhs = check::scale_rows(input.coupled_target(), &self.mass);
         rhs *= self.mu;
-        self.system.solve(rhs.view())
+        linear::solve(&self.system, rhs.view())
     }
 
     /// `tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2}` (NaN on bad input).

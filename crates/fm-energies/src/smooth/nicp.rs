@@ -32,10 +32,11 @@
 //! transforms are then free): they return a [`EnergyError::Numerical`].
 
 use super::dirichlet::weighted_sq_distance;
-use super::linear::SparseSpd;
+use super::linear;
 use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
@@ -51,8 +52,8 @@ pub struct NicpEnergy {
     row_weights: [f64; 4],
     mu: f64,
     data_weights: Vec<f64>,
-    system: SparseSpd,
-    constrained: OnceLock<Result<SparseSpd, String>>,
+    system: SpdFactor,
+    constrained: OnceLock<Result<SpdFactor, String>>,
     transforms: Option<Array2<f64>>,
 }
 
@@ -98,7 +99,7 @@ impl NicpEnergy {
                 }
             }
         }
-        let system = SparseSpd::new(
+        let system = linear::factor(
             "nICP normal equations (W_2 ⊗ G^2 + mu data); is S2 planar?",
             4 * n,
             triplets,
@@ -169,7 +170,7 @@ impl NicpEnergy {
 
     /// The constrained system: D_j = x~_j y_j^T / |x~_j|^2 + N_j Z_j, N_j an
     /// orthonormal basis (4 x 3) of x~_j's orthogonal complement.
-    fn constrained_system(&self) -> Result<&SparseSpd, EnergyError> {
+    fn constrained_system(&self) -> Result<&SpdFactor, EnergyError> {
         self.constrained
             .get_or_init(|| {
                 let bases: Vec<[[f64; 4]; 3]> =
@@ -189,7 +190,7 @@ impl NicpEnergy {
                         }
                     }
                 }
-                SparseSpd::new(
+                linear::factor(
                     "nICP constrained stiffness (energy of positions); is S2 planar?",
                     3 * self.n,
                     triplets,
@@ -234,7 +235,7 @@ impl NicpEnergy {
                 }
             }
         }
-        let z = system.solve(rhs.view())?;
+        let z = linear::solve(system, rhs.view())?;
         for (j, basis) in bases.iter().enumerate() {
             for (a, b) in basis.iter().enumerate() {
                 for k in 0..4 {
@@ -298,7 +299,7 @@ impl SmoothnessEnergy for NicpEnergy {
                 }
             }
         }
-        let d = self.system.solve(rhs.view())?;
+        let d = linear::solve(&self.system, rhs.view())?;
         let y = self.apply(d.view())?;
         self.transforms = Some(d);
         Ok(y)

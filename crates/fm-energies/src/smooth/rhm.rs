@@ -18,10 +18,11 @@
 //! (`Pi_12 Y_21 ~ X_1`) and the reference all use `X_1`, as here.
 
 use super::dirichlet::{dirichlet_value, weighted_sq_distance};
-use super::linear::{csc_triplets, SparseSpd};
+use super::linear::{self, csc_triplets};
 use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
@@ -32,7 +33,9 @@ pub struct RhmEnergy {
     mass: Vec<f64>,
     mu: f64,
     beta: f64,
-    system: SparseSpd,
+    system: SpdFactor,
+    /// The values of `W_2 + mu A_2` in the system's pattern order.
+    base: Vec<f64>,
 }
 
 impl RhmEnergy {
@@ -46,12 +49,14 @@ impl RhmEnergy {
         let mass = laplacian_2.mass.clone();
         let triplets = csc_triplets(&laplacian_2.stiffness)
             .chain(mass.iter().enumerate().map(|(j, &a)| (j, j, mu * a)));
-        let system = SparseSpd::new(
+        let system = linear::factor(
             "RHM system W_2 + mu A_2 + beta Pi_12^T A_1 Pi_12",
             n,
             triplets,
         )?;
+        let base = system.values().to_vec();
         Ok(RhmEnergy {
+            base,
             stiffness: laplacian_2.stiffness.clone(),
             mass,
             mu,
@@ -102,8 +107,8 @@ impl SmoothnessEnergy for RhmEnergy {
                 rhs[[j, k]] += a * input.points_1[[i, k]];
             }
         }
-        self.system.refactor_with_diagonal(&extra)?;
-        self.system.solve(rhs.view())
+        linear::refactor_with_diagonal(&mut self.system, &self.base, &extra)?;
+        linear::solve(&self.system, rhs.view())
     }
 
     /// `tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2} + beta ||Pi_12 Y - X_1||^2_{A_1}` (NaN on bad input).

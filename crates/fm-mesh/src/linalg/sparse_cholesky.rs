@@ -240,6 +240,11 @@ impl SpdFactor {
         SpdFactor::new(pattern, values, what)
     }
 
+    /// The matrix's name, as given at construction (for error messages).
+    pub fn name(&self) -> &'static str {
+        self.what
+    }
+
     /// The symbolic half this factor was computed on.
     pub fn pattern(&self) -> &Arc<CholeskyPattern> {
         &self.pattern

@@ -9,16 +9,14 @@
 //! orthonormal `y` give A-orthonormal `phi`.
 
 use crate::SpectralError;
-use faer::linalg::solvers::SolveCore;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use faer::{Conj, MatMut, MatRef, Side};
+use faer::{MatMut, MatRef};
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 
 /// `S = A^{1/2} (W - shift A)^{-1} A^{1/2}` with `W - shift A` factorized
 /// once by a sparse Cholesky decomposition.
 pub(crate) struct ShiftInvert {
-    llt: Llt<usize, f64>,
+    factor: SpdFactor,
     sqrt_mass: Vec<f64>,
     /// `A^{-1/2} W A^{-1/2}` in CSC form (symmetric), for [`Self::apply_inverse`].
     scaled_stiffness: sprs::CsMat<f64>,
@@ -30,22 +28,18 @@ impl ShiftInvert {
     /// finite, positive mass).
     pub(crate) fn new(laplacian: &Laplacian, shift: f64) -> Result<Self, SpectralError> {
         let n = laplacian.mass.len();
-        let shifted = lower_triangle_shifted(laplacian, shift)?;
-        let not_definite = |detail: String| {
+        let factor = SpdFactor::from_triplets(
+            "the shifted stiffness W - shift A",
+            n,
+            lower_triangle_shifted(laplacian, shift),
+        )
+        .map_err(|e| {
             SpectralError::Numerical(format!(
-                "the shifted stiffness W - ({shift}) A is not positive definite ({detail}); \
-                 the shift must lie below the smallest eigenvalue: use a small negative shift \
-                 such as the default -0.01, and check that W is a Laplacian (symmetric positive \
-                 semi-definite)"
-            ))
-        };
-        let symbolic = SymbolicLlt::try_new(shifted.symbolic(), Side::Lower).map_err(|e| {
-            SpectralError::Numerical(format!(
-                "symbolic Cholesky factorization of the {n} x {n} shifted stiffness failed: {e:?}"
+                "{e}; the shift ({shift}) must lie below the smallest eigenvalue: use a small \
+                 negative shift such as the default -0.01, and check that W is a Laplacian \
+                 (symmetric positive semi-definite)"
             ))
         })?;
-        let llt = Llt::try_new_with_symbolic(symbolic, shifted.as_ref(), Side::Lower)
-            .map_err(|e| not_definite(format!("{e:?}")))?;
         let sqrt_mass: Vec<f64> = laplacian.mass.iter().map(|a| a.sqrt()).collect();
         let mut scaled_stiffness = laplacian.stiffness.clone();
         for (col, mut column) in scaled_stiffness.outer_iterator_mut().enumerate() {
@@ -54,7 +48,7 @@ impl ShiftInvert {
             }
         }
         Ok(ShiftInvert {
-            llt,
+            factor,
             sqrt_mass,
             scaled_stiffness,
             shift,
@@ -88,7 +82,7 @@ impl ShiftInvert {
                 out[(i, j)] = input[(i, j)] * s;
             }
         }
-        self.llt.solve_in_place_with_conj(Conj::No, out.as_mut());
+        self.factor.solve_in_place(out.as_mut());
         for j in 0..out.ncols() {
             for (i, &s) in sqrt_mass.iter().enumerate() {
                 out[(i, j)] *= s;
@@ -97,43 +91,23 @@ impl ShiftInvert {
     }
 }
 
-/// The lower triangle (diagonal included) of `W - shift A` in faer CSC form.
+/// The triplets of the lower triangle (diagonal included) of `W - shift A`:
+/// in each column the shift's term first, then W's entries in storage order
+/// (the sums of repeated entries are formed in that order).
 fn lower_triangle_shifted(
     laplacian: &Laplacian,
     shift: f64,
-) -> Result<SparseColMat<usize, f64>, SpectralError> {
+) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
     let w = &laplacian.stiffness;
-    let n = laplacian.mass.len();
-    let mut col_ptr = Vec::with_capacity(n + 1);
-    let mut row_idx = Vec::with_capacity(w.nnz() / 2 + n);
-    let mut values = Vec::with_capacity(w.nnz() / 2 + n);
-    col_ptr.push(0usize);
-    for (col, column) in w.outer_iterator().enumerate() {
-        // Every column gets an explicit diagonal (W may omit zero diagonals),
-        // then its strictly lower entries in ascending row order; repeated
-        // entries (unsorted or duplicated input) are summed.
-        let mut diagonal = -shift * laplacian.mass[col];
-        let mut lower: Vec<(usize, f64)> = Vec::new();
-        for (row, &value) in column.iter() {
-            if row == col {
-                diagonal += value;
-            } else if row > col {
-                lower.push((row, value));
-            }
-        }
-        lower.sort_by_key(|&(row, _)| row);
-        row_idx.push(col);
-        values.push(diagonal);
-        for (row, value) in lower {
-            if *row_idx.last().unwrap() == row {
-                *values.last_mut().unwrap() += value;
-            } else {
-                row_idx.push(row);
-                values.push(value);
-            }
-        }
-        col_ptr.push(row_idx.len());
-    }
-    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    Ok(SparseColMat::new(symbolic, values))
+    w.outer_iterator()
+        .enumerate()
+        .flat_map(move |(col, column)| {
+            let lower = column
+                .iter()
+                .filter(move |&(row, _)| row >= col)
+                .map(move |(row, &value)| (row, col, value));
+            std::iter::once((col, col, -shift * laplacian.mass[col]))
+                .chain(lower)
+                .collect::<Vec<_>>()
+        })
 }
