@@ -78,7 +78,7 @@ fn smooth_embedding(points: &[[f64; 3]], d: usize, noise: f64, noise_seed: u64) 
                 rng.uniform() - 0.5,
                 rng.uniform() - 0.5,
             ];
-            let norm = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let norm = fmkit::mesh::vec3::norm(w);
             for x in w.iter_mut() {
                 *x *= frequency / norm;
             }
@@ -93,7 +93,7 @@ fn smooth_embedding(points: &[[f64; 3]], d: usize, noise: f64, noise_seed: u64) 
     Array2::from_shape_fn((points.len(), d), |(i, k)| {
         let (w, phase, amplitude) = waves[k];
         let p = points[i];
-        let wave = (w[0] * p[0] + w[1] * p[1] + w[2] * p[2] + phase).cos();
+        let wave = (fmkit::mesh::vec3::dot(w, p) + phase).cos();
         amplitude * (wave + noise * (noise_rng.uniform() - 0.5))
     })
 }

@@ -170,7 +170,7 @@ fn a_rotated_sphere_has_the_great_circle_error_at_every_point() {
     let mut expected_all = Vec::new();
     for (v, e) in errors.iter().enumerate() {
         let (p, q) = (points[v], points[p2p_12[v]]);
-        let cos = (p[0] * q[0] + p[1] * q[1] + p[2] * q[2]) / (r_mesh * r_mesh);
+        let cos = fm_mesh::vec3::dot(p, q) / (r_mesh * r_mesh);
         let expected = 100.0 * r_mesh * cos.clamp(-1.0, 1.0).acos();
         expected_all.push(expected);
         if p[2].abs() < 0.7 * r_mesh {

@@ -1,26 +1,7 @@
 //! Per-face and per-vertex geometric quantities.
 
+use crate::vec3::{cross, distance, dot, norm, normalized, sub};
 use crate::TriMesh;
-
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
 
 /// Area of each triangle, #F.
 pub fn face_areas(mesh: &TriMesh) -> Vec<f64> {
@@ -36,15 +17,7 @@ pub fn face_normals(mesh: &TriMesh) -> Vec<[f64; 3]> {
     let v = mesh.vertices();
     mesh.faces()
         .iter()
-        .map(|&[a, b, c]| {
-            let n = cross(sub(v[b], v[a]), sub(v[c], v[a]));
-            let l = norm(n);
-            if l > 0.0 {
-                [n[0] / l, n[1] / l, n[2] / l]
-            } else {
-                [0.0; 3]
-            }
-        })
+        .map(|&[a, b, c]| normalized(cross(sub(v[b], v[a]), sub(v[c], v[a]))).unwrap_or([0.0; 3]))
         .collect()
 }
 
@@ -119,7 +92,7 @@ pub struct BoundingBox {
 impl BoundingBox {
     /// Length of the box diagonal.
     pub fn diagonal(&self) -> f64 {
-        norm(sub(self.max, self.min))
+        distance(self.max, self.min)
     }
 
     /// Midpoint of the box.

@@ -5,8 +5,8 @@
 //! lengths; every intrinsic computation (cotan Laplacian, heat-method
 //! gradients and divergences) is written once against this type.
 
-use crate::geometry::{norm, sub};
 use crate::laplacian::{assemble_stiffness, Laplacian, LaplacianKind};
+use crate::vec3::distance;
 use crate::TriMesh;
 
 /// Faces over `n_vertices` vertices, each with the lengths of its three edges.
@@ -32,7 +32,7 @@ impl IntrinsicMesh {
         let lengths = mesh
             .faces()
             .iter()
-            .map(|&f| std::array::from_fn(|k| norm(sub(v[f[(k + 1) % 3]], v[f[(k + 2) % 3]]))))
+            .map(|&f| std::array::from_fn(|k| distance(v[f[(k + 1) % 3]], v[f[(k + 2) % 3]])))
             .collect();
         IntrinsicMesh {
             n_vertices: mesh.n_vertices(),

@@ -13,7 +13,10 @@
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
 //!   geometry, for tests, examples and benches;
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
-//!   to faer, which computes inside.
+//!   to faer, which computes inside, and the one sparse SPD factorization
+//!   ([`linalg::SpdFactor`]);
+//! - [`vec3`]: 3-vector arithmetic on `[f64; 3]` (`sub`, `dot`, `cross`,
+//!   `norm`, ...), defined once for the workspace.
 
 mod error;
 pub mod geodesic;
@@ -27,6 +30,7 @@ pub mod preprocess;
 pub mod primitives;
 pub mod report;
 pub mod topology;
+pub mod vec3;
 
 pub use error::MeshError;
 pub use laplacian::{laplacian, Laplacian, LaplacianKind};

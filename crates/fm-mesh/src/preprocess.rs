@@ -9,6 +9,7 @@
 
 use crate::geometry::{area_weighted_centroid, face_areas, total_area};
 use crate::topology::{connected_components, unreferenced_vertices};
+use crate::vec3::distance_squared;
 use crate::{MeshError, TriMesh};
 
 /// Which clean-up steps [`preprocess`] applies, in this order.
@@ -136,7 +137,7 @@ impl Preprocessed {
         let q = v[original];
         let mut best = (f64::INFINITY, 0);
         for (p, &o) in self.original_ids.iter().enumerate() {
-            let d2 = dist2(v[o], q);
+            let d2 = distance_squared(v[o], q);
             if d2 < best.0 {
                 best = (d2, p);
             }
@@ -298,10 +299,6 @@ pub fn preprocess(mesh: &TriMesh, opts: &PreprocessOptions) -> Result<Preprocess
     })
 }
 
-fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
-}
-
 /// Static 3-d tree over a point set, laid out implicitly: the median of each
 /// range sits at its middle index, and `axis[mid]` is the coordinate it
 /// splits on.
@@ -359,7 +356,7 @@ impl<'a> KdTree<'a> {
     }
 
     fn consider(&self, i: usize, q: [f64; 3], best: &mut (f64, usize)) {
-        let d2 = dist2(self.points[i], q);
+        let d2 = distance_squared(self.points[i], q);
         if d2 < best.0 || (d2 == best.0 && i < best.1) {
             *best = (d2, i);
         }
@@ -404,7 +401,7 @@ mod tests {
     fn brute(points: &[[f64; 3]], q: [f64; 3]) -> usize {
         let mut best = (f64::INFINITY, 0);
         for (i, &p) in points.iter().enumerate() {
-            let d = dist2(p, q);
+            let d = distance_squared(p, q);
             if d < best.0 {
                 best = (d, i);
             }

@@ -152,8 +152,8 @@ fn subdivided_on_sphere(
         )));
     }
     let unit = |p: [f64; 3]| {
-        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        [p[0] / r, p[1] / r, p[2] / r]
+        let r = crate::vec3::norm(p);
+        p.map(|x| x / r)
     };
     if project_each_level {
         for p in &mut v {
@@ -413,6 +413,7 @@ mod tests {
     use crate::topology::{
         boundary_loops, connected_components, euler_characteristic, non_manifold_edges,
     };
+    use crate::vec3::{dot, sub};
     use std::collections::HashSet;
 
     fn closed_surfaces() -> Vec<(&'static str, TriMesh, i64)> {
@@ -429,14 +430,6 @@ mod tests {
             ("torus(9, 5)", torus(9, 5, 2.0, 0.7).unwrap(), 0),
             ("tetrahedron", tetrahedron(), 2),
         ]
-    }
-
-    fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-    }
-
-    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
     }
 
     /// The closed surfaces are watertight with consistently oriented faces:

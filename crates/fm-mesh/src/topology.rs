@@ -6,7 +6,7 @@
 //! results in a deterministic order (by vertex id, then face id). Memory is
 //! linear in the mesh size.
 
-use crate::geometry::{norm, sub};
+use crate::vec3::distance;
 use crate::TriMesh;
 use std::collections::HashMap;
 
@@ -105,7 +105,7 @@ pub fn edge_lengths(mesh: &TriMesh, edges: &[Edge]) -> Vec<f64> {
     let v = mesh.vertices();
     edges
         .iter()
-        .map(|e| norm(sub(v[e.vertices[0]], v[e.vertices[1]])))
+        .map(|e| distance(v[e.vertices[0]], v[e.vertices[1]]))
         .collect()
 }
 
@@ -117,7 +117,7 @@ pub fn mean_edge_length(mesh: &TriMesh) -> f64 {
     let v = mesh.vertices();
     let total: f64 = table
         .iter()
-        .map(|run| norm(sub(v[run[0].a], v[run[0].b])))
+        .map(|run| distance(v[run[0].a], v[run[0].b]))
         .sum();
     total / table.n_edges() as f64
 }

@@ -3,6 +3,7 @@
 
 use fm_mesh::geodesic::{dijkstra, dijkstra_pairs, HeatGeodesics, HeatOptions};
 use fm_mesh::primitives::{self, icosphere, triangular_lattice, Diagonals};
+use fm_mesh::vec3::{cross, distance, dot, norm, sub};
 use fm_mesh::{MeshError, TriMesh};
 
 /// `n x n` vertices on `[-1, 1]^2` (z = 0), each square split along the
@@ -11,19 +12,10 @@ fn grid(n: usize) -> TriMesh {
     primitives::grid(n, n, [-1.0; 2], [1.0; 2], Diagonals::Uniform).unwrap()
 }
 
-fn euclid(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
 /// The angle between unit vectors `a` and `b` (atan2 form: accurate also
 /// for nearly equal vectors, where acos of the dot product is not).
 fn great_circle(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let cross = [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ];
-    euclid(cross, [0.0; 3]).atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+    norm(cross(a, b)).atan2(dot(a, b))
 }
 
 fn on_mesh(robust: bool) -> HeatOptions {
@@ -52,7 +44,7 @@ fn plane_errors(mesh: &TriMesh, bounds: [f64; 4], source: usize, d: &[f64]) -> (
     let c = mesh.vertices()[source];
     let (mut worst, mut sum, mut count) = (0.0f64, 0.0, 0);
     for (i, p) in mesh.vertices().iter().enumerate() {
-        let exact = euclid(*p, c);
+        let exact = distance(*p, c);
         let from_boundary = (p[0] - bounds[0])
             .min(bounds[1] - p[0])
             .min(p[1] - bounds[2])
@@ -113,7 +105,7 @@ fn plane_dijkstra_is_never_shorter_and_exact_along_the_axes() {
     let c = mesh.vertices()[center];
     let mut strictly_longer = 0;
     for (i, p) in mesh.vertices().iter().enumerate() {
-        let exact = euclid(*p, c);
+        let exact = distance(*p, c);
         assert!(d[i] >= exact - 1e-12, "vertex {i}: {} < {exact}", d[i]);
         if p[0] == c[0] || p[1] == c[1] {
             assert!((d[i] - exact).abs() < 1e-12, "axis vertex {i}");
@@ -139,17 +131,8 @@ fn sphere_heat_matches_great_circles_and_dijkstra_is_longer() {
         .iter()
         .map(|&[a, b, c]| {
             let (p, q, r) = (v[a], v[b], v[c]);
-            let (e1, e2) = (
-                [q[0] - p[0], q[1] - p[1], q[2] - p[2]],
-                [r[0] - p[0], r[1] - p[1], r[2] - p[2]],
-            );
-            let n = [
-                e1[1] * e2[2] - e1[2] * e2[1],
-                e1[2] * e2[0] - e1[0] * e2[2],
-                e1[0] * e2[1] - e1[1] * e2[0],
-            ];
-            let l = euclid(n, [0.0; 3]);
-            (n[0] * p[0] + n[1] * p[1] + n[2] * p[2]).abs() / l
+            let n = cross(sub(q, p), sub(r, p));
+            dot(n, p).abs() / norm(n)
         })
         .fold(1.0f64, f64::min);
     assert!(r_min > 0.99 && r_min < 1.0);
@@ -167,7 +150,7 @@ fn sphere_heat_matches_great_circles_and_dijkstra_is_longer() {
                 "Dijkstra {} < {exact}",
                 graph[i]
             );
-            assert!(graph[i] >= euclid(*p, v[s]) - 1e-12);
+            assert!(graph[i] >= distance(*p, v[s]) - 1e-12);
             // Away from the source and from its antipode, where the
             // distance has a cone point and a cut point. Closer to the
             // source the heat method's smoothed tip makes the distance

@@ -17,6 +17,7 @@
 //! `E_arap` (unlike `tr(Y^T W Y)`, W being PSD) can be slightly negative on
 //! real meshes; the local and global steps still minimize it exactly.
 
+use fm_mesh::vec3::{cross, dot, norm, norm_squared, sub};
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use sprs::CsMat;
@@ -33,12 +34,9 @@ fn row3(a: &ArrayView2<f64>, i: usize) -> [f64; 3] {
     [a[[i, 0]], a[[i, 1]], a[[i, 2]]]
 }
 
-fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
+/// `R e`.
 fn apply(r: &Rotation, e: [f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|k| r[k][0] * e[0] + r[k][1] * e[1] + r[k][2] * e[2])
+    std::array::from_fn(|k| dot(r[k], e))
 }
 
 impl ArapCore {
@@ -60,8 +58,8 @@ impl ArapCore {
         let rest = self.rest.view();
         let mut cov = vec![[[0.0; 3]; 3]; n];
         for &(i, j, w) in &self.edges {
-            let e = sub3(row3(&rest, i), row3(&rest, j));
-            let ep = sub3(row3(&y, i), row3(&y, j));
+            let e = sub(row3(&rest, i), row3(&rest, j));
+            let ep = sub(row3(&y, i), row3(&y, j));
             for r in 0..3 {
                 for c in 0..3 {
                     let v = w * e[r] * ep[c];
@@ -78,7 +76,7 @@ impl ArapCore {
         let rest = self.rest.view();
         let mut b = Array2::zeros(self.rest.dim());
         for &(i, j, w) in &self.edges {
-            let e = sub3(row3(&rest, i), row3(&rest, j));
+            let e = sub(row3(&rest, i), row3(&rest, j));
             let ri = apply(&rotations[i], e);
             let rj = apply(&rotations[j], e);
             for k in 0..3 {
@@ -96,12 +94,11 @@ impl ArapCore {
         self.edges
             .iter()
             .map(|&(i, j, w)| {
-                let e = sub3(row3(&rest, i), row3(&rest, j));
-                let ep = sub3(row3(&y, i), row3(&y, j));
-                let di = sub3(ep, apply(&rotations[i], e));
-                let dj = sub3(ep, apply(&rotations[j], e));
-                let sq = |d: [f64; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                0.5 * w * (sq(di) + sq(dj))
+                let e = sub(row3(&rest, i), row3(&rest, j));
+                let ep = sub(row3(&y, i), row3(&y, j));
+                let di = sub(ep, apply(&rotations[i], e));
+                let dj = sub(ep, apply(&rotations[j], e));
+                0.5 * w * (norm_squared(di) + norm_squared(dj))
             })
             .sum()
     }
@@ -180,15 +177,6 @@ fn svd3_rotations(s: &Rotation) -> (Rotation, Rotation) {
         std::array::from_fn(|r| (0..3).map(|k| s[r][k] * v[k][col]).sum())
     });
     let tiny = 1e-150;
-    let norm = |x: [f64; 3]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
-    let dot = |x: [f64; 3], y: [f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-    let cross = |x: [f64; 3], y: [f64; 3]| {
-        [
-            x[1] * y[2] - x[2] * y[1],
-            x[2] * y[0] - x[0] * y[2],
-            x[0] * y[1] - x[1] * y[0],
-        ]
-    };
     let n0 = norm(sv[0]);
     let u0 = if n0 > tiny {
         sv[0].map(|x| x / n0)

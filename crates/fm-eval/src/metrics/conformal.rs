@@ -10,6 +10,7 @@
 
 use crate::shape::{check_vertex_map, EvalShape};
 use crate::EvalError;
+use fm_mesh::vec3::{cross, dot, norm, sub};
 
 /// A SRC face is collapsed when `area(image) <= COLLAPSE_THRESHOLD *
 /// area(face)`, i.e. `sigma_max * sigma_min <= 1e-10`.
@@ -164,26 +165,6 @@ fn median(values: &mut [f64]) -> f64 {
     } else {
         0.5 * (values[n / 2 - 1] + values[n / 2])
     }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 #[cfg(test)]

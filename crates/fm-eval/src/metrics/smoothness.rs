@@ -3,6 +3,7 @@
 
 use crate::shape::{check_vertex_map, EvalShape};
 use crate::EvalError;
+use fm_mesh::vec3::dot;
 use sprs::CsMat;
 
 /// `tr((Pi_12 X_TGT)^T W_SRC (Pi_12 X_TGT))`: the Dirichlet energy of the
@@ -47,7 +48,7 @@ fn quadratic_trace(stiffness: &CsMat<f64>, y: &[[f64; 3]]) -> f64 {
     let mut total = 0.0;
     for (value, (row, col)) in stiffness.iter() {
         let (a, b) = (y[row], y[col]);
-        total += value * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+        total += value * dot(a, b);
     }
     total
 }

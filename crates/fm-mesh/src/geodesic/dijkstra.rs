@@ -2,7 +2,7 @@
 //! Euclidean edge lengths.
 
 use super::{check_pairs, check_vertices, PairsBySource};
-use crate::geometry::{norm, sub};
+use crate::vec3::distance;
 use crate::{MeshError, TriMesh};
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -82,7 +82,7 @@ impl EdgeGraph {
         let neighbors: Vec<usize> = directed.iter().map(|&(_, b)| b).collect();
         let lengths = directed
             .iter()
-            .map(|&(a, b)| norm(sub(v[a], v[b])))
+            .map(|&(a, b)| distance(v[a], v[b]))
             .collect();
         EdgeGraph {
             offsets,

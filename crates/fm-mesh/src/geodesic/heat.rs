@@ -592,7 +592,7 @@ fn near_degenerate_hint(e: MeshError) -> MeshError {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{norm, sub};
+    use crate::vec3::{cross, dot, norm, sub};
 
     #[test]
     fn face_layout_reproduces_the_edge_lengths_and_a_linear_gradient() {
@@ -602,16 +602,13 @@ mod tests {
         let tri = IntrinsicMesh::from_mesh(&mesh);
         let ops = face_operators(&tri, 0).unwrap();
         let dir = [1.0, 2.0, 3.0];
-        let u: Vec<f64> = v
-            .iter()
-            .map(|p| p[0] * dir[0] + p[1] * dir[1] + p[2] * dir[2])
-            .collect();
+        let u: Vec<f64> = v.iter().map(|&p| dot(p, dir)).collect();
         let gx: f64 = (0..3).map(|k| u[k] * ops.gradient[k][0]).sum();
         let gy: f64 = (0..3).map(|k| u[k] * ops.gradient[k][1]).sum();
         // |grad u| = length of dir projected on the face's plane.
-        let n = crate::geometry::cross(sub(v[1], v[0]), sub(v[2], v[0]));
+        let n = cross(sub(v[1], v[0]), sub(v[2], v[0]));
         let nn = norm(n);
-        let dn = (dir[0] * n[0] + dir[1] * n[1] + dir[2] * n[2]) / nn;
+        let dn = dot(dir, n) / nn;
         let expected = (norm(dir).powi(2) - dn * dn).sqrt();
         assert!((gx.hypot(gy) - expected).abs() < 1e-12);
         // Along edge 0 -> 1 (the x axis of the layout) the gradient's x part

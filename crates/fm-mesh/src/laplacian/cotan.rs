@@ -1,5 +1,6 @@
 use super::{assemble_stiffness, Laplacian, LaplacianKind};
-use crate::geometry::{cross, dot, norm, sub, vertex_areas};
+use crate::geometry::vertex_areas;
+use crate::vec3::{cross, dot, norm, sub};
 use crate::TriMesh;
 
 /// The cotangent Laplacian of `mesh`: stiffness `W` (#V by #V) with

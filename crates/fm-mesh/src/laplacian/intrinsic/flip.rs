@@ -81,7 +81,7 @@ mod tests {
         let lengths: Vec<f64> = edges
             .endpoints
             .iter()
-            .map(|&[u, v]| crate::geometry::norm(crate::geometry::sub(p[u], p[v])))
+            .map(|&[u, v]| crate::vec3::distance(p[u], p[v]))
             .collect();
         tufted_cover(&mesh, &edges, &lengths)
     }

@@ -91,7 +91,7 @@ pub fn intrinsic_delaunay(mesh: &TriMesh, mollify_factor: f64) -> Result<Intrins
     let mut edge_lengths: Vec<f64> = edges
         .endpoints
         .iter()
-        .map(|&[u, v]| crate::geometry::norm(crate::geometry::sub(positions[u], positions[v])))
+        .map(|&[u, v]| crate::vec3::distance(positions[u], positions[v]))
         .collect();
     if mollify_factor > 0.0 {
         mollify::mollify(&mut edge_lengths, &edges.face_edges, mollify_factor);

@@ -12,7 +12,7 @@
 
 use super::edges::MeshEdges;
 use super::halfedge::HalfedgeTriangulation;
-use crate::geometry::{cross, dot, sub};
+use crate::vec3::{cross, dot, norm, scale, sub};
 use crate::TriMesh;
 
 /// Cover face of the front copy of face `f` (same corners as `f`).
@@ -175,10 +175,8 @@ struct Page {
 /// without a direction (zero area, or a zero-length edge) gets a NaN angle,
 /// which never compares greater; any place in the cycle gives a valid cover.
 fn sort_around_edge(positions: &[[f64; 3]], u: usize, v: usize, pages: &mut [Page]) {
-    let normalized = |x: [f64; 3]| {
-        let r = 1.0 / (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
-        [x[0] * r, x[1] * r, x[2] * r]
-    };
+    // Times the reciprocal of the length, as geometry-central normalizes.
+    let normalized = |x: [f64; 3]| scale(x, 1.0 / norm(x));
     let axis = normalized(sub(positions[v], positions[u]));
     let helper = if dot([1.0, 0.0, 0.0], axis).abs() > 0.9 {
         [0.0, 1.0, 0.0]
