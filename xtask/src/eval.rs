@@ -49,8 +49,12 @@ pub struct EvalArgs {
     #[arg(long)]
     pub pairs: Option<PathBuf>,
     /// Methods, comma-separated: init (the initial map itself) and solver
-    /// presets (zoomout, bijective_zoomout, dirichlet, rhm, arap, nicp, shells).
+    /// presets (the list comes from the energy registry).
     #[arg(
+        help = format!(
+            "Methods, comma-separated: init (the initial map itself) and solver presets ({})",
+            fm_match::config::preset_help()
+        ),
         long,
         value_delimiter = ',',
         default_value = "init,zoomout,bijective_zoomout,dirichlet,rhm"

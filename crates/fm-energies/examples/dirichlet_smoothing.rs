@@ -9,7 +9,7 @@
 //!
 //! Run: `cargo run -p fm-energies --example dirichlet_smoothing [mesh.off]`
 
-use fm_energies::smooth::{make_energy, SmoothInput, SmoothKind, SmoothParams};
+use fm_energies::smooth::{make_energy, SmoothInput, SmoothParams};
 use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::primitives::icosphere_flat_subdivided;
 use fm_mesh::{laplacian, LaplacianKind, TriMesh};
@@ -108,7 +108,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let params = SmoothParams {
             smooth_weight: 1.0,
             couple_weight,
-            ..SmoothParams::reference(SmoothKind::Dirichlet)
+            ..SmoothParams::default()
         };
         // Factors W_2 + mu A_2 once.
         let mut energy = make_energy(&params, &s2, &lap_2, None)?;

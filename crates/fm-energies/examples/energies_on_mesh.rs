@@ -8,7 +8,7 @@
 //!
 //! Run: `cargo run -p fm-energies --example energies_on_mesh [mesh.off]`
 
-use fm_energies::smooth::{make_energy, SmoothInput, SmoothKind, SmoothParams};
+use fm_energies::smooth::{make_energy, SmoothInput, ENERGIES};
 use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::{laplacian, LaplacianKind};
 use ndarray::Array2;
@@ -55,8 +55,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{:>10} {:>10} {:>10} {:>14} {:>14}",
         "energy", "build s", "solve s", "E(Pi X)", "E(Y)"
     );
-    for kind in SmoothKind::ALL {
-        let params = SmoothParams::reference(kind);
+    for entry in ENERGIES {
+        let params = entry.reference();
         let t = Instant::now();
         let mut energy = make_energy(&params, &mesh, &lap, Some(&basis))?;
         let build = t.elapsed().as_secs_f64();

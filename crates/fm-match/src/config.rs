@@ -13,28 +13,33 @@
 //!
 //! Every key must exist in the configuration (a typo is an error naming the
 //! key); tables merge key by key, so unspecified keys keep the preset's value.
+//! The smoothness energy's own parameters are the table named after it
+//! (`[smooth.rhm] bij_weight = 1e4`; see `fm_energies::smooth::SmoothParams`
+//! for its keys, including the flat ones of earlier files).
 
 use crate::MatchError;
-use fm_energies::smooth::{SmoothKind, SmoothParams};
+use fm_energies::smooth::{registry, SmoothParams};
 use fm_energies::spectral::SpectralTerms;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The preset names accepted by [`SolverConfig::preset`], in the order of
-/// ALGORITHM.md.
-pub const PRESET_NAMES: [&str; 7] = [
-    "zoomout",
-    "bijective_zoomout",
-    "dirichlet",
-    "rhm",
-    "arap",
-    "nicp",
-    "shells",
-];
+/// The presets without a smoothness energy; every registered energy
+/// (`fm_energies::smooth::ENERGIES`) adds the smooth preset of its name.
+const SPECTRAL_PRESETS: [&str; 2] = ["zoomout", "bijective_zoomout"];
 
-/// The preset names accepted by [`SolverConfig::preset`].
-pub fn preset_names() -> &'static [&'static str] {
-    &PRESET_NAMES
+/// The preset names accepted by [`SolverConfig::preset`], in the order of
+/// ALGORITHM.md: `zoomout`, `bijective_zoomout`, then one per registered
+/// smoothness energy (`dirichlet`, `rhm`, `arap`, `nicp`, `shells`).
+pub fn preset_names() -> Vec<&'static str> {
+    SPECTRAL_PRESETS
+        .into_iter()
+        .chain(registry::names())
+        .collect()
+}
+
+/// The preset names for a help text: `"zoomout, bijective_zoomout, ..., shells"`.
+pub fn preset_help() -> String {
+    preset_names().join(", ")
 }
 
 /// How the functional maps are updated from the pointwise maps at each inner
@@ -229,7 +234,7 @@ impl SolverConfig {
             couple_weight: 1.0,
             orthogonalize: false,
         };
-        let smooth_preset = |preset: &str, orth_couple: f64, kind: SmoothKind| SolverConfig {
+        let smooth_preset = |preset: &str, orth_couple: f64, smooth: SmoothParams| SolverConfig {
             preset: preset.to_string(),
             k_init: 10,
             step: 5,
@@ -243,7 +248,7 @@ impl SolverConfig {
             // The reference's smoothness weights (smoothFM v1); Shells is not
             // in the reference: the seed's section 5 (coupling 1e-3, gamma
             // from 0.1 to 1).
-            smooth: Some(SmoothParams::reference(kind)),
+            smooth: Some(smooth),
             precise_final: false,
             knn: KnnConfig::default(),
         };
@@ -267,17 +272,17 @@ impl SolverConfig {
                 spectral_terms(1.0, 1.0, 1.0, false, 1.0),
                 bijective_fmap.clone(),
             ),
-            "dirichlet" => smooth_preset(name, 1.0, SmoothKind::Dirichlet),
-            "rhm" => smooth_preset(name, 0.0, SmoothKind::Rhm),
-            "arap" => smooth_preset(name, 0.0, SmoothKind::Arap),
-            "nicp" => smooth_preset(name, 0.0, SmoothKind::Nicp),
-            "shells" => smooth_preset(name, 0.0, SmoothKind::Shells),
-            other => {
-                return Err(MatchError::UnknownPreset {
-                    name: other.to_string(),
-                    valid: PRESET_NAMES.join(", "),
-                })
-            }
+            other => match registry::find(other) {
+                // Each energy's preset: its reference weights, and the
+                // orthogonal coupling the reference pairs it with.
+                Ok(entry) => smooth_preset(name, entry.preset_orth_couple, entry.reference()),
+                Err(_) => {
+                    return Err(MatchError::UnknownPreset {
+                        name: other.to_string(),
+                        valid: preset_help(),
+                    })
+                }
+            },
         };
         Ok(config)
     }
@@ -287,9 +292,13 @@ impl SolverConfig {
     /// A `preset = "NAME"` key restarts from that preset (unless it is the
     /// one this configuration came from, whose current values are kept);
     /// every other key replaces the value of the same key, tables merging
-    /// key by key. Errors: TOML syntax (with its line), an unknown key
-    /// (naming it and the valid keys at that level), a value of the wrong
-    /// type, or a parameter outside its range ([`SolverConfig::validate`]).
+    /// key by key. A `[smooth]` section naming another `kind` (or added to a
+    /// preset without one) starts from that energy's reference parameters.
+    /// A user's own energy in `self.smooth` (not registered) keeps working:
+    /// its `[smooth.NAME]` keys are read by it. Errors: TOML syntax (with
+    /// its line), an unknown key (naming it and the valid keys at that
+    /// level), a value of the wrong type, or a parameter outside its range
+    /// ([`SolverConfig::validate`]).
     pub fn with_toml(self, text: &str) -> Result<SolverConfig, MatchError> {
         let mut overrides: toml::Table = toml::from_str(text)
             .map_err(|e| MatchError::Config(format!("configuration is not valid TOML: {e}")))?;
@@ -300,35 +309,50 @@ impl SolverConfig {
             Some(other) => {
                 return Err(MatchError::Config(format!(
                     "'preset' must be a string naming a preset ({}), not {other}",
-                    PRESET_NAMES.join(", ")
+                    preset_help()
                 )))
             }
         };
-        check_known_keys(&overrides, &key_template()?, "")?;
-        let had_smooth = base.smooth.is_some();
+        let known = base.smooth.clone();
+        check_known_keys(&overrides, &key_template(known.as_ref())?, "")?;
+        if let Some(toml::Value::Table(sm)) = overrides.get_mut("smooth") {
+            // Earlier flat keys into the energy's table, so they override
+            // the base's values of the same parameters when merged.
+            SmoothParams::upgrade_legacy_keys(sm, known.as_ref())
+                .map_err(|e| MatchError::Config(format!("[smooth]: {e}")))?;
+        }
         let mut merged = to_table(&base)?;
-        if !had_smooth {
-            // A [smooth] section on a preset without one starts from the
-            // reference parameters of the kind it names.
-            if let Some(toml::Value::Table(sm)) = overrides.get("smooth") {
-                if let Some(toml::Value::String(kind)) = sm.get("kind") {
-                    let kind: SmoothKind = kind.parse().map_err(MatchError::Config)?;
-                    let reference = toml::Value::try_from(SmoothParams::reference(kind))
-                        .map_err(|e| MatchError::Config(format!("internal: {e}")))?;
-                    merged.insert("smooth".into(), reference);
+        // A [smooth] section naming a kind other than the base's (or added
+        // to a preset without one) starts from that energy's reference.
+        if let Some(toml::Value::Table(sm)) = overrides.get("smooth") {
+            if let Some(toml::Value::String(kind)) = sm.get("kind") {
+                if known.as_ref().is_none_or(|k| k.kind() != kind) {
+                    let reference = SmoothParams::reference(kind)
+                        .and_then(|p| p.to_table())
+                        .map_err(|e| MatchError::Config(format!("[smooth]: {e}")))?;
+                    merged.insert("smooth".into(), toml::Value::Table(reference));
                 }
             }
         }
         merge_tables(&mut merged, overrides);
-        let config: SolverConfig = toml::Value::Table(merged).try_into().map_err(|e| {
-            let hint = if !had_smooth {
-                " (this preset has no [smooth] section: adding one needs `kind = \"dirichlet\"` \
-                 (or rhm, arap, nicp, shells))"
-            } else {
-                ""
-            };
-            MatchError::Config(format!("invalid configuration value: {e}{hint}"))
-        })?;
+        let smooth = match merged.remove("smooth") {
+            None => None,
+            Some(toml::Value::Table(table)) => Some(
+                SmoothParams::from_table(&table, known.as_ref())
+                    .map_err(|e| MatchError::Config(format!("[smooth]: {e}")))?,
+            ),
+            Some(other) => {
+                return Err(MatchError::Config(format!(
+                    "'smooth' must be a table ([smooth] with `kind = \"NAME\"`, NAME one of {}), \
+                     not {other}",
+                    registry::names_hint()
+                )))
+            }
+        };
+        let mut config: SolverConfig = toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e| MatchError::Config(format!("invalid configuration value: {e}")))?;
+        config.smooth = smooth;
         config.validate()?;
         Ok(config)
     }
@@ -363,7 +387,7 @@ impl SolverConfig {
             Some(toml::Value::String(name)) => Ok(Some(name.clone())),
             Some(other) => Err(MatchError::Config(format!(
                 "'preset' must be a string naming a preset ({}), not {other}",
-                PRESET_NAMES.join(", ")
+                preset_help()
             ))),
         }
     }
@@ -494,34 +518,9 @@ impl SolverConfig {
             ));
         }
         if let Some(sm) = &self.smooth {
-            let [g0, g1] = sm.sm_weight_range;
-            if !(g0.is_finite() && g1.is_finite() && g0 > 0.0 && g1 > 0.0) {
-                return bad(format!(
-                    "smooth.sm_weight_range = [{g0}, {g1}]: both ends must be finite and > 0 \
-                     (the factor grows geometrically)"
-                ));
-            }
-            for (name, w) in [
-                ("smooth.smooth_weight", sm.smooth_weight),
-                ("smooth.couple_weight", sm.couple_weight),
-                ("smooth.nicp_skew_weight", sm.nicp_skew_weight),
-            ] {
-                if !(w.is_finite() && w > 0.0) {
-                    return bad(format!("{name} = {w}: must be finite and > 0"));
-                }
-            }
-            if !(sm.rhm_bij_weight.is_finite() && sm.rhm_bij_weight >= 0.0) {
-                return bad(format!(
-                    "smooth.rhm_bij_weight = {}: must be finite and >= 0",
-                    sm.rhm_bij_weight
-                ));
-            }
-            if sm.shells_k == 0 || sm.local_global_iterations == 0 {
-                return bad(format!(
-                    "smooth.shells_k = {} and smooth.local_global_iterations = {} must be >= 1",
-                    sm.shells_k, sm.local_global_iterations
-                ));
-            }
+            // Its messages name the keys of [smooth] ("rhm.bij_weight = ...").
+            sm.validate()
+                .map_err(|e| MatchError::Config(format!("smooth.{e}")))?;
         }
         Ok(())
     }
@@ -560,12 +559,16 @@ fn to_table(config: &SolverConfig) -> Result<toml::Table, MatchError> {
 }
 
 /// A table with every key a configuration can have: a smooth preset with
-/// `k_max` set (optional fields are absent when unset).
-fn key_template() -> Result<toml::Table, MatchError> {
+/// `k_max` set (optional fields are absent when unset), and under `smooth`
+/// every energy's table (with `extra`'s, a user's own energy).
+fn key_template(extra: Option<&SmoothParams>) -> Result<toml::Table, MatchError> {
     let mut full = SolverConfig::preset("dirichlet")?;
     full.k_max = Some(full.k_init);
     let mut table = to_table(&full)?;
     table.insert("preset".into(), toml::Value::String(String::new()));
+    let smooth = SmoothParams::key_template(extra)
+        .map_err(|e| MatchError::Config(format!("internal: {e}")))?;
+    table.insert("smooth".into(), toml::Value::Table(smooth));
     Ok(table)
 }
 
@@ -643,7 +646,7 @@ mod tests {
         assert!(d.spectral.normalize_terms);
         assert_eq!(d.spectral.orth_couple, 1.0);
         let sm = d.smooth.as_ref().unwrap();
-        assert_eq!(sm.kind, SmoothKind::Dirichlet);
+        assert_eq!(sm.kind(), "dirichlet");
         assert_eq!(sm.smooth_weight, 1e-3);
         assert_eq!(sm.sm_weight_range, [1e-2, 1.0]);
         assert_eq!(
@@ -652,10 +655,18 @@ mod tests {
         );
 
         let r = SolverConfig::preset("rhm").unwrap();
-        assert_eq!(r.smooth.as_ref().unwrap().rhm_bij_weight, 1e4);
+        let bij = |c: &SolverConfig| {
+            let sm = c.smooth.as_ref().unwrap();
+            sm.energy_params::<fm_energies::smooth::RhmParams>()
+                .unwrap()
+                .bij_weight
+        };
+        assert_eq!(bij(&r), 1e4);
         assert_eq!(r.spectral.orth_couple, 0.0);
         let n = SolverConfig::preset("nicp").unwrap();
-        assert_eq!(n.smooth.as_ref().unwrap().nicp_skew_weight, 1e3);
+        let nicp = n.smooth.as_ref().unwrap();
+        let nicp = nicp.energy_params::<fm_energies::smooth::NicpParams>();
+        assert_eq!(nicp.unwrap().skew_weight, 1e3);
         let a = SolverConfig::preset("arap").unwrap();
         assert_eq!(a.smooth.as_ref().unwrap().smooth_weight, 1e2);
         let s = SolverConfig::preset("shells").unwrap();
@@ -755,7 +766,41 @@ mod tests {
             .unwrap_err();
         assert!(e.to_string().contains("kind"), "{e}");
         let c = SolverConfig::from_toml_str("preset='zoomout'\n[smooth]\nkind = 'rhm'\n").unwrap();
-        assert_eq!(c.smooth.unwrap().rhm_bij_weight, 1e4);
+        let sm = c.smooth.unwrap();
+        let rhm = sm.energy_params::<fm_energies::smooth::RhmParams>();
+        assert_eq!(rhm.unwrap().bij_weight, 1e4);
+    }
+
+    #[test]
+    fn energy_parameters_come_from_their_table_or_the_earlier_flat_keys() {
+        use fm_energies::smooth::{RhmParams, ShellsParams};
+        let bij = |c: &SolverConfig| {
+            let sm = c.smooth.as_ref().unwrap();
+            sm.energy_params::<RhmParams>().unwrap().bij_weight
+        };
+        let c =
+            SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij_weight = 5").unwrap();
+        assert_eq!(bij(&c), 5.0);
+        // The flat key of earlier files, and the other energies' flat keys
+        // (which earlier summaries list for every kind) are accepted.
+        let old =
+            "preset = 'rhm'\n[smooth]\nrhm_bij_weight = 6\nshells_k = 3\nnicp_skew_weight = 2";
+        let c = SolverConfig::from_toml_str(old).unwrap();
+        assert_eq!(bij(&c), 6.0);
+        // Another kind starts from that energy's reference parameters.
+        let c = SolverConfig::from_toml_str("[smooth]\nkind = 'shells'\n[smooth.shells]\nk = 7")
+            .unwrap();
+        let sm = c.smooth.as_ref().unwrap();
+        assert_eq!(sm.couple_weight, 1e-3);
+        assert_eq!(sm.energy_params::<ShellsParams>().unwrap().k, 7);
+        // Another energy's table, and unknown parameters, are errors naming them.
+        let e = SolverConfig::from_toml_str("[smooth.rhm]\nbij_weight = 5").unwrap_err();
+        assert!(e.to_string().contains("smooth.rhm"), "{e}");
+        let e = SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij = 5").unwrap_err();
+        assert!(e.to_string().contains("bij"), "{e}");
+        let e = SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij_weight = -1")
+            .unwrap_err();
+        assert!(e.to_string().contains("smooth.rhm.bij_weight"), "{e}");
     }
 
     #[test]

@@ -306,13 +306,13 @@ pub fn solve(
             });
         }
         if let Some(sm) = &config.smooth {
-            if sm.kind == fm_energies::smooth::SmoothKind::Shells
-                && sm.shells_k > shape.basis_size()
-            {
+            // Basis functions the energy reads (Smooth Shells' K).
+            let energy_k = sm.energy.basis_size();
+            if energy_k > shape.basis_size() {
                 return Err(MatchError::BasisTooSmall {
-                    k: sm.shells_k,
+                    k: energy_k,
                     basis_k: shape.basis_size(),
-                    which: format!("{which} (smooth.shells_k)"),
+                    which: format!("{which} (read by the '{}' energy)", sm.kind()),
                 });
             }
         }

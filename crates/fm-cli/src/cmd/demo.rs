@@ -49,9 +49,10 @@ pub struct DemoArgs {
     /// Folder for everything the demo writes (created if needed).
     #[arg(long, value_name = "DIR", default_value = "fm-demo")]
     pub out: PathBuf,
-    /// The solver preset (zoomout, bijective_zoomout, dirichlet, rhm, arap,
-    /// nicp, shells).
-    #[arg(long, default_value = "dirichlet")]
+    /// The solver preset (the list comes from the energy registry).
+    #[arg(long, default_value = "dirichlet", help = format!(
+        "The solver preset ({})", fm_match::config::preset_help()
+    ))]
     pub preset: String,
     /// Print the summary as JSON on stdout instead of text.
     #[arg(long)]

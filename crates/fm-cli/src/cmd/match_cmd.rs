@@ -72,9 +72,11 @@ pub struct MatchArgs {
     pub src: PathBuf,
     /// Target mesh S2 (.off, .obj or .ply).
     pub tgt: PathBuf,
-    /// Solver preset: zoomout, bijective_zoomout, dirichlet, rhm, arap, nicp, shells
-    /// [default: dirichlet, or the config file's `preset`].
-    #[arg(long)]
+    /// Solver preset (the list comes from the energy registry).
+    #[arg(long, help = format!(
+        "Solver preset: {} [default: dirichlet, or the config file's `preset`]",
+        fm_match::config::preset_help()
+    ))]
     pub preset: Option<String>,
     /// Initialization (see below for the default).
     #[arg(long, value_enum)]
@@ -553,10 +555,13 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         )));
     }
     if let Some(sm) = &config.smooth {
-        if sm.kind == fm_energies::smooth::SmoothKind::Shells && sm.shells_k > args.n_eigen {
+        let energy_k = sm.energy.basis_size();
+        if energy_k > args.n_eigen {
             return Err(input(format!(
-                "smooth.shells_k={} exceeds the basis size K={}; lower shells_k or raise -k",
-                sm.shells_k, args.n_eigen
+                "the '{kind}' energy reads {energy_k} basis functions, more than the basis size \
+                 K={}; lower them ([smooth.{kind}]) or raise -k",
+                args.n_eigen,
+                kind = sm.kind()
             )));
         }
     }

@@ -16,14 +16,91 @@
 
 use super::dirichlet::weighted_sq_distance;
 use super::linear::{self, csc_triplets};
+use super::registry::EnergyParams;
 use super::rigid::ArapCore;
 pub use super::rigid::Rotation;
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
 use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
+use std::sync::Arc;
+
+/// ARAP's own parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ArapParams {
+    /// Local/global iterations per solve (>= 1); the reference does 1
+    /// (`method_params.nit: 1`).
+    pub local_global_iterations: usize,
+    /// Start the local step (rotations) from `y_prev` when the input
+    /// carries one, instead of from `Pi_21 X_1` as the reference does.
+    pub warm_start: bool,
+}
+
+impl Default for ArapParams {
+    fn default() -> Self {
+        ArapParams {
+            local_global_iterations: 1,
+            warm_start: false,
+        }
+    }
+}
+
+impl EnergyParams for ArapParams {
+    const NAME: &'static str = "arap";
+    const SUMMARY: &'static str = "as-rigid-as-possible (Sorkine & Alexa 2007)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("local_global_iterations", "local_global_iterations"),
+        ("warm_start", "warm_start"),
+    ];
+
+    /// smoothFM v1 `zoomout_arap.yml`: smooth 1e2, couple 1 (mu = 1e-2), one
+    /// local/global iteration, `gamma` from 0.15 to 1.5.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1e2,
+            couple_weight: 1.0,
+            sm_weight_range: [0.15, 1.5],
+            normalize_terms: true,
+            energy: Arc::new(ArapParams::default()),
+        }
+    }
+
+    /// The seed's section 5: smooth 1, coupling 1e-1, `gamma` from 0.1 to 1.
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight: 1e-1,
+            sm_weight_range: [0.1, 1.0],
+            ..Self::reference()
+        }
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        if self.local_global_iterations == 0 {
+            return Err(EnergyError::InvalidParameter(
+                "arap.local_global_iterations = 0: must be >= 1".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        Ok(Box::new(ArapEnergy::new(
+            domain.mesh,
+            domain.laplacian,
+            params.mu()?,
+            self.local_global_iterations,
+            self.warm_start,
+        )?))
+    }
+}
 
 /// ARAP with coupling on S2, `W_2 + mu I` factored once.
 pub struct ArapEnergy {

@@ -8,13 +8,64 @@
 //! construction; each solve is a triangular solve with 3 right-hand sides.
 
 use super::linear::{self, csc_triplets};
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::registry::EnergyParams;
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
 use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
+use std::sync::Arc;
+
+/// The Dirichlet energy has no parameters of its own: only the shared
+/// weights (`mu = couple_weight / smooth_weight`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DirichletParams {}
+
+impl EnergyParams for DirichletParams {
+    const NAME: &'static str = "dirichlet";
+    const SUMMARY: &'static str = "Dirichlet energy (\"Ours w/ D\")";
+    /// The reference's Dirichlet preset keeps the orthogonal coupling.
+    const PRESET_ORTH_COUPLE: f64 = 1.0;
+
+    /// smoothFM v1 `zoomout_dirichlet.yml`: smooth 1e-3, couple 1 (mu = 1e3),
+    /// `gamma` from 1e-2 to 1.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1e-3,
+            couple_weight: 1.0,
+            sm_weight_range: [1e-2, 1.0],
+            normalize_terms: true,
+            energy: Arc::new(DirichletParams {}),
+        }
+    }
+
+    /// The seed's section 5: "the Dirichlet energy was weighted by 1 for
+    /// all", `gamma` from 0.1 to 1; the coupling (1e3) is the reference's mu,
+    /// which the seed does not give.
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight: 1e3,
+            sm_weight_range: [0.1, 1.0],
+            normalize_terms: true,
+            energy: Arc::new(DirichletParams {}),
+        }
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        Ok(Box::new(DirichletEnergy::new(
+            domain.laplacian,
+            params.mu()?,
+        )?))
+    }
+}
 
 /// `tr(Y^T W Y)` for `y` n x c (W n x n CSC).
 pub(crate) fn dirichlet_value(stiffness: &CsMat<f64>, y: ArrayView2<f64>) -> f64 {

@@ -7,6 +7,11 @@
 //! factorization that does not change), then [`SmoothnessEnergy::solve`] is
 //! called at each outer step with the current maps.
 //!
+//! Which energy, and its parameters, is [`SmoothParams::energy`]: any
+//! [`EnergyParams`] type (`RhmParams`, ..., or a user's own). The
+//! [`registry`] lists the energies known by name to configurations,
+//! presets and the CLI; adding one is a new file plus one line there.
+//!
 //! All five energies are "smoothness + mu * coupling" with
 //! `mu = couple_weight / smooth_weight` (the reference divides the same way;
 //! nICP's reference code writes it as `(smooth / couple) * stiffness + data`,
@@ -25,6 +30,8 @@ pub mod arap;
 pub mod dirichlet;
 pub(crate) mod linear;
 pub mod nicp;
+mod params;
+pub mod registry;
 pub mod rhm;
 pub(crate) mod rigid;
 pub mod shells;
@@ -34,11 +41,13 @@ use crate::EnergyError;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
 
-pub use arap::ArapEnergy;
-pub use dirichlet::DirichletEnergy;
-pub use nicp::NicpEnergy;
-pub use rhm::RhmEnergy;
-pub use shells::ShellsEnergy;
+pub use arap::{ArapEnergy, ArapParams};
+pub use dirichlet::{DirichletEnergy, DirichletParams};
+pub use nicp::{NicpEnergy, NicpParams};
+pub use params::SmoothParams;
+pub use registry::{EnergyFactory, EnergyParams, ENERGIES};
+pub use rhm::{RhmEnergy, RhmParams};
+pub use shells::{ShellsEnergy, ShellsParams, SHELLS_DEFAULT_K};
 
 /// What a smoothness solve for `Y_21` (positions on S1 for S2's vertices,
 /// n2 x 3) needs besides its domain S2.
@@ -53,8 +62,8 @@ pub struct SmoothInput<'a> {
     pub points_1: ArrayView2<'a, f64>,
     /// `A_1`, S1's lumped mass, n1 entries (read by RHM only; the others accept an empty slice).
     pub mass_1: &'a [f64],
-    /// The previous `Y_21` (n2 x 3), read by ARAP and Shells when
-    /// [`SmoothParams::warm_start`] is set; ignored otherwise.
+    /// The previous `Y_21` (n2 x 3), read by ARAP and Shells when their
+    /// `warm_start` parameter is set; ignored otherwise.
     pub y_prev: Option<ArrayView2<'a, f64>>,
 }
 
@@ -106,7 +115,7 @@ impl SmoothInput<'_> {
 /// `energy` returns NaN when its input does not fit (wrong shapes or maps);
 /// `solve` returns the error instead.
 pub trait SmoothnessEnergy: Send {
-    /// The energy's name (`"dirichlet"`, `"rhm"`, `"arap"`, `"nicp"`, `"shells"`).
+    /// The energy's name ([`EnergyParams::NAME`]: `"dirichlet"`, `"rhm"`, ...).
     fn name(&self) -> &'static str;
     /// Minimize this energy for `Y_21` given the current maps; returns `Y_21` (n2 x 3).
     fn solve(&mut self, input: &SmoothInput) -> Result<Array2<f64>, EnergyError>;
@@ -114,272 +123,41 @@ pub trait SmoothnessEnergy: Send {
     fn energy(&self, input: &SmoothInput, y_21: ArrayView2<f64>) -> f64;
 }
 
-/// Which smoothness energy.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SmoothKind {
-    /// Dirichlet energy ("Ours w/ D").
-    Dirichlet,
-    /// Reversible harmonic maps (Ezuz et al. 2019).
-    Rhm,
-    /// As-rigid-as-possible (Sorkine & Alexa 2007).
-    Arap,
-    /// Non-rigid ICP (Amberg et al. 2007).
-    Nicp,
-    /// Smooth Shells (Eisenberger et al. 2020).
-    Shells,
+/// What an energy is built on: its domain S2.
+#[derive(Clone, Copy)]
+pub struct EnergyDomain<'a> {
+    /// S2 after preprocessing (n2 vertices): its positions `X_2` are ARAP's
+    /// rest pose, nICP's source and Shells' base.
+    pub mesh: &'a TriMesh,
+    /// S2's stiffness `W_2` (n2 x n2, CSC) and mass `A_2` (n2).
+    pub laplacian: &'a Laplacian,
+    /// S2's basis (n2 x K', A-orthonormal), for energies that read one
+    /// (Shells); `None` when the caller has none.
+    pub basis: Option<&'a fm_spectral::basis::Basis>,
 }
 
-impl SmoothKind {
-    /// All kinds, in the seed's order.
-    pub const ALL: [SmoothKind; 5] = [
-        SmoothKind::Dirichlet,
-        SmoothKind::Rhm,
-        SmoothKind::Arap,
-        SmoothKind::Nicp,
-        SmoothKind::Shells,
-    ];
-
-    /// The name used in configuration files and logs.
-    pub fn name(self) -> &'static str {
-        match self {
-            SmoothKind::Dirichlet => "dirichlet",
-            SmoothKind::Rhm => "rhm",
-            SmoothKind::Arap => "arap",
-            SmoothKind::Nicp => "nicp",
-            SmoothKind::Shells => "shells",
-        }
-    }
-}
-
-impl std::str::FromStr for SmoothKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        SmoothKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown smoothness energy '{s}' (expected dirichlet, rhm, arap, nicp or shells)"))
-    }
-}
-
-fn one() -> usize {
-    1
-}
-
-/// Parameters of a smoothness energy (and of its primal block).
+/// Build the energy of `params` whose domain is S2.
 ///
-/// Weights enter as `mu = couple_weight / smooth_weight` (and
-/// `beta = rhm_bij_weight / smooth_weight` for RHM). Two sets of defaults:
-/// [`SmoothParams::reference`] (the authors' code, smoothFM v1
-/// `DiscreteOpt/utils/params/zoomout_*.yml`, = ALGORITHM.md's table) and
-/// [`SmoothParams::paper`] (the seed's section 5). `Default` is
-/// `reference(Dirichlet)`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SmoothParams {
-    /// Which energy.
-    pub kind: SmoothKind,
-    /// Weight of the smoothness term (> 0).
-    pub smooth_weight: f64,
-    /// Weight of the coupling `||Y - Pi_21 X_1||^2` (> 0); also the weight of
-    /// the primal nearest-neighbour block ([`crate::spectral::primal_block`]).
-    pub couple_weight: f64,
-    /// RHM's bijectivity weight (`beta * smooth_weight`), >= 0; other kinds ignore it.
-    pub rhm_bij_weight: f64,
-    /// nICP's weight `gamma` of the translation row: the stiffness is
-    /// `sum_ij w_ij ||G (D_i - D_j)||_F^2`, `G = diag(1, 1, 1, gamma)` (Amberg
-    /// et al.), so the translation differences are weighted `gamma^2`. > 0.
-    pub nicp_skew_weight: f64,
-    /// Smooth Shells' number of basis functions K (<= the basis size). >= 1.
-    pub shells_k: usize,
-    /// Range `[start, end]` of the smoothness factor `gamma_t`, geometric over
-    /// the nit+1 spectral sizes (read by the solver for the primal block;
-    /// not by the energies).
-    pub sm_weight_range: [f64; 2],
-    /// Normalize the primal block by `sum_j A_2[j] ||Y_21[j]||^2` (read by the solver).
-    pub normalize_terms: bool,
-    /// Local/global iterations per solve (ARAP and Shells). The reference
-    /// does 1 (`method_params.nit: 1`).
-    #[serde(default = "one")]
-    pub local_global_iterations: usize,
-    /// ARAP / Shells: start the local step (rotations) from `y_prev` when the
-    /// input carries one, instead of from `Pi_21 X_1` as the reference does.
-    #[serde(default)]
-    pub warm_start: bool,
-    /// nICP: weight the data term by S2's vertex areas `A_2` (the seed's eq. 1
-    /// writes `||D o X - Pi X||^2_A`) instead of uniformly (the reference
-    /// code, whose tuned weights assume it). Default false.
-    #[serde(default)]
-    pub nicp_area_weighted: bool,
-}
-
-impl Default for SmoothParams {
-    fn default() -> Self {
-        SmoothParams::reference(SmoothKind::Dirichlet)
-    }
-}
-
-impl SmoothParams {
-    /// The authors' code (smoothFM v1, `zoomout_{dirichlet,rhm,arap,nicp}.yml`,
-    /// ALGORITHM.md's presets table):
-    ///
-    /// | kind | smooth | couple | mu | other | sm_weight_range |
-    /// |---|---|---|---|---|---|
-    /// | Dirichlet | 1e-3 | 1 | 1e3 | | [1e-2, 1] |
-    /// | RHM | 1 | 1 | 1 | bij 1e4 | [0.15, 1.5] |
-    /// | ARAP | 1e2 | 1 | 1e-2 | 1 local/global iteration | [0.15, 1.5] |
-    /// | nICP | 1 | 1 | 1 | skew 1e3, cotan, uniform data | [0.15, 1.5] |
-    ///
-    /// Smooth Shells is not in the reference code: `reference(Shells)` is
-    /// [`SmoothParams::paper`]`(Shells)`. `normalize_terms` is on in all.
-    pub fn reference(kind: SmoothKind) -> Self {
-        let base = SmoothParams {
-            kind,
-            smooth_weight: 1.0,
-            couple_weight: 1.0,
-            rhm_bij_weight: 0.0,
-            nicp_skew_weight: 1e3,
-            shells_k: SHELLS_DEFAULT_K,
-            sm_weight_range: [0.15, 1.5],
-            normalize_terms: true,
-            local_global_iterations: 1,
-            warm_start: false,
-            nicp_area_weighted: false,
-        };
-        match kind {
-            SmoothKind::Dirichlet => SmoothParams {
-                smooth_weight: 1e-3,
-                sm_weight_range: [1e-2, 1.0],
-                ..base
-            },
-            SmoothKind::Rhm => SmoothParams {
-                rhm_bij_weight: 1e4,
-                ..base
-            },
-            SmoothKind::Arap => SmoothParams {
-                smooth_weight: 1e2,
-                ..base
-            },
-            SmoothKind::Nicp => base,
-            SmoothKind::Shells => SmoothParams::paper(SmoothKind::Shells),
-        }
-    }
-
-    /// The seed's section 5: "the Dirichlet energy was weighted by 1 for all"
-    /// (smooth_weight 1); coupling 1 and bijectivity 1e4 for RHM, coupling
-    /// 1e-1 for ARAP, 1e-2 for nICP, 1e-3 for Shells; `gamma` from 1e-1 to 1
-    /// (sm_weight_range [0.1, 1]).
-    ///
-    /// Not given by the seed, taken elsewhere: the Dirichlet coupling (1e3,
-    /// the reference's mu), nICP's skew weight (1e3, reference), and Shells'
-    /// K = 50 (our choice: neither the seed nor the reference code gives it).
-    pub fn paper(kind: SmoothKind) -> Self {
-        let base = SmoothParams {
-            kind,
-            smooth_weight: 1.0,
-            couple_weight: 1.0,
-            rhm_bij_weight: 0.0,
-            nicp_skew_weight: 1e3,
-            shells_k: SHELLS_DEFAULT_K,
-            sm_weight_range: [0.1, 1.0],
-            normalize_terms: true,
-            local_global_iterations: 1,
-            warm_start: false,
-            nicp_area_weighted: false,
-        };
-        match kind {
-            SmoothKind::Dirichlet => SmoothParams {
-                couple_weight: 1e3,
-                ..base
-            },
-            SmoothKind::Rhm => SmoothParams {
-                rhm_bij_weight: 1e4,
-                ..base
-            },
-            SmoothKind::Arap => SmoothParams {
-                couple_weight: 1e-1,
-                ..base
-            },
-            SmoothKind::Nicp => SmoothParams {
-                couple_weight: 1e-2,
-                ..base
-            },
-            SmoothKind::Shells => SmoothParams {
-                couple_weight: 1e-3,
-                ..base
-            },
-        }
-    }
-
-    /// `mu = couple_weight / smooth_weight`, after checking both are > 0.
-    pub fn mu(&self) -> Result<f64, EnergyError> {
-        check::positive("SmoothParams.smooth_weight", self.smooth_weight)?;
-        check::positive("SmoothParams.couple_weight", self.couple_weight)?;
-        Ok(self.couple_weight / self.smooth_weight)
-    }
-}
-
-/// Smooth Shells' default K (our choice; see [`SmoothParams::paper`]).
-pub const SHELLS_DEFAULT_K: usize = 50;
-
-/// Build the energy whose domain is S2.
-///
-/// - `mesh_2`: S2 after preprocessing (its positions `X_2` are ARAP's rest
-///   pose, nICP's source and Shells' base);
+/// - `mesh_2`: S2 after preprocessing;
 /// - `laplacian_2`: S2's stiffness `W_2` (n2 x n2, CSC) and mass `A_2` (n2);
-/// - `basis_2`: S2's basis (n2 x K', A-orthonormal), required by Shells only.
+/// - `basis_2`: S2's basis (n2 x K', A-orthonormal), required by energies
+///   that read one (Shells).
 ///
-/// Factorizations whose matrix does not change are computed here, once.
+/// Checks `params` ([`SmoothParams::validate`]); factorizations whose matrix
+/// does not change are computed here, once.
 pub fn make_energy(
     params: &SmoothParams,
     mesh_2: &TriMesh,
     laplacian_2: &Laplacian,
     basis_2: Option<&fm_spectral::basis::Basis>,
 ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
-    Ok(match params.kind {
-        SmoothKind::Dirichlet => Box::new(DirichletEnergy::new(laplacian_2, params.mu()?)?),
-        SmoothKind::Rhm => {
-            check::weight("SmoothParams.rhm_bij_weight", params.rhm_bij_weight)?;
-            let beta = params.rhm_bij_weight / params.smooth_weight;
-            Box::new(RhmEnergy::new(laplacian_2, params.mu()?, beta)?)
-        }
-        SmoothKind::Arap => Box::new(ArapEnergy::new(
-            mesh_2,
-            laplacian_2,
-            params.mu()?,
-            params.local_global_iterations,
-            params.warm_start,
-        )?),
-        SmoothKind::Nicp => {
-            let data_weights = if params.nicp_area_weighted {
-                laplacian_2.mass.clone()
-            } else {
-                vec![1.0; mesh_2.n_vertices()]
-            };
-            Box::new(NicpEnergy::new(
-                mesh_2,
-                laplacian_2,
-                params.mu()?,
-                params.nicp_skew_weight,
-                data_weights,
-            )?)
-        }
-        SmoothKind::Shells => {
-            let basis = basis_2.ok_or_else(|| {
-                EnergyError::InvalidParameter(
-                    "make_energy: Smooth Shells needs the basis of S2 (basis_2 was None)".into(),
-                )
-            })?;
-            let phi = basis.truncated(params.shells_k)?;
-            Box::new(ShellsEnergy::new(
-                mesh_2,
-                laplacian_2,
-                phi,
-                params.mu()?,
-                params.local_global_iterations,
-                params.warm_start,
-            )?)
-        }
-    })
+    params.validate()?;
+    let domain = EnergyDomain {
+        mesh: mesh_2,
+        laplacian: laplacian_2,
+        basis: basis_2,
+    };
+    params.energy.build(params, &domain)
 }
 
 /// Check that `laplacian` is n x n with n mass entries; returns the CSC stiffness.

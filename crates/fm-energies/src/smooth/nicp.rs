@@ -33,14 +33,93 @@
 
 use super::dirichlet::weighted_sq_distance;
 use super::linear;
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::registry::EnergyParams;
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
 use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
+
+/// nICP's own parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NicpParams {
+    /// The weight `gamma` of the translation row: the stiffness is
+    /// `sum_ij w_ij ||G (D_i - D_j)||_F^2`, `G = diag(1, 1, 1, gamma)`
+    /// (Amberg et al.), so translation differences weigh `gamma^2`. > 0;
+    /// 1e3 in the reference.
+    pub skew_weight: f64,
+    /// Weight the data term by S2's vertex areas `A_2` (the seed's eq. 1
+    /// writes `||D o X - Pi X||^2_A`) instead of uniformly (the reference
+    /// code, whose tuned weights assume it).
+    pub area_weighted: bool,
+}
+
+impl Default for NicpParams {
+    fn default() -> Self {
+        NicpParams {
+            skew_weight: 1e3,
+            area_weighted: false,
+        }
+    }
+}
+
+impl EnergyParams for NicpParams {
+    const NAME: &'static str = "nicp";
+    const SUMMARY: &'static str = "non-rigid ICP (Amberg et al. 2007)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("nicp_skew_weight", "skew_weight"),
+        ("nicp_area_weighted", "area_weighted"),
+    ];
+
+    /// smoothFM v1 `zoomout_nicp.yml`: smooth 1, couple 1, skew 1e3, cotan
+    /// stiffness, uniform data term, `gamma` from 0.15 to 1.5.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight: 1.0,
+            sm_weight_range: [0.15, 1.5],
+            normalize_terms: true,
+            energy: Arc::new(NicpParams::default()),
+        }
+    }
+
+    /// The seed's section 5: coupling 1e-2, `gamma` from 0.1 to 1 (skew 1e3
+    /// from the reference: the seed does not give it).
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            couple_weight: 1e-2,
+            sm_weight_range: [0.1, 1.0],
+            ..Self::reference()
+        }
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        check::positive("nicp.skew_weight", self.skew_weight)
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        let data_weights = if self.area_weighted {
+            domain.laplacian.mass.clone()
+        } else {
+            vec![1.0; domain.mesh.n_vertices()]
+        };
+        Ok(Box::new(NicpEnergy::new(
+            domain.mesh,
+            domain.laplacian,
+            params.mu()?,
+            self.skew_weight,
+            data_weights,
+        )?))
+    }
+}
 
 /// Non-rigid ICP on S2, its 4 n2 x 4 n2 normal equations factored once.
 pub struct NicpEnergy {

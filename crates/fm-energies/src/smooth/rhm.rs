@@ -19,13 +19,72 @@
 
 use super::dirichlet::{dirichlet_value, weighted_sq_distance};
 use super::linear::{self, csc_triplets};
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::registry::EnergyParams;
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
 use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
+use std::sync::Arc;
+
+/// RHM's own parameter.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RhmParams {
+    /// The bijectivity weight (`beta * smooth_weight`), >= 0; 1e4 in the
+    /// reference and the seed.
+    pub bij_weight: f64,
+}
+
+impl Default for RhmParams {
+    fn default() -> Self {
+        RhmParams { bij_weight: 1e4 }
+    }
+}
+
+impl EnergyParams for RhmParams {
+    const NAME: &'static str = "rhm";
+    const SUMMARY: &'static str = "reversible harmonic maps (Ezuz et al. 2019)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] =
+        &[("rhm_bij_weight", "bij_weight")];
+
+    /// smoothFM v1 `zoomout_rhm.yml`: smooth 1, couple 1, bijectivity 1e4,
+    /// `gamma` from 0.15 to 1.5.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight: 1.0,
+            sm_weight_range: [0.15, 1.5],
+            normalize_terms: true,
+            energy: Arc::new(RhmParams::default()),
+        }
+    }
+
+    /// The seed's section 5: coupling 1, bijectivity 1e4, `gamma` from 0.1 to 1.
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            sm_weight_range: [0.1, 1.0],
+            ..Self::reference()
+        }
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        check::weight("rhm.bij_weight", self.bij_weight)
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        let mu = params.mu()?;
+        EnergyParams::validate(self)?;
+        let beta = self.bij_weight / params.smooth_weight;
+        Ok(Box::new(RhmEnergy::new(domain.laplacian, mu, beta)?))
+    }
+}
 
 /// The RHM energy on S2: symbolic factorization once, numeric per solve.
 pub struct RhmEnergy {

@@ -23,8 +23,9 @@
 //! energy cannot increase from it.
 
 use super::dirichlet::weighted_sq_distance;
+use super::registry::EnergyParams;
 use super::rigid::{ArapCore, Rotation};
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
 use faer::linalg::solvers::{Llt, Solve};
@@ -32,6 +33,91 @@ use faer::Side;
 use fm_mesh::linalg::{faer_sparse_view, faer_view, to_ndarray};
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
+use std::sync::Arc;
+
+/// Smooth Shells' default K (our choice: neither the seed nor the reference
+/// code gives it).
+pub const SHELLS_DEFAULT_K: usize = 50;
+
+/// Smooth Shells' own parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShellsParams {
+    /// Number K of basis functions of the deformation space (>= 1, at most
+    /// the basis size).
+    pub k: usize,
+    /// Local/global iterations per solve (>= 1).
+    pub local_global_iterations: usize,
+    /// Start the local step from `y_prev` when the input carries one.
+    pub warm_start: bool,
+}
+
+impl Default for ShellsParams {
+    fn default() -> Self {
+        ShellsParams {
+            k: SHELLS_DEFAULT_K,
+            local_global_iterations: 1,
+            warm_start: false,
+        }
+    }
+}
+
+impl EnergyParams for ShellsParams {
+    const NAME: &'static str = "shells";
+    const SUMMARY: &'static str = "Smooth Shells (Eisenberger et al. 2020)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("shells_k", "k"),
+        ("local_global_iterations", "local_global_iterations"),
+        ("warm_start", "warm_start"),
+    ];
+
+    /// Smooth Shells is not in the reference code: the seed's section 5
+    /// (smooth 1, coupling 1e-3, `gamma` from 0.1 to 1), K = 50.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight: 1e-3,
+            sm_weight_range: [0.1, 1.0],
+            normalize_terms: true,
+            energy: Arc::new(ShellsParams::default()),
+        }
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        if self.k == 0 || self.local_global_iterations == 0 {
+            return Err(EnergyError::InvalidParameter(format!(
+                "shells.k = {} and shells.local_global_iterations = {} must be >= 1",
+                self.k, self.local_global_iterations
+            )));
+        }
+        Ok(())
+    }
+
+    fn basis_size(&self) -> usize {
+        self.k
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        let basis = domain.basis.ok_or_else(|| {
+            EnergyError::InvalidParameter(
+                "make_energy: Smooth Shells needs the basis of S2 (basis_2 was None)".into(),
+            )
+        })?;
+        let phi = basis.truncated(self.k)?;
+        Ok(Box::new(ShellsEnergy::new(
+            domain.mesh,
+            domain.laplacian,
+            phi,
+            params.mu()?,
+            self.local_global_iterations,
+            self.warm_start,
+        )?))
+    }
+}
 
 /// Smooth Shells on S2 with a K-dimensional deformation space, its K x K
 /// matrix factored once.

@@ -1,6 +1,7 @@
 //! Shared helpers of the fm-match integration tests.
 #![allow(dead_code)]
 
+use fm_energies::smooth::ShellsParams;
 use fm_match::{Shape, ShapeOptions, SolverConfig};
 use fm_mesh::TriMesh;
 use std::path::Path;
@@ -92,7 +93,13 @@ pub fn short(name: &str) -> SolverConfig {
     c.nit = 4;
     c.n_inner = c.n_inner.min(2);
     if let Some(sm) = c.smooth.as_mut() {
-        sm.shells_k = 20;
+        if let Some(shells) = sm.energy_params::<ShellsParams>() {
+            let k = 20;
+            sm.energy = std::sync::Arc::new(ShellsParams {
+                k,
+                ..shells.clone()
+            });
+        }
     }
     c
 }
