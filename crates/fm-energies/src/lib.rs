@@ -9,7 +9,10 @@
 //!   bijective) and orthogonalization;
 //! - [`smooth`]: the smoothness energies behind one trait
 //!   ([`smooth::SmoothnessEnergy`]): Dirichlet, reversible harmonic maps,
-//!   ARAP, non-rigid ICP, Smooth Shells.
+//!   ARAP, non-rigid ICP, Smooth Shells; each with its own parameter type
+//!   ([`smooth::EnergyParams`]), listed once in [`smooth::registry`] (the
+//!   names of configurations, presets and hints). A user's own energy is
+//!   injected through [`smooth::SmoothParams::energy`].
 //!
 //! ## Conventions
 //!

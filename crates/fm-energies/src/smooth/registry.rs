@@ -13,7 +13,6 @@
 //! energy to the workspace is therefore one new file and one line in
 //! [`ENERGIES`] (`docs/architecture.md`, "How to add a smoothness energy").
 
-use super::{arap, dirichlet, nicp, rhm, shells};
 use super::{EnergyDomain, SmoothParams, SmoothnessEnergy};
 use crate::EnergyError;
 use serde::de::DeserializeOwned;
@@ -25,11 +24,11 @@ use std::sync::Arc;
 /// The registered energies, in the seed's order: their names are the
 /// accepted `[smooth] kind` values and smooth presets, in this order.
 pub static ENERGIES: &[EnergyEntry] = &[
-    EnergyEntry::of::<dirichlet::DirichletParams>(),
-    EnergyEntry::of::<rhm::RhmParams>(),
-    EnergyEntry::of::<arap::ArapParams>(),
-    EnergyEntry::of::<nicp::NicpParams>(),
-    EnergyEntry::of::<shells::ShellsParams>(),
+    EnergyEntry::of::<super::dirichlet::DirichletParams>(),
+    EnergyEntry::of::<super::rhm::RhmParams>(),
+    EnergyEntry::of::<super::arap::ArapParams>(),
+    EnergyEntry::of::<super::nicp::NicpParams>(),
+    EnergyEntry::of::<super::shells::ShellsParams>(),
 ];
 
 /// The typed parameters of one smoothness energy, and how to build it.
