@@ -98,7 +98,7 @@ pub struct MatchArgs {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Laplacian discretization: cotan or intrinsic.
-    #[arg(long, default_value = "cotan")]
+    #[arg(long, default_value = "intrinsic")]
     pub laplacian: LaplacianKind,
     /// Size K of each shape's spectral basis (every k of the preset's schedule must fit).
     #[arg(short = 'k', long = "n-eigen", default_value_t = 200)]
@@ -581,9 +581,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let (init_kind, init_request) = resolve_init(args, n_src, n_tgt)?;
     let ground_truth = args.gt.load(n_src, n_tgt)?;
     let views = match &args.render {
-        Some(_) => {
-            fm_eval::viz::View::parse_list(&args.views).map_err(crate::cmd::render::viz_error)?
-        }
+        Some(_) => fm_viz::View::parse_list(&args.views).map_err(crate::cmd::render::viz_error)?,
         None => Vec::new(),
     };
 
@@ -616,6 +614,24 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let shape_2 = shape_2.map_err(|e| name_shape_error(e, &args.tgt))?;
     shape_details("source", &args.src, &shape_1);
     shape_details("target", &args.tgt, &shape_2);
+    // What preprocessing repaired (welds, dropped faces, debris): said on
+    // stderr and kept in summary.json.
+    let warnings: Vec<String> = [
+        ("source", &args.src, &shape_1),
+        ("target", &args.tgt, &shape_2),
+    ]
+    .iter()
+    .flat_map(|(role, path, shape)| {
+        shape
+            .prep
+            .warnings()
+            .into_iter()
+            .map(move |w| format!("{role} {}: {w}", path.display()))
+    })
+    .collect();
+    for w in &warnings {
+        bar.suspend(|| output::note(&format!("fm match: {w}")));
+    }
 
     bar.set_message("initial maps");
     let t = Instant::now();
@@ -710,7 +726,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         }
     }
     if args.colors || args.render.is_some() {
-        let (src_colors, tgt_colors) = fm_eval::viz::colors::pair_colors(
+        let (src_colors, tgt_colors) = fm_viz::colors::pair_colors(
             &shape_1.original,
             &shape_2.original,
             &src_to_tgt,
@@ -718,7 +734,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         )
         .map_err(crate::cmd::render::viz_error)?;
         if let (true, Some(dir)) = (args.colors, &args.out) {
-            let (a, b) = fm_eval::viz::write_colored_pair(
+            let (a, b) = fm_viz::write_colored_pair(
                 dir,
                 &shape_1.original,
                 &src_colors,
@@ -729,7 +745,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             outputs.extend([a, b]);
         }
         if let Some(png) = &args.render {
-            let image = fm_eval::viz::render_pair(
+            let image = fm_viz::render_pair(
                 &shape_1.original,
                 &src_colors,
                 &shape_2.original,
@@ -739,7 +755,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
                 600 * views.len() as u32,
             )
             .map_err(crate::cmd::render::viz_error)?;
-            fm_eval::viz::write_png(png, &image).map_err(crate::cmd::render::viz_error)?;
+            fm_viz::write_png(png, &image).map_err(crate::cmd::render::viz_error)?;
             outputs.push(png.clone());
         }
     }
@@ -806,6 +822,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
             "total": start.elapsed().as_secs_f64(),
         },
         "metrics": metrics,
+        "warnings": warnings,
         "iterations": result.iterations.iter().map(iteration_json).collect::<Vec<_>>(),
         "outputs": outputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
     });
