@@ -20,7 +20,7 @@
 
 use crate::geometry::{face_areas, face_normals};
 use crate::topology::mean_edge_length;
-use crate::vec3::{cross, norm, sub};
+use crate::vec3::{cross, dot, norm, sub};
 use crate::{MeshError, TriMesh};
 use std::collections::{BinaryHeap, HashMap};
 
@@ -596,7 +596,7 @@ fn unweld_seam(work: &mut Work, radius: f64, jitter: f64, rng: &mut SplitMix64) 
         let c = work.centroid(f);
         (norm(sub(c, center)) <= radius).then(|| {
             let r = sub(c, center);
-            r[0] * normal[0] + r[1] * normal[1] + r[2] * normal[2] > 0.0
+            dot(r, normal) > 0.0
         })
     };
     // Vertices used by a face on the positive side and by any other face.

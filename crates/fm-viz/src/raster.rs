@@ -14,6 +14,7 @@
 
 use crate::image::RgbImage;
 use crate::{check_len, VizError};
+use fm_mesh::vec3::{cross, dot, norm, sub};
 use fm_mesh::TriMesh;
 use rayon::prelude::*;
 
@@ -581,22 +582,3 @@ fn edge(a: [f64; 3], b: [f64; 3], q: [f64; 3]) -> f64 {
     (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0])
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}

@@ -3,6 +3,7 @@
 //! view directions, and PNG files.
 
 use fm_mesh::primitives::uv_sphere;
+use fm_mesh::vec3::{cross, dot};
 use fm_mesh::TriMesh;
 use fm_viz::raster::{render_grid, render_pair, render_view, Camera, RenderOptions, View};
 use fm_viz::{read_png, write_png, RgbImage, VizError};
@@ -39,10 +40,6 @@ fn sphere(n_lat: usize, n_lon: usize) -> TriMesh {
 
 fn pixel_at(image: &RgbImage, q: [f64; 3]) -> [u8; 3] {
     image.get(q[0].floor() as u32, q[1].floor() as u32).unwrap()
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[test]
@@ -200,11 +197,7 @@ fn view_frames_are_right_handed_and_point_where_named() {
         let (r, u, t) = view.frame();
         assert_eq!(t, toward, "{view:?} toward");
         assert_eq!(r, right, "{view:?} right");
-        let cross = [
-            r[1] * u[2] - r[2] * u[1],
-            r[2] * u[0] - r[0] * u[2],
-            r[0] * u[1] - r[1] * u[0],
-        ];
+        let cross = cross(r, u);
         for d in 0..3 {
             assert!(
                 (cross[d] - t[d]).abs() < 1e-12,

@@ -11,7 +11,7 @@ pub fn icosphere(levels: usize, offset: [f64; 3]) -> TriMesh {
     let (v, f) = primitives::icosphere(levels).unwrap().into_parts();
     let v = v
         .into_iter()
-        .map(|p| [p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]])
+        .map(|p| fm_mesh::vec3::add(p, offset))
         .collect();
     TriMesh::new(v, f).unwrap()
 }
