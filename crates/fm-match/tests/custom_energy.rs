@@ -109,10 +109,7 @@ impl EnergyParams for DampedParams {
     const NAME: &'static str = "damped";
     const SUMMARY: &'static str = "a toy: coupling plus a pull towards the rest pose";
     fn reference() -> SmoothParams {
-        SmoothParams {
-            energy: Arc::new(DampedParams::default()),
-            ..SmoothParams::reference("dirichlet").unwrap()
-        }
+        SmoothParams::reference_base(DampedParams::default())
     }
     fn validate(&self) -> Result<(), EnergyError> {
         if !(self.strength.is_finite() && self.strength >= 0.0) {

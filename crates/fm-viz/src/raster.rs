@@ -581,4 +581,3 @@ fn rasterize_triangle(
 fn edge(a: [f64; 3], b: [f64; 3], q: [f64; 3]) -> f64 {
     (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0])
 }
-

@@ -25,7 +25,6 @@ use crate::EnergyError;
 use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
-use std::sync::Arc;
 
 /// ARAP's own parameters.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -61,20 +60,15 @@ impl EnergyParams for ArapParams {
     fn reference() -> SmoothParams {
         SmoothParams {
             smooth_weight: 1e2,
-            couple_weight: 1.0,
-            sm_weight_range: [0.15, 1.5],
-            normalize_terms: true,
-            energy: Arc::new(ArapParams::default()),
+            ..SmoothParams::reference_base(ArapParams::default())
         }
     }
 
     /// The seed's section 5: smooth 1, coupling 1e-1, `gamma` from 0.1 to 1.
     fn paper() -> SmoothParams {
         SmoothParams {
-            smooth_weight: 1.0,
             couple_weight: 1e-1,
-            sm_weight_range: [0.1, 1.0],
-            ..Self::reference()
+            ..SmoothParams::paper_base(ArapParams::default())
         }
     }
 

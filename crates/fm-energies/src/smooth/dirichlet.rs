@@ -16,7 +16,6 @@ use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
-use std::sync::Arc;
 
 /// The Dirichlet energy has no parameters of its own: only the shared
 /// weights (`mu = couple_weight / smooth_weight`).
@@ -35,10 +34,8 @@ impl EnergyParams for DirichletParams {
     fn reference() -> SmoothParams {
         SmoothParams {
             smooth_weight: 1e-3,
-            couple_weight: 1.0,
             sm_weight_range: [1e-2, 1.0],
-            normalize_terms: true,
-            energy: Arc::new(DirichletParams {}),
+            ..SmoothParams::reference_base(DirichletParams {})
         }
     }
 
@@ -47,11 +44,8 @@ impl EnergyParams for DirichletParams {
     /// which the seed does not give.
     fn paper() -> SmoothParams {
         SmoothParams {
-            smooth_weight: 1.0,
             couple_weight: 1e3,
-            sm_weight_range: [0.1, 1.0],
-            normalize_terms: true,
-            energy: Arc::new(DirichletParams {}),
+            ..SmoothParams::paper_base(DirichletParams {})
         }
     }
 

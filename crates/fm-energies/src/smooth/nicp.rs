@@ -41,7 +41,7 @@ use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 
 /// nICP's own parameters.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -78,13 +78,7 @@ impl EnergyParams for NicpParams {
     /// smoothFM v1 `zoomout_nicp.yml`: smooth 1, couple 1, skew 1e3, cotan
     /// stiffness, uniform data term, `gamma` from 0.15 to 1.5.
     fn reference() -> SmoothParams {
-        SmoothParams {
-            smooth_weight: 1.0,
-            couple_weight: 1.0,
-            sm_weight_range: [0.15, 1.5],
-            normalize_terms: true,
-            energy: Arc::new(NicpParams::default()),
-        }
+        SmoothParams::reference_base(NicpParams::default())
     }
 
     /// The seed's section 5: coupling 1e-2, `gamma` from 0.1 to 1 (skew 1e3
@@ -92,8 +86,7 @@ impl EnergyParams for NicpParams {
     fn paper() -> SmoothParams {
         SmoothParams {
             couple_weight: 1e-2,
-            sm_weight_range: [0.1, 1.0],
-            ..Self::reference()
+            ..SmoothParams::paper_base(NicpParams::default())
         }
     }
 

@@ -79,6 +79,28 @@ impl PartialEq for SmoothParams {
 }
 
 impl SmoothParams {
+    /// `energy` with the weights the authors' code (smoothFM v1,
+    /// `zoomout_*.yml`) gives every energy unless it sets its own: smooth 1,
+    /// couple 1, `gamma` from 0.15 to 1.5, normalized primal block.
+    pub fn reference_base(energy: impl EnergyParams) -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1.0,
+            couple_weight: 1.0,
+            sm_weight_range: [0.15, 1.5],
+            normalize_terms: true,
+            energy: Arc::new(energy),
+        }
+    }
+
+    /// `energy` with the seed's section 5 weights ("the Dirichlet energy was
+    /// weighted by 1 for all"): smooth 1, couple 1, `gamma` from 0.1 to 1.
+    pub fn paper_base(energy: impl EnergyParams) -> SmoothParams {
+        SmoothParams {
+            sm_weight_range: [0.1, 1.0],
+            ..SmoothParams::reference_base(energy)
+        }
+    }
+
     /// The registered energy `name` with the authors' weights (its preset's).
     pub fn reference(name: &str) -> Result<SmoothParams, EnergyError> {
         Ok(registry::find(name)?.reference())

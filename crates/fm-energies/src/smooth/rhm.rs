@@ -27,7 +27,6 @@ use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
-use std::sync::Arc;
 
 /// RHM's own parameter.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -53,21 +52,12 @@ impl EnergyParams for RhmParams {
     /// smoothFM v1 `zoomout_rhm.yml`: smooth 1, couple 1, bijectivity 1e4,
     /// `gamma` from 0.15 to 1.5.
     fn reference() -> SmoothParams {
-        SmoothParams {
-            smooth_weight: 1.0,
-            couple_weight: 1.0,
-            sm_weight_range: [0.15, 1.5],
-            normalize_terms: true,
-            energy: Arc::new(RhmParams::default()),
-        }
+        SmoothParams::reference_base(RhmParams::default())
     }
 
     /// The seed's section 5: coupling 1, bijectivity 1e4, `gamma` from 0.1 to 1.
     fn paper() -> SmoothParams {
-        SmoothParams {
-            sm_weight_range: [0.1, 1.0],
-            ..Self::reference()
-        }
+        SmoothParams::paper_base(RhmParams::default())
     }
 
     fn validate(&self) -> Result<(), EnergyError> {

@@ -33,7 +33,6 @@ use faer::Side;
 use fm_mesh::linalg::{faer_sparse_view, faer_view, to_ndarray};
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
-use std::sync::Arc;
 
 /// Smooth Shells' default K (our choice: neither the seed nor the reference
 /// code gives it).
@@ -75,11 +74,8 @@ impl EnergyParams for ShellsParams {
     /// (smooth 1, coupling 1e-3, `gamma` from 0.1 to 1), K = 50.
     fn reference() -> SmoothParams {
         SmoothParams {
-            smooth_weight: 1.0,
             couple_weight: 1e-3,
-            sm_weight_range: [0.1, 1.0],
-            normalize_terms: true,
-            energy: Arc::new(ShellsParams::default()),
+            ..SmoothParams::paper_base(ShellsParams::default())
         }
     }
 
