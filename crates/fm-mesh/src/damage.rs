@@ -19,6 +19,7 @@
 //! ```
 
 use crate::geometry::{face_areas, face_normals};
+use crate::rng::SplitMix64;
 use crate::topology::mean_edge_length;
 use crate::vec3::{cross, dot, norm, sub};
 use crate::{MeshError, TriMesh};
@@ -169,7 +170,7 @@ impl Damaged {
 /// negative or non-finite size, more faces than the mesh has, a scale that
 /// overflows), or when the damage would remove every face.
 pub fn damage(clean: &TriMesh, kind: &Damage, seed: u64) -> Result<Damaged, MeshError> {
-    let mut rng = SplitMix64(seed ^ 0xD1B5_4A32_D192_ED03);
+    let mut rng = SplitMix64::new(seed ^ 0xD1B5_4A32_D192_ED03);
     let mut work = Work::new(clean);
     let h = mean_edge_length(clean);
     match *kind {
@@ -673,56 +674,4 @@ fn add_debris(work: &mut Work, count: usize, size: f64, offset: f64, rng: &mut S
         }
     }
     work.removed.resize(work.faces.len(), false);
-}
-
-/// splitmix64: small, fast, and the same numbers on every platform.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in `0..n` (n > 0).
-    fn below(&mut self, n: usize) -> usize {
-        ((self.next_u64() as u128 * n as u128) >> 64) as usize
-    }
-
-    /// Standard normal (Box-Muller).
-    fn gaussian(&mut self) -> f64 {
-        let u = 1.0 - self.uniform();
-        let v = self.uniform();
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-
-    fn unit_vector(&mut self) -> [f64; 3] {
-        loop {
-            let p = [self.gaussian(), self.gaussian(), self.gaussian()];
-            let l = norm(p);
-            if l > 1e-6 {
-                return p.map(|x| x / l);
-            }
-        }
-    }
-
-    /// `count` distinct values of `0..n` in random order (partial Fisher-Yates).
-    fn distinct(&mut self, n: usize, count: usize) -> Vec<usize> {
-        let mut all: Vec<usize> = (0..n).collect();
-        let count = count.min(n);
-        for i in 0..count {
-            let j = i + self.below(n - i);
-            all.swap(i, j);
-        }
-        all.truncate(count);
-        all
-    }
 }

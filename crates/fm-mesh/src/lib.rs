@@ -22,7 +22,9 @@
 //!   to faer, which computes inside, and the one sparse SPD factorization
 //!   ([`linalg::SpdFactor`]);
 //! - [`vec3`]: 3-vector arithmetic on `[f64; 3]` (`sub`, `dot`, `cross`,
-//!   `norm`, ...), defined once for the workspace.
+//!   `norm`, ...), defined once for the workspace;
+//! - [`rng`]: the one seeded random generator (splitmix64) for generated
+//!   data: damage, sampled pairs, test inputs.
 
 pub mod damage;
 mod error;
@@ -36,6 +38,7 @@ mod mesh;
 pub mod preprocess;
 pub mod primitives;
 pub mod report;
+pub mod rng;
 mod spatial;
 pub mod subdivide;
 pub mod topology;

@@ -17,7 +17,9 @@
 //! [`SEED`]), reported under X (the seed's Tables 1-4 have one column per
 //! humanoid).
 
-use super::{meshes_in, require, Dataset, GtRule, PairGroundTruth, PairSpec, ShapeEntry, SplitMix};
+use super::{
+    meshes_in, require, seeded_shuffle, Dataset, GtRule, PairGroundTruth, PairSpec, ShapeEntry,
+};
 use crate::ground_truth::CrossDirection;
 use crate::EvalError;
 use std::collections::BTreeMap;
@@ -112,7 +114,7 @@ pub fn load(root: &Path) -> Result<Dataset, EvalError> {
             .into_iter()
             .flat_map(|a| targets.iter().map(move |b| (a.clone(), b.clone())))
             .collect();
-        SplitMix(SEED).shuffle(&mut candidates);
+        seeded_shuffle(SEED, &mut candidates);
         candidates.truncate(PAIRS_PER_CATEGORY);
         for (a, b) in candidates {
             pairs.push(dataset.pair(&a, &b)?);

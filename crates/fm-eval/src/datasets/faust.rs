@@ -7,7 +7,7 @@
 //! pairs: [`DEFAULT_PAIRS`] random cross-person pairs (all of them when
 //! there are fewer), drawn with seed [`SEED`].
 
-use super::{meshes_in, Dataset, GtRule, PairSpec, ShapeEntry, SplitMix};
+use super::{meshes_in, seeded_shuffle, Dataset, GtRule, PairSpec, ShapeEntry};
 use crate::EvalError;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -68,7 +68,7 @@ pub fn load(root: &Path) -> Result<Dataset, EvalError> {
             }
         }
     }
-    SplitMix(SEED).shuffle(&mut all);
+    seeded_shuffle(SEED, &mut all);
     all.truncate(DEFAULT_PAIRS);
     let pairs = all
         .into_iter()

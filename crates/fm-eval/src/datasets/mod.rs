@@ -356,24 +356,14 @@ pub(crate) fn meshes_in(dir: &Path) -> Result<BTreeMap<String, PathBuf>, EvalErr
     Ok(found)
 }
 
-/// A deterministic pseudo-random generator (splitmix64) for default pair
-/// sampling: the same seed gives the same pairs on every machine.
-pub(crate) struct SplitMix(pub u64);
-
-impl SplitMix {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Fisher-Yates shuffle.
-    pub fn shuffle<T>(&mut self, items: &mut [T]) {
-        for i in (1..items.len()).rev() {
-            let j = (self.next_u64() % (i as u64 + 1)) as usize;
-            items.swap(i, j);
-        }
+/// Fisher-Yates shuffle of `items` by the seeded generator of `seed`, for
+/// default pair sampling: the same seed gives the same pairs on every
+/// machine. Indices are drawn by `next_u64 % (i + 1)`, as the published
+/// pair lists were.
+pub(crate) fn seeded_shuffle<T>(seed: u64, items: &mut [T]) {
+    let mut rng = fm_mesh::rng::SplitMix64::new(seed);
+    for i in (1..items.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        items.swap(i, j);
     }
 }

@@ -1,0 +1,139 @@
+//! # fm-test-support
+//!
+//! Helpers shared by the workspace's tests, benches and examples (a
+//! dev-dependency only, never published). It owns:
+//! - [`Rng`]: the seeded generator (`fm_mesh::rng::SplitMix64`, re-exported);
+//! - paths: [`repo_path`], [`fixture_path`], [`shared_path`] (the data set
+//!   beside the checkout, `../shared`; a missing file is a failure that says
+//!   what is missing, never a skip) and the meshes read from them;
+//! - permutations: [`permutation`], [`inverse_permutation`], [`permuted`]
+//!   (a mesh with its vertices renumbered) and [`agreement`].
+//!
+//! Generated shapes with known geometry are public API of
+//! `fm_mesh::primitives`; the bundled pair is [`fixture_mesh`]`("pair/creature_a.off")`.
+
+use fm_mesh::TriMesh;
+use std::path::{Path, PathBuf};
+
+pub use fm_mesh::rng::SplitMix64 as Rng;
+
+/// The repository's root (the folder of the workspace `Cargo.toml`).
+fn repo_root() -> &'static Path {
+    // This crate is `<repo>/crates/fm-test-support`.
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// `rel` inside the repository (`repo_path("docs/cli.md")`).
+pub fn repo_path(rel: &str) -> PathBuf {
+    repo_root().join(rel)
+}
+
+/// `rel` inside the repository's `fixtures/` (`fixture_path("pair/landmarks.txt")`).
+pub fn fixture_path(rel: &str) -> PathBuf {
+    repo_root().join("fixtures").join(rel)
+}
+
+/// `rel` inside the shared data set, the folder `shared` beside the
+/// checkout (`shared_path("data/faust_r/tr_reg_041.off")`).
+///
+/// Panics, naming the path, when it does not exist: the tests that read it
+/// need it (CI has it), so its absence is a failure, not a reason to skip.
+pub fn shared_path(rel: &str) -> PathBuf {
+    let path = repo_root().join("../shared").join(rel);
+    assert!(
+        path.exists(),
+        "{}: missing. These tests read the shared data set, the folder `shared` \
+         beside the checkout (../shared/data/MANIFEST.md lists it); put it there",
+        path.display()
+    );
+    path
+}
+
+/// The mesh at `path`; panics with the path and the reader's error.
+pub fn read_mesh(path: &Path) -> TriMesh {
+    fm_mesh::io::read_mesh(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The mesh `rel` of the shared data set (`shared_mesh("data/faust_r/tr_reg_000.off")`).
+pub fn shared_mesh(rel: &str) -> TriMesh {
+    read_mesh(&shared_path(rel))
+}
+
+/// The mesh `rel` of the repository's `fixtures/`.
+pub fn fixture_mesh(rel: &str) -> TriMesh {
+    read_mesh(&fixture_path(rel))
+}
+
+/// The text of `path`; panics with the path and the error.
+pub fn read_text(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A fixed random permutation of `0..n` for `seed`.
+pub fn permutation(n: usize, seed: u64) -> Vec<usize> {
+    Rng::new(seed).permutation(n)
+}
+
+/// The inverse of the permutation `p`: `inverse[p[i]] = i`.
+pub fn inverse_permutation(p: &[usize]) -> Vec<usize> {
+    let mut inverse = vec![0; p.len()];
+    for (i, &j) in p.iter().enumerate() {
+        inverse[j] = i;
+    }
+    inverse
+}
+
+/// `mesh` with its vertices renumbered: vertex `q` of the result is vertex
+/// `old_of_new[q]` of `mesh` (faces relabelled), the same surface. The
+/// pointwise map result -> mesh is `old_of_new`; mesh -> result is its
+/// [`inverse_permutation`].
+pub fn permuted(mesh: &TriMesh, old_of_new: &[usize]) -> TriMesh {
+    let new_of_old = inverse_permutation(old_of_new);
+    let vertices = old_of_new.iter().map(|&old| mesh.vertices()[old]).collect();
+    let faces = mesh
+        .faces()
+        .iter()
+        .map(|f| f.map(|old| new_of_old[old]))
+        .collect();
+    TriMesh::new(vertices, faces).expect("a permutation of a valid mesh is valid")
+}
+
+/// Fraction of the entries where the maps `a` and `b` agree (same length).
+pub fn agreement(a: &[usize], b: &[usize]) -> f64 {
+    assert_eq!(a.len(), b.len(), "the maps must have the same length");
+    a.iter().zip(b).filter(|(x, y)| x == y).count() as f64 / a.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_permuted_mesh_is_the_same_surface_and_inverts() {
+        let mesh = fm_mesh::primitives::icosphere(1).unwrap();
+        let p = permutation(mesh.n_vertices(), 5);
+        let q = inverse_permutation(&p);
+        assert!(p.iter().enumerate().all(|(i, &j)| q[j] == i));
+        let shuffled = permuted(&mesh, &p);
+        for (new, &old) in p.iter().enumerate() {
+            assert_eq!(shuffled.vertices()[new], mesh.vertices()[old]);
+        }
+        let area = |m: &TriMesh| fm_mesh::geometry::total_area(m);
+        assert!((area(&shuffled) - area(&mesh)).abs() < 1e-12);
+        assert_eq!(permuted(&shuffled, &q), mesh);
+        assert_eq!(agreement(&p, &p), 1.0);
+    }
+
+    #[test]
+    fn paths_lead_to_the_repository_and_the_shared_data() {
+        assert!(repo_path("Cargo.toml").is_file());
+        assert!(fixture_path("pair").is_dir());
+        assert!(shared_path("data/MANIFEST.md").is_file());
+        let missing = std::panic::catch_unwind(|| shared_path("data/no_such_file.off"));
+        let message = *missing.unwrap_err().downcast::<String>().unwrap();
+        assert!(
+            message.contains("no_such_file.off") && message.contains("shared"),
+            "{message}"
+        );
+    }
+}
