@@ -10,19 +10,16 @@
 //! with `cargo test --release --test damaged_meshes -- --ignored`.
 
 use fmkit::eval::landmarks::farthest_point_landmarks;
-use fmkit::eval::{evaluate, EvalShape, GroundTruth, MetricOptions};
-use fmkit::matching::{init, solve, Shape, ShapeOptions, SolverConfig};
+use fmkit::eval::{evaluate, GroundTruth, MetricOptions};
+use fmkit::matching::{InitMethod, MatchOptions, Matcher, NoProgress, Shape, SolverConfig};
 use fmkit::mesh::damage::{damage, Damage, Damaged};
 use fmkit::mesh::io::read_mesh;
-use fmkit::mesh::TriMesh;
+use fmkit::mesh::{LaplacianKind, TriMesh};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 fn data(rel: &str) -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/faust_r"
-    ))
-    .join(rel)
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
 }
 
 /// The pair, its ground truth (clean original ids) and 5 landmarks.
@@ -31,28 +28,34 @@ struct Pair {
     tgt: TriMesh,
     gt: GroundTruth,
     landmarks: Vec<(usize, usize)>,
-    eval_src: EvalShape,
-    eval_tgt: EvalShape,
+    eval_src: Shape,
+    eval_tgt: Shape,
 }
 
 fn pair() -> Pair {
-    let (a, b) = ("tr_reg_000", "tr_reg_010");
-    let src = read_mesh(&data(&format!("{a}.off"))).unwrap();
-    let tgt = read_mesh(&data(&format!("{b}.off"))).unwrap();
+    load_pair("faust_r", "tr_reg_000", "tr_reg_010")
+}
+
+fn load_pair(dataset: &str, a: &str, b: &str) -> Pair {
+    let src = read_mesh(&data(&format!("{dataset}/{a}.off"))).unwrap();
+    let tgt = read_mesh(&data(&format!("{dataset}/{b}.off"))).unwrap();
     let gt = GroundTruth::read_vts(
-        &data(&format!("corres/{a}.vts")),
-        &data(&format!("corres/{b}.vts")),
+        &data(&format!("{dataset}/corres/{a}.vts")),
+        &data(&format!("{dataset}/corres/{b}.vts")),
         src.n_vertices(),
         tgt.n_vertices(),
     )
     .unwrap();
     let picks = farthest_point_landmarks(&src, gt.as_pairs(), 5).unwrap();
     let landmarks = picks.iter().map(|&i| gt.as_pairs()[i]).collect();
-    // Every 10th template point: 500 geodesic sources per evaluation
-    // instead of 5000, the mean error within a few percent.
-    let sample = gt.as_pairs().iter().copied().step_by(10).collect();
+    // At most 500 template points (every 10th on FAUST_r): fewer geodesic
+    // sources per evaluation, the mean error within a few percent.
+    let stride = gt.len().div_ceil(500);
+    let sample = gt.as_pairs().iter().copied().step_by(stride).collect();
     let gt = GroundTruth::from_pairs(sample, src.n_vertices(), tgt.n_vertices()).unwrap();
-    let (eval_src, eval_tgt) = (EvalShape::new(&src).unwrap(), EvalShape::new(&tgt).unwrap());
+    let opts = MatchOptions::default().shape_options();
+    let eval_src = Shape::new(src.clone(), &opts).unwrap();
+    let eval_tgt = Shape::new(tgt.clone(), &opts).unwrap();
     Pair {
         src,
         tgt,
@@ -72,6 +75,7 @@ enum Start {
 struct Run {
     n_eigen: usize,
     config: SolverConfig,
+    laplacian: LaplacianKind,
 }
 
 impl Run {
@@ -81,60 +85,57 @@ impl Run {
         Run {
             n_eigen: 60,
             config,
+            laplacian: LaplacianKind::default(),
         }
     }
 
     fn heavy() -> Run {
         Run {
-            n_eigen: ShapeOptions::default().n_eigen,
+            n_eigen: MatchOptions::default().n_eigen,
             config: SolverConfig::preset("dirichlet").unwrap(),
+            laplacian: LaplacianKind::default(),
         }
     }
 
-    /// Match `pair.src` to `target` (the clean target or a damaged one,
-    /// with `landmarks` in its ids) and return the accuracy of both maps
-    /// expressed on the clean meshes.
-    fn options(&self) -> ShapeOptions {
-        ShapeOptions {
+    fn options(&self) -> MatchOptions {
+        MatchOptions {
             n_eigen: self.n_eigen,
-            ..ShapeOptions::default()
+            laplacian: self.laplacian,
+            ..MatchOptions::with_config(self.config.clone())
         }
     }
 
-    fn accuracy(&self, pair: &Pair, s1: &Shape, target: &Damaged, start: Start) -> f64 {
-        let s2 = Shape::new(target.mesh.clone(), &self.options()).unwrap();
+    /// Match `pair.src` (its shape `s1`) to `target` (the clean target or a
+    /// damaged one, the landmarks moved to its ids) and return the accuracy
+    /// of both maps expressed on the clean meshes.
+    fn accuracy(&self, pair: &Pair, s1: &Arc<Shape>, target: &Damaged, start: Start) -> f64 {
+        let options = self.options();
+        let s2 = Arc::new(Shape::new(target.mesh.clone(), &options.shape_options()).unwrap());
         let init = match start {
-            Start::Landmarks => {
-                let marks: Vec<(usize, usize)> = pair
-                    .landmarks
+            Start::Landmarks => InitMethod::landmarks(
+                pair.landmarks
                     .iter()
-                    .map(|&(a, b)| {
-                        (
-                            s1.processed_vertex(a).unwrap(),
-                            s2.processed_vertex(target.damaged_of[b]).unwrap(),
-                        )
-                    })
-                    .collect();
-                init::from_landmarks(s1, &s2, &marks, &Default::default()).unwrap()
-            }
-            Start::Wks => init::from_wks(s1, &s2, &Default::default()).unwrap(),
+                    .map(|&(a, b)| (a, target.damaged_of[b]))
+                    .collect(),
+            ),
+            Start::Wks => InitMethod::wks(),
         };
-        let result = solve(s1, &s2, &init, &self.config, &mut |_| {}).unwrap();
+        let outcome = Matcher::match_shapes(s1, &s2, &init, &options, &mut NoProgress).unwrap();
+        let result = &outcome.result;
         assert!(result
             .c_12
             .iter()
             .chain(result.c_21.iter())
             .all(|x| x.is_finite()));
         // In the files' ids: one entry per vertex of each file as given.
-        let map_12 = s1.map_to_original(&result.p2p_12, &s2).unwrap();
-        let map_21 = s2.map_to_original(&result.p2p_21, s1).unwrap();
-        assert_eq!(map_12.len(), pair.src.n_vertices());
-        assert_eq!(map_21.len(), target.mesh.n_vertices());
-        assert!(map_12.iter().all(|&j| j < target.mesh.n_vertices()));
-        assert!(map_21.iter().all(|&i| i < pair.src.n_vertices()));
+        let (map_12, map_21) = (&outcome.src_to_tgt, &outcome.tgt_to_src);
+        assert_eq!(map_12.n_from(), pair.src.n_vertices());
+        assert_eq!(map_12.n_to(), target.mesh.n_vertices());
+        assert_eq!(map_21.n_from(), target.mesh.n_vertices());
+        assert_eq!(map_21.n_to(), pair.src.n_vertices());
         // On the clean meshes, where the ground truth lives.
-        let clean_12 = target.image_to_clean(&map_12);
-        let clean_21 = target.domain_to_clean(&map_21);
+        let clean_12 = target.image_to_clean(map_12.as_slice());
+        let clean_21 = target.domain_to_clean(map_21.as_slice());
         let opts = MetricOptions {
             curve_steps: 0,
             ..MetricOptions::default()
@@ -164,7 +165,7 @@ fn undamaged(mesh: &TriMesh) -> Damaged {
 
 fn check_every_kind(run: &Run, starts: &[Start]) {
     let pair = pair();
-    let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
+    let s1 = Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
     let mut failures = Vec::new();
     for &start in starts {
         let clean = run.accuracy(&pair, &s1, &undamaged(&pair.tgt), start);
@@ -200,4 +201,62 @@ fn every_damage_kind_matches_nearly_as_well_as_the_clean_mesh() {
 #[ignore = "heavy: K = 200 and the default preset on every damage kind (minutes in release)"]
 fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
     check_every_kind(&Run::heavy(), &[Start::Landmarks, Start::Wks]);
+}
+
+/// The numbers behind the default Laplacian (docs/robustness.md): mean
+/// accuracy of the light run from 5 landmarks on the first 6 FAUST_r pairs
+/// and the 4 TOSCA pairs, cotan against intrinsic, clean and damaged
+/// (collapsed faces, slivers).
+#[test]
+#[ignore = "measurement: cargo test --release --test damaged_meshes laplacian -- --ignored --nocapture"]
+fn laplacian_choice_measurement() {
+    let read_pairs = |dataset: &str, n: usize| -> Vec<(String, String, String)> {
+        std::fs::read_to_string(data(&format!("{dataset}/pairs.txt")))
+            .unwrap()
+            .lines()
+            .take(n)
+            .map(|l| {
+                let mut w = l.split_whitespace();
+                let (a, b) = (w.next().unwrap(), w.next().unwrap());
+                (dataset.to_string(), a.to_string(), b.to_string())
+            })
+            .collect()
+    };
+    let mut pairs = read_pairs("faust_r", 6);
+    pairs.extend(read_pairs("tosca_noniso_r", 4));
+    let damages = [
+        None,
+        Some(Damage::CollapsedFaces { count: 60 }),
+        Some(Damage::Slivers { count: 60 }),
+    ];
+    for laplacian in [LaplacianKind::Intrinsic, LaplacianKind::Cotan] {
+        let run = Run {
+            laplacian,
+            ..Run::light()
+        };
+        for damage_kind in &damages {
+            let mut sums: std::collections::BTreeMap<String, (f64, usize)> = Default::default();
+            for (dataset, a, b) in &pairs {
+                let pair = load_pair(dataset, a, b);
+                let s1 =
+                    Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
+                let target = match damage_kind {
+                    Some(kind) => damage(&pair.tgt, kind, 2024).unwrap(),
+                    None => undamaged(&pair.tgt),
+                };
+                let acc = run.accuracy(&pair, &s1, &target, Start::Landmarks);
+                let entry = sums.entry(dataset.clone()).or_default();
+                entry.0 += acc;
+                entry.1 += 1;
+            }
+            for (dataset, (sum, n)) in sums {
+                eprintln!(
+                    "{:9} {:16} {dataset:15} mean accuracy {:.2} over {n} pairs",
+                    laplacian.name(),
+                    damage_kind.as_ref().map_or("clean", |k| k.name()),
+                    sum / n as f64
+                );
+            }
+        }
+    }
 }

@@ -1,4 +1,4 @@
-//! Functional-map updates from pointwise maps (ALGORITHM.md section 3).
+//! Functional-map updates from pointwise maps (docs/algorithm.md section 3).
 //!
 //! Direction: `C_12` (k2 x k1) transfers coefficients from S1 to S2 and comes
 //! from `p2p_21` (n2 entries, vertex of S1 for each vertex of S2). Each
@@ -47,7 +47,7 @@ pub fn fmap_single(
     Ok(check::matmul_tn(phi_2, pulled.view()))
 }
 
-/// The weighted bijective update (ALGORITHM.md section 3), returns `C_12` (k2 x k1):
+/// The weighted bijective update (docs/algorithm.md section 3), returns `C_12` (k2 x k1):
 ///
 /// `C_12 = (I + w Phi_2^pb^T A_1 Phi_2^pb)^-1 (Phi_2^T A_2 Phi_1^pb + w Phi_2^pb^T A_1 Phi_1)`
 ///

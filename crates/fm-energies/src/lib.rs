@@ -1,6 +1,6 @@
 //! # fm-energies
 //!
-//! The energies minimized by functional-map refinement (ALGORITHM.md sections
+//! The energies minimized by functional-map refinement (docs/algorithm.md sections
 //! 2, 3 and 5). It owns:
 //! - [`spectral`]: the spectral energies as nearest-neighbour embedding blocks
 //!   (coupling, orthogonal coupling, bijectivity, Laplacian commutativity,
@@ -31,15 +31,16 @@
 //!
 //! ## Where this differs from the authors' code
 //!
-//! The reference is the authors' smoothFM (v1) on top of pyFM; ALGORITHM.md
+//! The reference is the authors' smoothFM (v1) on top of pyFM; docs/algorithm.md
 //! wins where the two disagree. Each deviation is documented at the item
 //! concerned; in short:
 //! - nICP's stiffness uses the cotan weights `w_ij` (the reference's
 //!   incidence matrix squares them), see [`smooth::nicp`];
 //! - the descriptor block is normalized by `sqrt(k)` like every spectral
 //!   block (the reference uses `sqrt(p)`), see [`spectral::SpectralTerms`];
-//! - the RHM bijectivity term reads `||Pi_12 Y_21 - X_1||` (ALGORITHM.md's
-//!   text writes `X_2`, but its right-hand side and the reference use `X_1`);
+//! - the RHM bijectivity term reads `||Pi_12 Y_21 - X_1||` (as in
+//!   docs/algorithm.md and the reference; the method's original write-up
+//!   prints `X_2` in the term but uses `X_1` in its right-hand side);
 //! - Smooth Shells is not in the reference code; [`smooth::shells`] follows
 //!   the seed's description.
 //!

@@ -9,7 +9,7 @@ use fm_energies::smooth::{
     DirichletEnergy, EnergyDomain, EnergyParams, SmoothInput, SmoothParams, SmoothnessEnergy,
 };
 use fm_energies::EnergyError;
-use fm_match::{solve, InitialMaps, MatchError, Shape, SolverConfig};
+use fm_match::{solve, InitialMaps, IterationRecord, MatchError, NoProgress, Shape, SolverConfig};
 use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -161,8 +161,8 @@ fn an_injected_energy_runs_in_the_solver_as_a_built_in_one() {
     let (s, init) = creature_case();
     let dirichlet = short("dirichlet");
     let delegate = with_energy(dirichlet.clone(), DelegateParams {});
-    let a = solve(&s, &s, &init, &dirichlet, &mut |_| {}).unwrap();
-    let b = solve(&s, &s, &init, &delegate, &mut |_| {}).unwrap();
+    let a = solve(&s, &s, &init, &dirichlet, &mut NoProgress).unwrap();
+    let b = solve(&s, &s, &init, &delegate, &mut NoProgress).unwrap();
     assert_eq!(a.p2p_12, b.p2p_12);
     assert_eq!(a.p2p_21, b.p2p_21);
     assert_eq!(a.c_12, b.c_12);
@@ -203,7 +203,10 @@ fn the_solver_uses_the_injected_energy_and_checks_its_parameters() {
     let (s, init) = creature_case();
     let mut records = Vec::new();
     let config = with_energy(short("dirichlet"), DampedParams { strength: 0.5 });
-    let result = solve(&s, &s, &init, &config, &mut |r| records.push(r.clone())).unwrap();
+    let result = solve(&s, &s, &init, &config, &mut |r: &IterationRecord| {
+        records.push(r.clone())
+    })
+    .unwrap();
     let names: Vec<&str> = records[0]
         .energies
         .iter()
@@ -222,6 +225,6 @@ fn the_solver_uses_the_injected_energy_and_checks_its_parameters() {
         .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
     assert!(y.iter().all(|&v| v >= lo - 1e-12 && v <= hi + 1e-12));
     let bad = with_energy(short("dirichlet"), DampedParams { strength: f64::NAN });
-    let e = solve(&s, &s, &init, &bad, &mut |_| {}).unwrap_err();
+    let e = solve(&s, &s, &init, &bad, &mut NoProgress).unwrap_err();
     assert!(matches!(e, MatchError::Config(_)), "{e}");
 }

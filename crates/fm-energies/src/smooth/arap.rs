@@ -1,10 +1,10 @@
 //! As-rigid-as-possible (Sorkine & Alexa 2007) with coupling ("Ours w/
-//! ARAP", ALGORITHM.md section 5.3):
+//! ARAP", docs/algorithm.md section 5, energy 3):
 //!
 //! `E(Y) = min_R E_arap(R, Y) + mu ||Y - Pi_21 X_1||^2`, with the rest pose S2
 //! and `E_arap` as in the reference (cotan weights; see the module `rigid`
 //! for its exact normalization). The coupling is unweighted (identity mass),
-//! as in ALGORITHM.md and the reference (`W1 + couple_weight * sparse.eye`).
+//! as in docs/algorithm.md and the reference (`W1 + couple_weight * sparse.eye`).
 //!
 //! One solve = `local_global_iterations` (reference: 1) of: rotations `R`
 //! from the guess (local step), then the global step

@@ -1,4 +1,4 @@
-//! The Dirichlet energy with coupling ("Ours w/ D", ALGORITHM.md section 5.1):
+//! The Dirichlet energy with coupling ("Ours w/ D", docs/algorithm.md section 5, energy 1):
 //!
 //! `E(Y) = tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2}`,
 //! minimized by `(W_2 + mu A_2) Y = mu A_2 Pi_21 X_1`,

@@ -1,4 +1,4 @@
-//! Smoothness energies for the primal variable `Y_21` (ALGORITHM.md section 5).
+//! Smoothness energies for the primal variable `Y_21` (docs/algorithm.md section 5).
 //!
 //! `Y_21` (n2 x 3) holds the positions on S1 that S2's vertices should map
 //! to: a smoothed version of `Pi_21 X_1` (the S1 positions that `p2p_21`

@@ -1,5 +1,5 @@
 //! Non-rigid ICP (Amberg et al. 2007) as a smoothness energy ("Ours w/
-//! nICP", ALGORITHM.md section 5.4, the seed's eq. 1).
+//! nICP", docs/algorithm.md section 5, energy 4, the seed's eq. 1).
 //!
 //! The unknowns are per-vertex affine transforms `D_j` (4 x 3) of S2, stacked
 //! in `D` (4 n2 x 3, rows `4j..4j+4` for vertex j); the deformed vertex is
@@ -20,7 +20,7 @@
 //!
 //! Difference from the reference (`stiffness_matrix_cotan`): its incidence
 //! matrix holds `w_ij` itself, so `||M G D||^2` weighs the edges by
-//! `w_ij^2`; we follow ALGORITHM.md (`w_ij`), the weights of the Dirichlet
+//! `w_ij^2`; we follow docs/algorithm.md (`w_ij`), the weights of the Dirichlet
 //! energy. Landmarks, border skipping, normals and the inner
 //! correspondence updates of the original are left out, as in the seed.
 //!

@@ -68,6 +68,12 @@ pub trait EnergyParams:
     fn basis_size(&self) -> usize {
         0
     }
+    /// These parameters reading at most `k` basis functions (for a mesh
+    /// whose basis had to be smaller than asked); unchanged by default.
+    fn with_basis_size(&self, k: usize) -> Self {
+        let _ = k;
+        self.clone()
+    }
     /// Build the energy whose domain is `domain` (S2), with the shared
     /// weights of `params` (whose `energy` is `self`).
     fn build(
@@ -93,6 +99,8 @@ pub trait EnergyFactory: fmt::Debug + Send + Sync {
     fn validate(&self) -> Result<(), EnergyError>;
     /// [`EnergyParams::basis_size`].
     fn basis_size(&self) -> usize;
+    /// [`EnergyParams::with_basis_size`].
+    fn with_basis_size(&self, k: usize) -> Arc<dyn EnergyFactory>;
     /// [`EnergyParams::build`].
     fn build(
         &self,
@@ -152,6 +160,10 @@ impl<P: EnergyParams> EnergyFactory for P {
 
     fn basis_size(&self) -> usize {
         EnergyParams::basis_size(self)
+    }
+
+    fn with_basis_size(&self, k: usize) -> Arc<dyn EnergyFactory> {
+        Arc::new(EnergyParams::with_basis_size(self, k))
     }
 
     fn build(

@@ -1,5 +1,5 @@
 //! Reversible harmonic maps (Ezuz et al. 2019) as a smoothness energy
-//! ("Ours w/ RHM", ALGORITHM.md section 5.2):
+//! ("Ours w/ RHM", docs/algorithm.md section 5, energy 2):
 //!
 //! `E(Y) = tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2} + beta ||Pi_12 Y - X_1||^2_{A_1}`
 //!
@@ -13,8 +13,9 @@
 //! matrix's pattern never changes: the symbolic Cholesky analysis is done
 //! once, at construction, and each solve refactors numerically.
 //!
-//! ALGORITHM.md writes the added term as `beta ||Pi_12 Y - X_2||^2_{A_1}`, a
-//! typo: its right-hand side `beta Pi_12^T A_1 X_1`, its explanation
+//! The added term is `beta ||Pi_12 Y - X_1||^2_{A_1}` (docs/algorithm.md
+//! section 5, energy 2). The method's original write-up prints `X_2` there,
+//! a typo: its right-hand side `beta Pi_12^T A_1 X_1`, its explanation
 //! (`Pi_12 Y_21 ~ X_1`) and the reference all use `X_1`, as here.
 
 use super::dirichlet::{dirichlet_value, weighted_sq_distance};

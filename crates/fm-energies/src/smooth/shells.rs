@@ -1,5 +1,5 @@
 //! Smooth Shells (Eisenberger et al. 2020) as a smoothness energy ("Ours w/
-//! Shells", ALGORITHM.md section 5.5, the seed's section 1.2.1).
+//! Shells", docs/algorithm.md section 5, energy 5, the seed's section 1.2.1).
 //!
 //! The deformation is restricted to the first K basis functions of S2:
 //! `Y = X_2 + Phi_2 D`, D (K x 3), and
@@ -91,6 +91,13 @@ impl EnergyParams for ShellsParams {
 
     fn basis_size(&self) -> usize {
         self.k
+    }
+
+    fn with_basis_size(&self, k: usize) -> Self {
+        ShellsParams {
+            k: self.k.min(k),
+            ..self.clone()
+        }
     }
 
     fn build(

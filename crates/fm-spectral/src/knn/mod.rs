@@ -1,5 +1,5 @@
 //! Exact nearest neighbours between two point sets of the same run-time
-//! dimension: the pointwise-map update of every solver (ALGORITHM.md §2).
+//! dimension: the pointwise-map update of every solver (docs/algorithm.md section 2).
 //!
 //! "Exact" has one precise meaning here: the answer for query `j` is the row
 //! `i` of `emb_1` minimizing [`squared_distance`]`(emb_1[i], emb_2[j])` (the

@@ -1,5 +1,5 @@
 //! The solver configuration: every parameter of ZoomOut, Discrete
-//! Optimization and the smooth method, the named presets of ALGORITHM.md
+//! Optimization and the smooth method, the named presets of docs/algorithm.md
 //! (section 5) and partial TOML overrides on top of a preset.
 //!
 //! A TOML file names a preset and overrides some of its keys:
@@ -21,14 +21,15 @@ use crate::MatchError;
 use fm_energies::smooth::{registry, SmoothParams};
 use fm_energies::spectral::SpectralTerms;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+
+mod toml_file;
 
 /// The presets without a smoothness energy; every registered energy
 /// (`fm_energies::smooth::ENERGIES`) adds the smooth preset of its name.
 const SPECTRAL_PRESETS: [&str; 2] = ["zoomout", "bijective_zoomout"];
 
 /// The preset names accepted by [`SolverConfig::preset`], in the order of
-/// ALGORITHM.md: `zoomout`, `bijective_zoomout`, then one per registered
+/// docs/algorithm.md: `zoomout`, `bijective_zoomout`, then one per registered
 /// smoothness energy (`dirichlet`, `rhm`, `arap`, `nicp`, `shells`).
 pub fn preset_names() -> Vec<&'static str> {
     SPECTRAL_PRESETS
@@ -43,7 +44,7 @@ pub fn preset_help() -> String {
 }
 
 /// How the functional maps are updated from the pointwise maps at each inner
-/// iteration (ALGORITHM.md section 3).
+/// iteration (docs/algorithm.md section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FmapUpdateKind {
@@ -199,10 +200,10 @@ fn spectral_terms(
 }
 
 impl SolverConfig {
-    /// The named preset (ALGORITHM.md section 5; `shells` from the seed's
+    /// The named preset (docs/algorithm.md section 5; `shells` from the seed's
     /// section 5). Error listing the valid names for an unknown one.
     ///
-    /// - `zoomout`: ALGORITHM.md's row (the reference's Discrete-Optimization
+    /// - `zoomout`: docs/algorithm.md's row (the reference's Discrete-Optimization
     ///   `zoomout`): single C, coupling + orthogonal coupling, k = 20, 25, ...,
     ///   100, one inner iteration. Classic ZoomOut is `[spectral] couple = 0`
     ///   (with `directions = "target_to_source"` to refine `p2p_21` alone, as
@@ -253,7 +254,7 @@ impl SolverConfig {
             knn: KnnConfig::default(),
         };
         let config = match name {
-            // ALGORITHM.md's `zoomout` row (the reference's Discrete-Optimization
+            // docs/algorithm.md's `zoomout` row (the reference's Discrete-Optimization
             // preset): coupling plus orthogonal coupling. It reproduces the
             // reference maps exactly from the same init; classic pyFM ZoomOut
             // (orthogonal coupling only) is this preset with `[spectral] couple = 0`.
@@ -287,117 +288,7 @@ impl SolverConfig {
         Ok(config)
     }
 
-    /// Apply TOML overrides on top of this configuration.
-    ///
-    /// A `preset = "NAME"` key restarts from that preset (unless it is the
-    /// one this configuration came from, whose current values are kept);
-    /// every other key replaces the value of the same key, tables merging
-    /// key by key. A `[smooth]` section naming another `kind` (or added to a
-    /// preset without one) starts from that energy's reference parameters.
-    /// A user's own energy in `self.smooth` (not registered) keeps working:
-    /// its `[smooth.NAME]` keys are read by it. Errors: TOML syntax (with
-    /// its line), an unknown key (naming it and the valid keys at that
-    /// level), a value of the wrong type, or a parameter outside its range
-    /// ([`SolverConfig::validate`]).
-    pub fn with_toml(self, text: &str) -> Result<SolverConfig, MatchError> {
-        let mut overrides: toml::Table = toml::from_str(text)
-            .map_err(|e| MatchError::Config(format!("configuration is not valid TOML: {e}")))?;
-        let base = match overrides.remove("preset") {
-            None => self,
-            Some(toml::Value::String(name)) if name == self.preset => self,
-            Some(toml::Value::String(name)) => SolverConfig::preset(&name)?,
-            Some(other) => {
-                return Err(MatchError::Config(format!(
-                    "'preset' must be a string naming a preset ({}), not {other}",
-                    preset_help()
-                )))
-            }
-        };
-        let known = base.smooth.clone();
-        check_known_keys(&overrides, &key_template(known.as_ref())?, "")?;
-        if let Some(toml::Value::Table(sm)) = overrides.get_mut("smooth") {
-            // Earlier flat keys into the energy's table, so they override
-            // the base's values of the same parameters when merged.
-            SmoothParams::upgrade_legacy_keys(sm, known.as_ref())
-                .map_err(|e| MatchError::Config(format!("[smooth]: {e}")))?;
-        }
-        let mut merged = to_table(&base)?;
-        // A [smooth] section naming a kind other than the base's (or added
-        // to a preset without one) starts from that energy's reference.
-        if let Some(toml::Value::Table(sm)) = overrides.get("smooth") {
-            if let Some(toml::Value::String(kind)) = sm.get("kind") {
-                if known.as_ref().is_none_or(|k| k.kind() != kind) {
-                    let reference = SmoothParams::reference(kind)
-                        .and_then(|p| p.to_table())
-                        .map_err(|e| MatchError::Config(format!("[smooth]: {e}")))?;
-                    merged.insert("smooth".into(), toml::Value::Table(reference));
-                }
-            }
-        }
-        merge_tables(&mut merged, overrides);
-        let smooth = match merged.remove("smooth") {
-            None => None,
-            Some(toml::Value::Table(table)) => Some(
-                SmoothParams::from_table(&table, known.as_ref())
-                    .map_err(|e| MatchError::Config(format!("[smooth]: {e}")))?,
-            ),
-            Some(other) => {
-                return Err(MatchError::Config(format!(
-                    "'smooth' must be a table ([smooth] with `kind = \"NAME\"`, NAME one of {}), \
-                     not {other}",
-                    registry::names_hint()
-                )))
-            }
-        };
-        let mut config: SolverConfig = toml::Value::Table(merged)
-            .try_into()
-            .map_err(|e| MatchError::Config(format!("invalid configuration value: {e}")))?;
-        config.smooth = smooth;
-        config.validate()?;
-        Ok(config)
-    }
-
-    /// Read a TOML configuration file: its `preset` key (default
-    /// `dirichlet`) with the file's other keys as overrides.
-    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<SolverConfig, MatchError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| MatchError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        SolverConfig::from_toml_str(&text).map_err(|e| match e {
-            MatchError::Config(message) => {
-                MatchError::Config(format!("{}: {message}", path.display()))
-            }
-            MatchError::UnknownConfigKey { key, valid } => MatchError::Config(format!(
-                "{}: unknown configuration key '{key}' (valid keys here: {valid})",
-                path.display()
-            )),
-            other => other,
-        })
-    }
-
-    /// The `preset` a TOML configuration names, if any (an error if the
-    /// text is not TOML or `preset` is not a string).
-    pub fn toml_preset(text: &str) -> Result<Option<String>, MatchError> {
-        let table: toml::Table = toml::from_str(text)
-            .map_err(|e| MatchError::Config(format!("configuration is not valid TOML: {e}")))?;
-        match table.get("preset") {
-            None => Ok(None),
-            Some(toml::Value::String(name)) => Ok(Some(name.clone())),
-            Some(other) => Err(MatchError::Config(format!(
-                "'preset' must be a string naming a preset ({}), not {other}",
-                preset_help()
-            ))),
-        }
-    }
-
-    /// As [`SolverConfig::from_toml_file`], from the text of a file.
-    pub fn from_toml_str(text: &str) -> Result<SolverConfig, MatchError> {
-        SolverConfig::preset("dirichlet")?.with_toml(text)
-    }
-
-    /// The values of k of the outer loop (nit+1 of them), ALGORITHM.md
+    /// The values of k of the outer loop (nit+1 of them), docs/algorithm.md
     /// section 4: `k_init + step * t` for t = 0..=nit, or from `k_init` to
     /// `k_max` geometrically (`log_space`) or linearly.
     pub fn k_schedule(&self) -> Vec<usize> {
@@ -544,76 +435,6 @@ fn spaced_values(a: f64, b: f64, n: usize, geometric: bool) -> Vec<f64> {
             }
         })
         .collect()
-}
-
-fn to_table(config: &SolverConfig) -> Result<toml::Table, MatchError> {
-    match toml::Value::try_from(config) {
-        Ok(toml::Value::Table(t)) => Ok(t),
-        Ok(_) => Err(MatchError::Config(
-            "internal: the configuration did not serialize to a table".into(),
-        )),
-        Err(e) => Err(MatchError::Config(format!(
-            "internal: the configuration did not serialize: {e}"
-        ))),
-    }
-}
-
-/// A table with every key a configuration can have: a smooth preset with
-/// `k_max` set (optional fields are absent when unset), and under `smooth`
-/// every energy's table (with `extra`'s, a user's own energy).
-fn key_template(extra: Option<&SmoothParams>) -> Result<toml::Table, MatchError> {
-    let mut full = SolverConfig::preset("dirichlet")?;
-    full.k_max = Some(full.k_init);
-    let mut table = to_table(&full)?;
-    table.insert("preset".into(), toml::Value::String(String::new()));
-    let smooth = SmoothParams::key_template(extra)
-        .map_err(|e| MatchError::Config(format!("internal: {e}")))?;
-    table.insert("smooth".into(), toml::Value::Table(smooth));
-    Ok(table)
-}
-
-fn check_known_keys(
-    overrides: &toml::Table,
-    template: &toml::Table,
-    prefix: &str,
-) -> Result<(), MatchError> {
-    for (key, value) in overrides {
-        let path = format!("{prefix}{key}");
-        match template.get(key) {
-            None => {
-                let mut valid: Vec<&str> = template.keys().map(String::as_str).collect();
-                valid.sort_unstable();
-                return Err(MatchError::UnknownConfigKey {
-                    key: path,
-                    valid: valid.join(", "),
-                });
-            }
-            Some(toml::Value::Table(sub_template)) => match value {
-                toml::Value::Table(sub) => {
-                    check_known_keys(sub, sub_template, &format!("{path}."))?
-                }
-                other => {
-                    return Err(MatchError::Config(format!(
-                        "'{path}' must be a table ([{path}] with keys {}), not {other}",
-                        sub_template.keys().cloned().collect::<Vec<_>>().join(", ")
-                    )))
-                }
-            },
-            Some(_) => {}
-        }
-    }
-    Ok(())
-}
-
-fn merge_tables(base: &mut toml::Table, overrides: toml::Table) {
-    for (key, value) in overrides {
-        match (base.get_mut(&key), value) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
-            (_, value) => {
-                base.insert(key, value);
-            }
-        }
-    }
 }
 
 #[cfg(test)]
