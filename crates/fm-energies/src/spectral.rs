@@ -1,5 +1,5 @@
 //! Energies of the pointwise-map update as nearest-neighbour embeddings
-//! (ALGORITHM.md sections 2 and 5).
+//! (docs/algorithm.md sections 2 and 5).
 //!
 //! Every energy used to update `p2p_21` reads
 //! `weight * sum_j ||emb_2[j] - emb_1[p2p_21[j]]||^2`, so its minimizer over
@@ -119,24 +119,24 @@ pub fn try_block_energy(block: &EmbeddingBlock, p2p_21: &[usize]) -> Result<f64,
     Ok(block.weight * sum)
 }
 
-/// Weights of the spectral energies (ALGORITHM.md section 2).
+/// Weights of the spectral energies (docs/algorithm.md section 2).
 ///
 /// A block's weight is `term weight * global_reweight^2`, divided by its width
 /// when `normalize_terms` is set:
 /// - `global_reweight` multiplies the *embeddings* (as the reference's
-///   `get_spectral_embeddings_21` does, and ALGORITHM.md's "multiplies all
+///   `get_spectral_embeddings_21` does, and docs/algorithm.md's "multiplies all
 ///   spectral blocks"), so it enters the energy squared: 0.25 gives 1/16;
 /// - `normalize_terms` divides each embedding by `sqrt(k)`, k its width
 ///   (k1 for coupling, k2 for orthogonal coupling, bijectivity and
 ///   conformal). The descriptor block (width p, the number of descriptors) is
-///   also divided by `sqrt(k)` (k = k2), as ALGORITHM.md says for every
+///   also divided by `sqrt(k)` (k = k2), as docs/algorithm.md says for every
 ///   spectral block; the reference's `descriptor_emb` divides it by `sqrt(p)`
 ///   instead (no preset uses descriptors).
 ///
 /// In the reference `orth_coupling` is a switch that adds the orthogonal
 /// coupling block with the *coupling* weight; here it is a weight of its own:
-/// set `orth_couple = couple` to reproduce it (presets with "orth coupling:
-/// yes" in ALGORITHM.md's table use both blocks).
+/// set `orth_couple = couple` to reproduce it (presets with "orthogonal
+/// coupling: yes" in docs/algorithm.md's table use both blocks).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpectralTerms {
     /// Coupling `||Phi_2 C_12 - Pi_21 Phi_1||^2_{A_2}`: emb_1 `Phi_1`, emb_2 `Phi_2 C_12`.
@@ -156,7 +156,7 @@ pub struct SpectralTerms {
 }
 
 impl Default for SpectralTerms {
-    /// The weights of the smooth presets (ALGORITHM.md table, reference v1):
+    /// The weights of the smooth presets (docs/algorithm.md table, reference v1):
     /// coupling 1, bijectivity 1, no orthogonal coupling, conformal or
     /// descriptor term, `normalize_terms`, global reweight 0.25.
     fn default() -> Self {
@@ -172,7 +172,7 @@ impl Default for SpectralTerms {
     }
 }
 
-/// The spectral blocks for updating `p2p_21` (ALGORITHM.md section 2).
+/// The spectral blocks for updating `p2p_21` (docs/algorithm.md section 2).
 ///
 /// - `phi_1`: n1 x k1, `phi_2`: n2 x k2, the bases truncated to the current size;
 /// - `evals_1`: k1, `evals_2`: k2 eigenvalues (read only by the conformal term);
@@ -308,15 +308,15 @@ pub fn spectral_blocks_21(
     Ok(blocks)
 }
 
-/// The primal coupling block of the smooth method (ALGORITHM.md section 5):
+/// The primal coupling block of the smooth method (docs/algorithm.md section 5):
 /// emb_1 = `X_1` (n1 x 3), emb_2 = `Y_21` (n2 x 3), energy
 /// `weight * sum_j ||Y_21[j] - X_1[p2p_21[j]]||^2` with
 ///
 /// `weight = couple_weight * gamma^2 / (normalize ? sum_j A_2[j] ||Y_21[j]||^2 : 1)`.
 ///
-/// That is ALGORITHM.md's "scaled by sqrt(couple_weight), divided by
-/// `sqrt(sum_j A_2[j] ||Y_21[j]||^2)`, then multiplied by gamma_t" applied to the
-/// embeddings. `gamma` (the smoothness factor `gamma_t`) multiplies the
+/// That is docs/algorithm.md's "multiplied by `sqrt(couple_weight)`, divided
+/// by `sqrt(sum_j A_2[j] ||Y_21[j]||^2)`, and multiplied by the smoothness
+/// factor `gamma_t`" (section 5) applied to the embeddings. `gamma` (the smoothness factor `gamma_t`) multiplies the
 /// **embedding**, so it enters the weight squared: the reference sets
 /// `sm_params.global_reweight = gamma_t` and `get_primal_embeddings_21`
 /// multiplies both embeddings by it.

@@ -1,5 +1,5 @@
 //! One solver for ZoomOut, Discrete Optimization and the smooth method
-//! (ALGORITHM.md sections 2-5), driven by a [`SolverConfig`].
+//! (docs/algorithm.md sections 2-5), driven by a [`SolverConfig`].
 //!
 //! For each k of the schedule (`k_init + step * t`, t = 0..=nit, or spaced to
 //! `k_max`), `n_inner` times:
@@ -308,13 +308,15 @@ pub fn solve(
     check_map("initial p2p_21 (target to source)", &init.p2p_21, n2, n1)?;
     let ks = config.k_schedule();
     let k_top = ks.iter().copied().max().unwrap_or(0);
-    let shells_k = config
-        .smooth
-        .as_ref()
-        .filter(|sm| sm.kind == fm_energies::smooth::SmoothKind::Shells)
-        .map_or(0, |sm| sm.shells_k);
+    // Basis functions the energy reads (Smooth Shells' K).
+    let (energy_k, energy_label) = config.smooth.as_ref().map_or((0, String::new()), |sm| {
+        (
+            sm.energy.basis_size(),
+            format!(" (read by the '{}' energy)", sm.kind()),
+        )
+    });
     for (shape, which) in [(shape_1, " of the source"), (shape_2, " of the target")] {
-        for (k, what) in [(k_top, ""), (shells_k, " (smooth.shells_k)")] {
+        for (k, what) in [(k_top, String::new()), (energy_k, energy_label.clone())] {
             if k > shape.n_vertices() {
                 return Err(MatchError::BasisTooSmall {
                     k,
@@ -325,8 +327,8 @@ pub fn solve(
         }
     }
     let (basis_1, basis_2) = (
-        shape_1.basis(k_top.max(shells_k))?,
-        shape_2.basis(k_top.max(shells_k))?,
+        shape_1.basis(k_top.max(energy_k))?,
+        shape_2.basis(k_top.max(energy_k))?,
     );
     let (laplacian_1, laplacian_2) = (shape_1.laplacian()?, shape_2.laplacian()?);
     let gammas = config.gamma_schedule();

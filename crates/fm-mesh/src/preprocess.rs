@@ -12,8 +12,9 @@
 //! [`Preprocessed::warnings`] says in words what was done.
 
 use crate::geometry::{area_weighted_centroid, bounding_box, face_areas, total_area};
-use crate::spatial::{clusters_within, dist2, KdTree};
+use crate::spatial::{clusters_within, KdTree};
 use crate::topology::connected_components;
+use crate::vec3::distance_squared;
 use crate::{MeshError, TriMesh};
 
 /// Default [`PreprocessOptions::weld_tolerance`]: vertices closer than
@@ -258,7 +259,7 @@ impl Preprocessed {
         let q = v[original];
         let mut best = (f64::INFINITY, 0);
         for (p, &o) in self.original_ids.iter().enumerate() {
-            let d2 = dist2(v[o], q);
+            let d2 = distance_squared(v[o], q);
             if d2 < best.0 {
                 best = (d2, p);
             }

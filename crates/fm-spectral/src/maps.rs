@@ -1,5 +1,5 @@
 //! Pointwise maps and functional maps, and the conversions between them
-//! (ALGORITHM.md §1).
+//! (docs/algorithm.md section 1).
 //!
 //! Direction convention, everywhere: `p2p_21` has n2 entries, the vertex of
 //! S1 for each vertex of S2; its matrix `Pi_21` is n2 x n1 and pulls
