@@ -8,6 +8,8 @@
 //!   non-manifold edges, degenerate faces...), and [`preprocess`]: the recorded
 //!   clean-up (unreferenced vertices, largest component, centering, unit area);
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
+//! - [`gradient`]: per-face gradients of vertex functions, their rotation
+//!   in the tangent plane, the orientation operator's weak form, signed volume;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
 //! - [`geodesic`]: heat-method and Dijkstra geodesic distances;
 //! - [`primitives`]: generated spheres, torus, grids and lattices with known
@@ -18,6 +20,7 @@
 mod error;
 pub mod geodesic;
 pub mod geometry;
+pub mod gradient;
 pub mod intrinsic_mesh;
 pub mod io;
 pub mod laplacian;

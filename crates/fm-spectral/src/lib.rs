@@ -8,7 +8,9 @@
 //!   and vertex-to-point);
 //! - [`knn`]: exact nearest neighbours for a run-time dimension, and 3-D;
 //! - [`projection`]: projecting points onto a mesh's triangles;
-//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized.
+//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized;
+//! - [`orientation`]: the orientation operators `g -> <n x grad f, grad g>`
+//!   of descriptors in a basis, and the commutator energy of a map with them.
 
 pub mod basis;
 pub mod descriptors;
@@ -16,5 +18,6 @@ pub mod eigen;
 mod error;
 pub mod knn;
 pub mod maps;
+pub mod orientation;
 pub mod projection;
 pub use error::SpectralError;
