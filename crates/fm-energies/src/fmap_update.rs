@@ -135,6 +135,26 @@ pub fn fmap_bijective_pair(
     mass_2: &[f64],
     w: f64,
 ) -> Result<(Array2<f64>, Array2<f64>), EnergyError> {
+    check_bijective_inputs(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w)?;
+    let [(s_12, rhs_12), (s_21, rhs_21)] =
+        bijective_pair_systems(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w);
+    let c_12 = cholesky_solve(s_12, rhs_12)?;
+    check::finite("fmap_bijective_pair: C_12", &c_12.view())?;
+    let c_21 = cholesky_solve(s_21, rhs_21)?;
+    check::finite("fmap_bijective_pair: C_21", &c_21.view())?;
+    Ok((c_12, c_21))
+}
+
+/// The checks of [`fmap_bijective_pair`]'s inputs.
+pub(crate) fn check_bijective_inputs(
+    p2p_21: &[usize],
+    p2p_12: &[usize],
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> Result<(), EnergyError> {
     check_basis("fmap_bijective_pair: phi_1 / mass_1", &phi_1, mass_1)?;
     check_basis("fmap_bijective_pair: phi_2 / mass_2", &phi_2, mass_2)?;
     check::map(
@@ -149,7 +169,22 @@ pub fn fmap_bijective_pair(
         phi_1.nrows(),
         phi_2.nrows(),
     )?;
-    check::weight("fmap_bijective_pair: w (bij_weight / couple_weight)", w)?;
+    check::weight("fmap_bijective_pair: w (bij_weight / couple_weight)", w)
+}
+
+/// The normal equations `S C = R` of both weighted bijective updates,
+/// `[(S_12, R_12), (S_21, R_21)]` (see [`fmap_bijective_pair`]):
+/// `S_12 = I + w Phi_2^T H_2 Phi_2` (k2 x k2), `R_12 = X + w Y` (k2 x k1),
+/// and symmetrically for `C_21`. The caller has checked the inputs.
+pub(crate) fn bijective_pair_systems(
+    p2p_21: &[usize],
+    p2p_12: &[usize],
+    phi_1: ArrayView2<f64>,
+    phi_2: ArrayView2<f64>,
+    mass_1: &[f64],
+    mass_2: &[f64],
+    w: f64,
+) -> [(Array2<f64>, Array2<f64>); 2] {
     let ((x, h_gram_2), (y, h_gram_1)) = rayon::join(
         || {
             let pulled_1 = check::scale_rows(check::gather_rows(phi_1, p2p_21), mass_2);
@@ -170,11 +205,10 @@ pub fn fmap_bijective_pair(
     rhs_12.scaled_add(w, &y);
     let mut rhs_21 = y.t().to_owned();
     rhs_21.scaled_add(w, &x.t());
-    let c_12 = spd_solve(h_gram_2, w, rhs_12)?;
-    check::finite("fmap_bijective_pair: C_12", &c_12.view())?;
-    let c_21 = spd_solve(h_gram_1, w, rhs_21)?;
-    check::finite("fmap_bijective_pair: C_21", &c_21.view())?;
-    Ok((c_12, c_21))
+    [
+        (identity_plus(h_gram_2, w), rhs_12),
+        (identity_plus(h_gram_1, w), rhs_21),
+    ]
 }
 
 /// `Phi_b^T H Phi_b` (k x k) with `H = Pi_ab^T A_a Pi_ab` diagonal
@@ -184,14 +218,23 @@ fn hit_gram(phi_b: ArrayView2<f64>, p2p_ab: &[usize], mass_a: &[f64]) -> Array2<
     fm_spectral::maps::pull_back_gram(p2p_ab, phi_b, mass_a).expect("ids and masses checked")
 }
 
-/// `(I + w gram)^-1 rhs` for a PSD `gram`: I + PSD is SPD, so Cholesky,
-/// with LU only if rounding broke it.
-fn spd_solve(gram: Array2<f64>, w: f64, rhs: Array2<f64>) -> Result<Array2<f64>, EnergyError> {
+/// `I + w gram` (SPD for a PSD `gram` and `w >= 0`).
+fn identity_plus(gram: Array2<f64>, w: f64) -> Array2<f64> {
     let mut lhs = gram;
     lhs *= w;
     for i in 0..lhs.nrows() {
         lhs[[i, i]] += 1.0;
     }
+    lhs
+}
+
+/// `(I + w gram)^-1 rhs` for a PSD `gram`.
+fn spd_solve(gram: Array2<f64>, w: f64, rhs: Array2<f64>) -> Result<Array2<f64>, EnergyError> {
+    cholesky_solve(identity_plus(gram, w), rhs)
+}
+
+/// `lhs^-1 rhs` for an SPD `lhs`: Cholesky, with LU only if rounding broke it.
+fn cholesky_solve(lhs: Array2<f64>, rhs: Array2<f64>) -> Result<Array2<f64>, EnergyError> {
     let lhs_view = lhs.view();
     let lhs_f = faer_view(&lhs_view);
     let rhs_view = rhs.view();

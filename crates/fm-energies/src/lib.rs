@@ -7,6 +7,8 @@
 //!   descriptors) and the primal blocks of the smooth method;
 //! - [`fmap_update`]: the functional-map updates (single and weighted
 //!   bijective) and orthogonalization;
+//! - [`fmap_orientation`]: the same updates with the orientation penalty
+//!   `||C O_1 - O_2 C||^2` of orientation operators (conjugate gradients);
 //! - [`smooth`]: the smoothness energies behind one trait
 //!   ([`smooth::SmoothnessEnergy`]): Dirichlet, reversible harmonic maps,
 //!   ARAP, non-rigid ICP, Smooth Shells.
@@ -53,6 +55,7 @@
 
 mod check;
 mod error;
+pub mod fmap_orientation;
 pub mod fmap_update;
 pub mod smooth;
 pub mod spectral;

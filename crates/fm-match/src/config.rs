@@ -14,6 +14,7 @@
 //! Every key must exist in the configuration (a typo is an error naming the
 //! key); tables merge key by key, so unspecified keys keep the preset's value.
 
+use crate::guidance::{LandmarkConfig, OrientationConfig};
 use crate::MatchError;
 use fm_energies::smooth::{SmoothKind, SmoothParams};
 use fm_energies::spectral::SpectralTerms;
@@ -173,6 +174,14 @@ pub struct SolverConfig {
     pub smooth: Option<SmoothParams>,
     /// Nearest-neighbour options.
     pub knn: KnnConfig,
+    /// The orientation penalty of the functional-map updates (off unless
+    /// `weight > 0` and the guidance has operators).
+    #[serde(default)]
+    pub orientation: OrientationConfig,
+    /// How landmark pairs bind the refinement (off unless set and the
+    /// guidance has landmarks).
+    #[serde(default)]
+    pub landmarks: LandmarkConfig,
 }
 
 fn spectral_terms(
@@ -222,6 +231,8 @@ impl SolverConfig {
             smooth: None,
             precise_final: false,
             knn: KnnConfig::default(),
+            orientation: OrientationConfig::default(),
+            landmarks: LandmarkConfig::default(),
         };
         let bijective_fmap = FmapConfig {
             update: FmapUpdateKind::Bijective,
@@ -246,6 +257,8 @@ impl SolverConfig {
             smooth: Some(SmoothParams::reference(kind)),
             precise_final: false,
             knn: KnnConfig::default(),
+            orientation: OrientationConfig::default(),
+            landmarks: LandmarkConfig::default(),
         };
         let config = match name {
             // ALGORITHM.md's `zoomout` row (the reference's Discrete-Optimization
@@ -448,6 +461,12 @@ impl SolverConfig {
             ("spectral.descriptor", s.descriptor),
             ("spectral.global_reweight", s.global_reweight),
             ("fmap.bij_weight", self.fmap.bij_weight),
+            ("orientation.weight", self.orientation.weight),
+            (
+                "orientation.final_weight",
+                self.orientation.final_weight.unwrap_or(0.0),
+            ),
+            ("landmarks.weight", self.landmarks.weight),
         ] {
             if !(w.is_finite() && w >= 0.0) {
                 return bad(format!("{name} = {w}: weights must be finite and >= 0"));
@@ -468,6 +487,20 @@ impl SolverConfig {
                  use descriptors for the initialization instead"
                     .into(),
             );
+        }
+        if self.orientation.is_on()
+            && (self.orientation.k == 0
+                || self.orientation.max_descriptors == 0
+                || self.orientation.cg_iterations == 0)
+        {
+            return bad(format!(
+                "orientation.weight = {} needs orientation.k, orientation.max_descriptors and \
+                 orientation.cg_iterations >= 1 (got {}, {}, {})",
+                self.orientation.weight,
+                self.orientation.k,
+                self.orientation.max_descriptors,
+                self.orientation.cg_iterations
+            ));
         }
         if self.directions == Directions::TargetToSource {
             let coupled = [
@@ -564,6 +597,7 @@ fn to_table(config: &SolverConfig) -> Result<toml::Table, MatchError> {
 fn key_template() -> Result<toml::Table, MatchError> {
     let mut full = SolverConfig::preset("dirichlet")?;
     full.k_max = Some(full.k_init);
+    full.orientation.final_weight = Some(0.0);
     let mut table = to_table(&full)?;
     table.insert("preset".into(), toml::Value::String(String::new()));
     Ok(table)

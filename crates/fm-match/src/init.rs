@@ -20,6 +20,7 @@ use faer::linalg::solvers::Solve;
 use fm_spectral::descriptors::{hks_auto, hks_landmarks_auto, wks_auto, wks_landmarks_auto};
 use fm_spectral::knn::nearest_neighbors_3d;
 use fm_spectral::maps::{fmap_from_p2p, p2p_from_fmap};
+use fm_spectral::orientation::{orientation_operators, outward_sign};
 use ndarray::{s, Array2, ArrayView2, Axis};
 
 /// Pointwise maps in both directions between S1 (source) and S2 (target).
@@ -72,6 +73,15 @@ pub struct FitOptions {
     pub w_lap: f64,
     /// Weight of descriptor-operator commutativity.
     pub w_dcomm: f64,
+    /// Weight of orientation-operator commutativity (Ren et al. 2018; pyFM's
+    /// `w_orient`): `w_orient/2 sum_d ||C O1_d - s O2_d C||^2` with the
+    /// orientation operators of the descriptors
+    /// (`fm_spectral::orientation`); 0 (the paper's init) is off.
+    #[serde(default)]
+    pub w_orient: f64,
+    /// `s = -1`: fit an orientation-reversing map (pyFM's `orient_reversing`).
+    #[serde(default)]
+    pub orient_reversing: bool,
     /// How the energy is minimized.
     pub solver: FitSolver,
 }
@@ -126,6 +136,8 @@ impl Default for LandmarkInitOptions {
                 w_descr: 1.0,
                 w_lap: 1e-2,
                 w_dcomm: 1e-1,
+                w_orient: 0.0,
+                orient_reversing: false,
                 solver: FitSolver::default(),
             },
             min_landmarks: 3,
@@ -483,6 +495,11 @@ struct FitProblem {
     ev_sqdiff: Array2<f64>,
     /// `(O1_d, O2_d)` per descriptor, k x k each.
     ops: Vec<(Array2<f64>, Array2<f64>)>,
+    /// Weight of the orientation commutativity.
+    w_orient: f64,
+    /// `(O1_d, s O2_d)`: orientation operators per descriptor, the sign of
+    /// the requested orientation folded into the S2 one.
+    orient_ops: Vec<(Array2<f64>, Array2<f64>)>,
     /// `C[0, 0]`: `sign(phi1_0(0) phi2_0(0)) sqrt(area_2 / area_1)`, pyFM's
     /// map of the constant function whatever the signs of the first
     /// eigenvectors.
@@ -514,15 +531,17 @@ impl FitProblem {
             energy += self.w_lap * 0.5 * (&weighted * &c).sum();
             grad.scaled_add(self.w_lap, &weighted);
         }
-        if self.w_dcomm > 0.0 {
-            let mut comm = 0.0;
-            for (o1, o2) in &self.ops {
-                // R = O2 C - C O1; E = |R|^2 / 2; dE/dC = O2^T R - R O1^T.
-                let r = o2.dot(&c) - c.dot(o1);
-                comm += 0.5 * r.iter().map(|v| v * v).sum::<f64>();
-                grad.scaled_add(self.w_dcomm, &(o2.t().dot(&r) - r.dot(&o1.t())));
+        for (w, ops) in [(self.w_dcomm, &self.ops), (self.w_orient, &self.orient_ops)] {
+            if w > 0.0 {
+                let mut comm = 0.0;
+                for (o1, o2) in ops {
+                    // R = O2 C - C O1; E = |R|^2 / 2; dE/dC = O2^T R - R O1^T.
+                    let r = o2.dot(&c) - c.dot(o1);
+                    comm += 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+                    grad.scaled_add(w, &(o2.t().dot(&r) - r.dot(&o1.t())));
+                }
+                energy += w * comm;
             }
-            energy += self.w_dcomm * comm;
         }
         grad.column_mut(0).fill(0.0);
         (energy, grad)
@@ -552,10 +571,12 @@ impl FitProblem {
     fn apply(&self, c: &Array2<f64>) -> Array2<f64> {
         let mut out = c.dot(&self.d1).dot(&self.d1.t()) * self.w_descr;
         out.zip_mut_with(&(c * &self.ev_sqdiff), |o, v| *o += self.w_lap * v);
-        if self.w_dcomm > 0.0 {
-            for (o1, o2) in &self.ops {
-                let r = o2.dot(c) - c.dot(o1);
-                out.scaled_add(self.w_dcomm, &(o2.t().dot(&r) - r.dot(&o1.t())));
+        for (w, ops) in [(self.w_dcomm, &self.ops), (self.w_orient, &self.orient_ops)] {
+            if w > 0.0 {
+                for (o1, o2) in ops {
+                    let r = o2.dot(c) - c.dot(o1);
+                    out.scaled_add(w, &(o2.t().dot(&r) - r.dot(&o1.t())));
+                }
             }
         }
         out
@@ -724,6 +745,45 @@ fn fit_problem(
     } else {
         Vec::new()
     };
+    let orient_ops = if fit.w_orient > 0.0 {
+        let s = if fit.orient_reversing { -1.0 } else { 1.0 };
+        let (o1, o2) = rayon::join(
+            || {
+                orientation_operators(
+                    shape_1.mesh(),
+                    phi_1,
+                    d1.view(),
+                    outward_sign(shape_1.mesh()),
+                )
+            },
+            || {
+                orientation_operators(
+                    shape_2.mesh(),
+                    phi_2,
+                    d2.view(),
+                    outward_sign(shape_2.mesh()),
+                )
+            },
+        );
+        // Each pair scaled to a mean squared singular value of 1 (as the
+        // refinement's operators, `crate::guidance::OrientationOps`): the
+        // raw operators grow with the descriptors' gradients, so an
+        // unscaled weight would mean something different on every pair.
+        o1?.into_iter()
+            .zip(o2?)
+            .map(|(a, b)| {
+                let sq = |o: &Array2<f64>| o.iter().map(|v| v * v).sum::<f64>();
+                let scale = ((sq(&a) + sq(&b)) / (2.0 * k as f64)).sqrt();
+                if scale > 0.0 && scale.is_finite() {
+                    (a / scale, b * (s / scale))
+                } else {
+                    (a, b * s)
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     let area = |shape: &Shape| shape.mass().iter().sum::<f64>();
     let sign = (phi_1[[0, 0]] * phi_2[[0, 0]]).signum();
     Ok(FitProblem {
@@ -735,6 +795,8 @@ fn fit_problem(
         d2: red_2,
         ev_sqdiff,
         ops,
+        w_orient: fit.w_orient,
+        orient_ops,
         c00: sign * (area(shape_2) / area(shape_1)).sqrt(),
     })
 }
@@ -772,6 +834,10 @@ mod tests {
             ev_sqdiff: ev,
             ops: (0..4)
                 .map(|s| (random_sym(k, 10 + s), random_sym(k, 100 + s)))
+                .collect(),
+            w_orient: 0.3,
+            orient_ops: (0..2)
+                .map(|s| (random_sym(k, 50 + s), random_sym(k, 150 + s)))
                 .collect(),
             c00: -1.0,
         }

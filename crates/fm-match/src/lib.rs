@@ -6,6 +6,12 @@
 //! - [`config`]: the typed solver configuration, the named presets
 //!   (`zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`, `arap`, `nicp`,
 //!   `shells`) and TOML overrides;
+//! - [`confidence`]: ground-truth-free signals of a map (orientation score,
+//!   collapse, coverage, round trip) and the warnings they raise;
+//! - [`guidance`]: what binds a refinement besides its start: landmark
+//!   pairs pinned in both maps, geodesic distances to them as descriptors,
+//!   orientation operators for the orientation penalty, and the
+//!   `[orientation]` / `[landmarks]` configuration tables;
 //! - [`init`]: initial maps (landmarks, WKS descriptors, a given map, the
 //!   blurred ground truth for evaluation);
 //! - [`lbfgs`]: L-BFGS with L-BFGS-B's steps and stopping rules (the
@@ -30,9 +36,11 @@
 //! let src_to_tgt = s1.map_to_original(&result.p2p_12, &s2).unwrap();
 //! ```
 
+pub mod confidence;
 pub mod config;
 mod embedding;
 mod error;
+pub mod guidance;
 pub mod init;
 pub mod lbfgs;
 pub mod shape;
@@ -40,6 +48,7 @@ pub mod solver;
 
 pub use config::{preset_names, Directions, SolverConfig};
 pub use error::MatchError;
+pub use guidance::{Guidance, LandmarkPairs};
 pub use init::{InitialMaps, LandmarkInitOptions};
 pub use shape::{Shape, ShapeOptions};
-pub use solver::{solve, IterationRecord, MatchResult};
+pub use solver::{solve, solve_guided, IterationRecord, MatchResult};

@@ -18,8 +18,12 @@ use crate::config::{Directions, FmapConfig, FmapUpdateKind, SolverConfig};
 use crate::embedding::{
     block_energies, coefficient_blocks, euclidean_gram, reduced_embeddings, stacked_block_energies,
 };
+use crate::guidance::Guidance;
 use crate::shape::{check_map, Shape};
 use crate::{InitialMaps, MatchError};
+use fm_energies::fmap_orientation::{
+    fmap_bijective_pair_oriented, fmap_single_oriented, OrientationPenalty,
+};
 use fm_energies::fmap_update::{fmap_bijective_pair, fmap_single, try_orthogonalize};
 use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
 use fm_energies::spectral::{
@@ -96,15 +100,28 @@ fn both<A: Send, B: Send>(
 /// bijective update computes both directions at once (shared products).
 /// `one_way` ([`Directions::TargetToSource`], single update only): `C_12`
 /// alone, and `C_21 = C_12^T`.
+#[allow(clippy::too_many_arguments)]
 fn update_fmaps(
     fmap: &FmapConfig,
     one_way: bool,
     parallel: bool,
+    penalty: Option<&OrientationPenalty<'_>>,
     p2p_21: &[usize],
     p2p_12: &[usize],
     (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
     (mass_1, mass_2): (&[f64], &[f64]),
 ) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    if let Some(penalty) = penalty {
+        return update_fmaps_oriented(
+            fmap,
+            one_way,
+            parallel,
+            penalty,
+            (p2p_21, p2p_12),
+            (phi_1, phi_2),
+            (mass_1, mass_2),
+        );
+    }
     if one_way {
         let c_12 = fmap_single(p2p_21, phi_1, phi_2, mass_2)?;
         let c_12 = if fmap.orthogonalize {
@@ -146,9 +163,62 @@ fn update_fmaps(
     }
 }
 
+/// [`update_fmaps`] with the orientation penalty (`C_21` with the
+/// operators' roles swapped).
+fn update_fmaps_oriented(
+    fmap: &FmapConfig,
+    one_way: bool,
+    parallel: bool,
+    penalty: &OrientationPenalty<'_>,
+    (p2p_21, p2p_12): (&[usize], &[usize]),
+    (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
+) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    let orthogonal = |c: Array2<f64>| -> Result<Array2<f64>, MatchError> {
+        Ok(if fmap.orthogonalize {
+            try_orthogonalize(c.view())?
+        } else {
+            c
+        })
+    };
+    if one_way {
+        let c_12 = orthogonal(fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, penalty)?.0)?;
+        let c_21 = c_12.t().to_owned();
+        return Ok((c_12, c_21));
+    }
+    let (c_12, c_21) = match fmap.update {
+        FmapUpdateKind::Single => {
+            let swapped = penalty.swapped();
+            let (c_12, c_21) = both(
+                parallel,
+                || fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, penalty),
+                || fmap_single_oriented(p2p_12, phi_2, phi_1, mass_1, &swapped),
+            );
+            (c_12?.0, c_21?.0)
+        }
+        FmapUpdateKind::Bijective => {
+            fmap_bijective_pair_oriented(
+                p2p_21,
+                p2p_12,
+                phi_1,
+                phi_2,
+                mass_1,
+                mass_2,
+                fmap.bijective_w(),
+                penalty,
+            )?
+            .0
+        }
+    };
+    Ok((orthogonal(c_12)?, orthogonal(c_21)?))
+}
+
 /// One direction's view of the two shapes: "a" is the domain of the map
 /// being updated (`p2p_ab`, n_a entries into b).
 struct Side<'a> {
+    /// The guidance's descriptors of b and a (n_b x p, n_a x p), when the
+    /// configuration weighs them.
+    descriptors: Option<(ArrayView2<'a, f64>, ArrayView2<'a, f64>)>,
     phi_a: ArrayView2<'a, f64>,
     phi_b: ArrayView2<'a, f64>,
     evals_a: &'a [f64],
@@ -176,6 +246,14 @@ fn primal_blocks(
             sm.couple_weight,
             sm.normalize_terms,
             gamma,
+        )?);
+    }
+    if let Some((d_b, d_a)) = side.descriptors {
+        primal.push(crate::guidance::descriptor_block(
+            d_b,
+            d_a,
+            side.mass_a,
+            config.landmarks.weight,
         )?);
     }
     Ok(primal)
@@ -290,6 +368,33 @@ pub fn solve(
     config: &SolverConfig,
     progress: &mut dyn FnMut(&IterationRecord),
 ) -> Result<MatchResult, MatchError> {
+    solve_guided(
+        shape_1,
+        shape_2,
+        init,
+        config,
+        &Guidance::default(),
+        progress,
+    )
+}
+
+/// [`solve`] with a [`Guidance`]: as the configuration's `[orientation]`
+/// and `[landmarks]` tables say, the functional-map updates carry the
+/// orientation penalty of the guidance's operators, the pointwise updates
+/// the block of its descriptors, and its landmark pairs are pinned in both
+/// maps after every pointwise update (so the output maps send each landmark
+/// exactly to its partner). Parts the configuration does not use are
+/// ignored; with an empty guidance this is [`solve`].
+///
+/// Errors: as [`solve`], and guidance whose sizes do not fit the shapes.
+pub fn solve_guided(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    init: &InitialMaps,
+    config: &SolverConfig,
+    guidance: &Guidance,
+    progress: &mut dyn FnMut(&IterationRecord),
+) -> Result<MatchResult, MatchError> {
     let start = Instant::now();
     config.validate()?;
     let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
@@ -338,8 +443,30 @@ pub fn solve(
 
     let (x_1, x_2) = (shape_1.points(), shape_2.points());
     let (mass_1, mass_2) = (shape_1.mass(), shape_2.mass());
+    guidance.check(n1, n2)?;
+    let landmarks = guidance.landmarks.as_ref().filter(|_| config.landmarks.pin);
+    let descriptors = guidance
+        .descriptors
+        .as_ref()
+        .filter(|_| config.landmarks.weight > 0.0);
+    let penalty = guidance
+        .orientation
+        .as_ref()
+        .filter(|ops| config.orientation.is_on() && !ops.is_empty())
+        .map(|ops| OrientationPenalty {
+            ops_1: &ops.ops_1,
+            ops_2: &ops.ops_2,
+            weight: config.orientation.weight,
+            reversing: config.orientation.reversing,
+            max_iterations: config.orientation.cg_iterations,
+            tolerance: 1e-6,
+        });
+    let penalty_weights = config.orientation.weight_schedule(ks.len());
     let mut p2p_12 = init.p2p_12.clone();
     let mut p2p_21 = init.p2p_21.clone();
+    if let Some(l) = landmarks {
+        l.pin(&mut p2p_12, &mut p2p_21);
+    }
     let mut c_12 = Array2::<f64>::zeros((0, 0));
     let mut c_21 = Array2::<f64>::zeros((0, 0));
     let mut y_12: Option<Array2<f64>> = None;
@@ -359,10 +486,15 @@ pub fn solve(
             let t = Instant::now();
             let mut record_energies = Vec::new();
 
+            let penalty_t = penalty.map(|p| OrientationPenalty {
+                weight: penalty_weights[outer],
+                ..p
+            });
             (c_12, c_21) = update_fmaps(
                 &config.fmap,
                 one_way,
                 parallel,
+                penalty_t.as_ref().filter(|p| p.weight > 0.0),
                 &p2p_21,
                 &p2p_12,
                 (phi_1, phi_2),
@@ -404,6 +536,7 @@ pub fn solve(
 
             // p2p_12: domain S1 (a = 1, b = 2); p2p_21: domain S2.
             let side_12 = Side {
+                descriptors: descriptors.map(|(d_1, d_2)| (d_2.view(), d_1.view())),
                 phi_a: phi_1,
                 phi_b: phi_2,
                 evals_a: evals_1,
@@ -413,6 +546,7 @@ pub fn solve(
                 gram_a: gram_1.view(),
             };
             let side_21 = Side {
+                descriptors: descriptors.map(|(d_1, d_2)| (d_1.view(), d_2.view())),
                 phi_a: phi_2,
                 phi_b: phi_1,
                 evals_a: evals_2,
@@ -475,6 +609,9 @@ pub fn solve(
             };
             let (new_21, energies_21) = res_21?;
             p2p_21 = new_21;
+            if let Some(l) = landmarks {
+                l.pin(&mut p2p_12, &mut p2p_21);
+            }
             for (energies, suffix) in [(energies_12, "12"), (energies_21, "21")] {
                 record_energies.extend(
                     energies
