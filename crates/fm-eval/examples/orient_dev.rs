@@ -72,7 +72,7 @@ fn main() {
         })
         .collect();
     eprintln!("shapes in {:.1} s", t0.elapsed().as_secs_f64());
-    let results: Vec<(String, Vec<(f64, f64)>)> = dataset
+    let results: Vec<(String, Vec<(f64, f64, f64)>)> = dataset
         .pairs
         .par_iter()
         .map(|pair| {
@@ -132,6 +132,14 @@ fn main() {
                     None => (start.p2p_12, start.p2p_21),
                     Some(c) => {
                         let r = solve_guided(s1, s2, &start, c, &guidance, &mut |_| {}).unwrap();
+                        if let Some(last) = r.iterations.last() {
+                            let e: Vec<String> = last
+                                .energies
+                                .iter()
+                                .map(|(n, e)| format!("{n}={e:.4e}"))
+                                .collect();
+                            eprintln!("  {} {} energies {}", pair.src, v.label, e.join(" "));
+                        }
                         (r.p2p_12, r.p2p_21)
                     }
                 };
@@ -146,10 +154,10 @@ fn main() {
                 ..Default::default()
             };
             let metrics = evaluate_many_processed(e1, e2, &refs, &gt_pairs, &opts).unwrap();
-            let row: Vec<(f64, f64)> = metrics
+            let row: Vec<(f64, f64, f64)> = metrics
                 .iter()
                 .zip(&maps)
-                .map(|(m, (_, _, s))| (m.accuracy, *s))
+                .map(|(m, (_, _, s))| (m.accuracy, *s, m.smoothness_ratio))
                 .collect();
             for (v, (m12, m21, _)) in variants.iter().zip(&maps) {
                 let c = fm_match::confidence::assess(s1, s2, m12, m21).unwrap();
@@ -164,28 +172,29 @@ fn main() {
                     c.round_trip
                 );
             }
-            let line: Vec<String> = row.iter().map(|(a, _)| format!("{a:6.2}")).collect();
+            let line: Vec<String> = row.iter().map(|(a, _, _)| format!("{a:6.2}")).collect();
             eprintln!("{} -> {}: {}", pair.src, pair.tgt, line.join(" "));
             (format!("{} {}", pair.src, pair.tgt), row)
         })
         .collect();
-    println!("| variant | mean | median | >6 | max | s |");
-    println!("|---|---|---|---|---|---|");
+    println!("| variant | mean | median | >6 | max | smooth ratio | s |");
+    println!("|---|---|---|---|---|---|---|");
     for (i, v) in variants.iter().enumerate() {
         let mut acc: Vec<f64> = results.iter().map(|r| r.1[i].0).collect();
         let secs: f64 = results.iter().map(|r| r.1[i].1).sum::<f64>() / results.len() as f64;
+        let smooth: f64 = results.iter().map(|r| r.1[i].2).sum::<f64>() / results.len() as f64;
         let mean = acc.iter().sum::<f64>() / acc.len() as f64;
         let above = acc.iter().filter(|&&a| a > 6.0).count();
         acc.sort_by(f64::total_cmp);
         let median = acc[acc.len() / 2];
         let max = acc.last().copied().unwrap_or(0.0);
         println!(
-            "| {} | {mean:.2} | {median:.2} | {above} | {max:.2} | {secs:.1} |",
+            "| {} | {mean:.2} | {median:.2} | {above} | {max:.2} | {smooth:.3} | {secs:.1} |",
             v.label
         );
     }
     for (pair, row) in &results {
-        let line: Vec<String> = row.iter().map(|(a, _)| format!("{a:.2}")).collect();
+        let line: Vec<String> = row.iter().map(|(a, _, _)| format!("{a:.2}")).collect();
         println!("{pair} {}", line.join(" "));
     }
 }
