@@ -1,0 +1,264 @@
+//! Every kind of mesh damage (`fm_mesh::damage`) still gives a map, through
+//! the library's pipeline with its default preprocessing and Laplacian:
+//! full length in the damaged file's ids, finite, and accurate (through the
+//! clean mesh's ground truth) within 2x of the clean pair's error, or +3.
+//!
+//! Pair: FAUST_r tr_reg_000 -> tr_reg_010 (two people), the target damaged,
+//! from 5 ground-truth landmarks (the `--landmarks` path) and from WKS (the
+//! plain `fm match A B` path). The CI variant uses K = 60 and ZoomOut up to
+//! k = 40; the heavy variant (default K = 200 and the default preset) runs
+//! with `cargo test --release --test damaged_meshes -- --ignored`.
+
+use fmkit::eval::landmarks::farthest_point_landmarks;
+use fmkit::eval::{evaluate, EvalShape, GroundTruth, MetricOptions};
+use fmkit::matching::{init, solve, Shape, ShapeOptions, SolverConfig};
+use fmkit::mesh::damage::{damage, Damage, Damaged};
+use fmkit::mesh::io::read_mesh;
+use fmkit::mesh::{LaplacianKind, TriMesh};
+use std::path::PathBuf;
+
+fn data(rel: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data")).join(rel)
+}
+
+/// The pair, its ground truth (clean original ids) and 5 landmarks.
+struct Pair {
+    src: TriMesh,
+    tgt: TriMesh,
+    gt: GroundTruth,
+    landmarks: Vec<(usize, usize)>,
+    eval_src: EvalShape,
+    eval_tgt: EvalShape,
+}
+
+fn pair() -> Pair {
+    load_pair("faust_r", "tr_reg_000", "tr_reg_010")
+}
+
+fn load_pair(dataset: &str, a: &str, b: &str) -> Pair {
+    let src = read_mesh(&data(&format!("{dataset}/{a}.off"))).unwrap();
+    let tgt = read_mesh(&data(&format!("{dataset}/{b}.off"))).unwrap();
+    let gt = GroundTruth::read_vts(
+        &data(&format!("{dataset}/corres/{a}.vts")),
+        &data(&format!("{dataset}/corres/{b}.vts")),
+        src.n_vertices(),
+        tgt.n_vertices(),
+    )
+    .unwrap();
+    let picks = farthest_point_landmarks(&src, gt.as_pairs(), 5).unwrap();
+    let landmarks = picks.iter().map(|&i| gt.as_pairs()[i]).collect();
+    // At most 500 template points (every 10th on FAUST_r): fewer geodesic
+    // sources per evaluation, the mean error within a few percent.
+    let stride = gt.len().div_ceil(500);
+    let sample = gt.as_pairs().iter().copied().step_by(stride).collect();
+    let gt = GroundTruth::from_pairs(sample, src.n_vertices(), tgt.n_vertices()).unwrap();
+    let (eval_src, eval_tgt) = (EvalShape::new(&src).unwrap(), EvalShape::new(&tgt).unwrap());
+    Pair {
+        src,
+        tgt,
+        gt,
+        landmarks,
+        eval_src,
+        eval_tgt,
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Start {
+    Landmarks,
+    Wks,
+}
+
+struct Run {
+    n_eigen: usize,
+    config: SolverConfig,
+    laplacian: LaplacianKind,
+}
+
+impl Run {
+    fn light() -> Run {
+        let mut config = SolverConfig::preset("zoomout").unwrap();
+        config.nit = (40 - config.k_init) / config.step.max(1);
+        Run {
+            n_eigen: 60,
+            config,
+            laplacian: LaplacianKind::default(),
+        }
+    }
+
+    fn heavy() -> Run {
+        Run {
+            n_eigen: ShapeOptions::default().n_eigen,
+            config: SolverConfig::preset("dirichlet").unwrap(),
+            laplacian: LaplacianKind::default(),
+        }
+    }
+
+    /// Match `pair.src` to `target` (the clean target or a damaged one,
+    /// with `landmarks` in its ids) and return the accuracy of both maps
+    /// expressed on the clean meshes.
+    fn options(&self) -> ShapeOptions {
+        ShapeOptions {
+            n_eigen: self.n_eigen,
+            laplacian: self.laplacian,
+            ..ShapeOptions::default()
+        }
+    }
+
+    fn accuracy(&self, pair: &Pair, s1: &Shape, target: &Damaged, start: Start) -> f64 {
+        let s2 = Shape::new(target.mesh.clone(), &self.options()).unwrap();
+        let init = match start {
+            Start::Landmarks => {
+                let marks: Vec<(usize, usize)> = pair
+                    .landmarks
+                    .iter()
+                    .map(|&(a, b)| {
+                        (
+                            s1.processed_vertex(a).unwrap(),
+                            s2.processed_vertex(target.damaged_of[b]).unwrap(),
+                        )
+                    })
+                    .collect();
+                init::from_landmarks(s1, &s2, &marks, &Default::default()).unwrap()
+            }
+            Start::Wks => init::from_wks(s1, &s2, &Default::default()).unwrap(),
+        };
+        let result = solve(s1, &s2, &init, &self.config, &mut |_| {}).unwrap();
+        assert!(result
+            .c_12
+            .iter()
+            .chain(result.c_21.iter())
+            .all(|x| x.is_finite()));
+        // In the files' ids: one entry per vertex of each file as given.
+        let map_12 = s1.map_to_original(&result.p2p_12, &s2).unwrap();
+        let map_21 = s2.map_to_original(&result.p2p_21, s1).unwrap();
+        assert_eq!(map_12.len(), pair.src.n_vertices());
+        assert_eq!(map_21.len(), target.mesh.n_vertices());
+        assert!(map_12.iter().all(|&j| j < target.mesh.n_vertices()));
+        assert!(map_21.iter().all(|&i| i < pair.src.n_vertices()));
+        // On the clean meshes, where the ground truth lives.
+        let clean_12 = target.image_to_clean(&map_12);
+        let clean_21 = target.domain_to_clean(&map_21);
+        let opts = MetricOptions {
+            curve_steps: 0,
+            ..MetricOptions::default()
+        };
+        let m = evaluate(
+            &pair.eval_src,
+            &pair.eval_tgt,
+            &clean_12,
+            Some(&clean_21),
+            &pair.gt,
+            &opts,
+        )
+        .unwrap();
+        assert!(m.accuracy.is_finite() && m.bijectivity.unwrap().is_finite());
+        m.accuracy
+    }
+}
+
+/// The clean target as a "damage" that changes nothing.
+fn undamaged(mesh: &TriMesh) -> Damaged {
+    Damaged {
+        mesh: mesh.clone(),
+        clean_of: (0..mesh.n_vertices()).collect(),
+        damaged_of: (0..mesh.n_vertices()).collect(),
+    }
+}
+
+fn check_every_kind(run: &Run, starts: &[Start]) {
+    let pair = pair();
+    let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
+    let mut failures = Vec::new();
+    for &start in starts {
+        let clean = run.accuracy(&pair, &s1, &undamaged(&pair.tgt), start);
+        let bound = (2.0 * clean).max(clean + 3.0);
+        for kind in Damage::catalogue() {
+            let target = damage(&pair.tgt, &kind, 2024).unwrap();
+            let acc = run.accuracy(&pair, &s1, &target, start);
+            let name = match start {
+                Start::Landmarks => "landmarks",
+                Start::Wks => "wks",
+            };
+            eprintln!(
+                "{name:9} {:18} accuracy {acc:6.2} (clean {clean:.2})",
+                kind.name()
+            );
+            if acc > bound {
+                failures.push(format!(
+                    "{name} {}: {acc:.2} > {bound:.2} (clean {clean:.2})",
+                    kind.name()
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn every_damage_kind_matches_nearly_as_well_as_the_clean_mesh() {
+    check_every_kind(&Run::light(), &[Start::Landmarks, Start::Wks]);
+}
+
+#[test]
+#[ignore = "heavy: K = 200 and the default preset on every damage kind (minutes in release)"]
+fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
+    check_every_kind(&Run::heavy(), &[Start::Landmarks, Start::Wks]);
+}
+
+/// The numbers behind the default Laplacian (docs/robustness.md): mean
+/// accuracy of the light run from 5 landmarks on the first 6 FAUST_r pairs
+/// and the 4 TOSCA pairs, cotan against intrinsic, clean and damaged
+/// (collapsed faces, slivers).
+#[test]
+#[ignore = "measurement: cargo test --release --test damaged_meshes laplacian -- --ignored --nocapture"]
+fn laplacian_choice_measurement() {
+    let read_pairs = |dataset: &str, n: usize| -> Vec<(String, String, String)> {
+        std::fs::read_to_string(data(&format!("{dataset}/pairs.txt")))
+            .unwrap()
+            .lines()
+            .take(n)
+            .map(|l| {
+                let mut w = l.split_whitespace();
+                let (a, b) = (w.next().unwrap(), w.next().unwrap());
+                (dataset.to_string(), a.to_string(), b.to_string())
+            })
+            .collect()
+    };
+    let mut pairs = read_pairs("faust_r", 6);
+    pairs.extend(read_pairs("tosca_noniso_r", 4));
+    let damages = [
+        None,
+        Some(Damage::CollapsedFaces { count: 60 }),
+        Some(Damage::Slivers { count: 60 }),
+    ];
+    for laplacian in [LaplacianKind::Intrinsic, LaplacianKind::Cotan] {
+        let run = Run {
+            laplacian,
+            ..Run::light()
+        };
+        for damage_kind in &damages {
+            let mut sums: std::collections::BTreeMap<String, (f64, usize)> = Default::default();
+            for (dataset, a, b) in &pairs {
+                let pair = load_pair(dataset, a, b);
+                let s1 = Shape::new(pair.src.clone(), &run.options()).unwrap();
+                let target = match damage_kind {
+                    Some(kind) => damage(&pair.tgt, kind, 2024).unwrap(),
+                    None => undamaged(&pair.tgt),
+                };
+                let acc = run.accuracy(&pair, &s1, &target, Start::Landmarks);
+                let entry = sums.entry(dataset.clone()).or_default();
+                entry.0 += acc;
+                entry.1 += 1;
+            }
+            for (dataset, (sum, n)) in sums {
+                eprintln!(
+                    "{:9} {:16} {dataset:15} mean accuracy {:.2} over {n} pairs",
+                    laplacian.name(),
+                    damage_kind.as_ref().map_or("clean", |k| k.name()),
+                    sum / n as f64
+                );
+            }
+        }
+    }
+}
