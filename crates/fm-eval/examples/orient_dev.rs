@@ -106,6 +106,38 @@ fn main() {
                     .ok()
                     .and_then(|v| v.parse().ok())
                     .unwrap_or(1.0);
+                let (guidance, start) = if v.init == "auto" {
+                    let c = v.config.as_ref().expect("auto needs a preset");
+                    let hyps = fm_match::hypotheses::extremity_hypotheses(s1, s2, 5, 6).unwrap();
+                    let (scores, best) =
+                        fm_match::hypotheses::score_landmark_hypotheses(s1, s2, &hyps, c, 30)
+                            .unwrap();
+                    // Which hypotheses are right: their landmarks' GT error.
+                    let heat = fm_mesh::geodesic::HeatGeodesics::new(s2.mesh(), &Default::default()).unwrap();
+                    for (i, (h, sc)) in hyps.iter().zip(&scores).enumerate() {
+                        let errs: Vec<f64> = h
+                            .pairs
+                            .iter()
+                            .map(|&(a, b)| {
+                                let truth = gt_pairs.iter().filter(|p| p.0 == a).map(|p| p.1).next();
+                                truth.map_or(f64::NAN, |t| 100.0 * heat.distances_at(&[(t, b)]).unwrap()[0])
+                            })
+                            .collect();
+                        eprintln!(
+                            "  {} hyp {i}{}: distortion {:.2} quality {:.3e} orient {:.3} landmark errors {:?}",
+                            pair.src,
+                            if i == best { "*" } else { "" },
+                            h.distortion,
+                            sc.quality,
+                            sc.orientation_score,
+                            errs.iter().map(|e| (e * 10.0).round() / 10.0).collect::<Vec<_>>()
+                        );
+                    }
+                    let pairs = LandmarkPairs::new(&hyps[best].pairs, s1.n_vertices(), s2.n_vertices(), 1).unwrap();
+                    let g = Guidance::from_landmarks(s1, s2, pairs, orient.k, orient.max_descriptors).unwrap();
+                    let st = descriptor_initial_maps(&g, s1.n_vertices(), s2.n_vertices()).unwrap();
+                    (g, st)
+                } else {
                 let start = match v.init.as_str() {
                     "lmk5" => init::from_landmarks(s1, s2, &lm, &Default::default()).unwrap(),
                     "geo" => descriptor_initial_maps(&guidance, s1.n_vertices(), s2.n_vertices())
@@ -127,6 +159,8 @@ fn main() {
                         init::from_wks(s1, s2, &o).unwrap()
                     }
                     other => panic!("unknown init {other}"),
+                };
+                (guidance, start)
                 };
                 let (m12, m21) = match &v.config {
                     None => (start.p2p_12, start.p2p_21),

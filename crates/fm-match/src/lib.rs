@@ -12,6 +12,9 @@
 //!   pairs pinned in both maps, geodesic distances to them as descriptors,
 //!   orientation operators for the orientation penalty, and the
 //!   `[orientation]` / `[landmarks]` configuration tables;
+//! - [`hypotheses`]: candidate starts refined cheaply and scored without
+//!   ground truth (landmark-free matching from geodesic extremities, the
+//!   handedness check of landmarks);
 //! - [`init`]: initial maps (landmarks, WKS descriptors, a given map, the
 //!   blurred ground truth for evaluation);
 //! - [`lbfgs`]: L-BFGS with L-BFGS-B's steps and stopping rules (the
@@ -41,6 +44,7 @@ pub mod config;
 mod embedding;
 mod error;
 pub mod guidance;
+pub mod hypotheses;
 pub mod init;
 pub mod lbfgs;
 pub mod shape;
