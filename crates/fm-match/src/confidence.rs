@@ -22,7 +22,8 @@
 //! [`assess`] computes them and the [`Confidence::warnings`] a user should
 //! read: a map that looks mirrored or collapsed.
 
-use crate::shape::{check_map, Shape};
+use fm_mesh::vertex_map::check_map;
+use fm_spectral::Shape;
 use crate::MatchError;
 use fm_mesh::geometry::{face_areas, face_normals};
 use fm_spectral::orientation::outward_sign;
@@ -112,21 +113,22 @@ pub fn assess(
     let coverage = |map: &[usize], target: &Shape| {
         let mut hit = vec![false; target.n_vertices()];
         map.iter().for_each(|&v| hit[v] = true);
-        let total: f64 = target.mass().iter().sum();
+        let mass = target.mass()?;
+        let total: f64 = mass.iter().sum();
         let covered: f64 = hit
             .iter()
-            .zip(target.mass())
+            .zip(mass)
             .filter(|(h, _)| **h)
             .map(|(_, a)| a)
             .sum();
-        if total > 0.0 {
+        Ok::<f64, MatchError>(if total > 0.0 {
             covered / total
         } else {
             0.0
-        }
+        })
     };
     let x_1 = shape_1.mesh().vertices();
-    let mass_1 = shape_1.mass();
+    let mass_1 = shape_1.mass()?;
     let total_1: f64 = mass_1.iter().sum();
     let round_trip = 100.0
         * (0..n1)
@@ -138,8 +140,8 @@ pub fn assess(
         orientation_score: score_12,
         orientation_score_21: score_21,
         collapsed_fraction: collapsed,
-        coverage_12: coverage(p2p_12, shape_2),
-        coverage_21: coverage(p2p_21, shape_1),
+        coverage_12: coverage(p2p_12, shape_2)?,
+        coverage_21: coverage(p2p_21, shape_1)?,
         round_trip,
         warnings: Vec::new(),
     };

@@ -23,7 +23,10 @@ use std::path::Path;
 
 /// The preset names accepted by [`SolverConfig::preset`], in the order of
 /// ALGORITHM.md.
-pub const PRESET_NAMES: [&str; 7] = [
+/// The paper's presets first, then ours: `rhm_oriented` and
+/// `dirichlet_oriented` (the landmark-bound, orientation-aware refinement
+/// of issue 10, docs/algorithm.md).
+pub const PRESET_NAMES: [&str; 9] = [
     "zoomout",
     "bijective_zoomout",
     "dirichlet",
@@ -31,7 +34,33 @@ pub const PRESET_NAMES: [&str; 7] = [
     "arap",
     "nicp",
     "shells",
+    "rhm_oriented",
+    "dirichlet_oriented",
 ];
+
+/// A smooth preset made landmark-bound and orientation-aware (the
+/// `*_oriented` presets): with landmarks, the start is the nearest
+/// geodesic-distance vector ([`crate::guidance::descriptor_initial_maps`])
+/// instead of the paper's 5 x 5 fit, the landmark pairs are pinned in both
+/// maps, and every functional-map update carries the orientation penalty
+/// of the landmarks' distance fields, from weight 1 at the first k down to
+/// 0.01 at the last (geometrically): strong while the map is coarse and a
+/// mirror image is still reachable, nearly off once the map is fine, so it
+/// does not fight the smoothness energy. Without landmarks these presets
+/// are their paper preset.
+fn oriented(mut config: SolverConfig) -> SolverConfig {
+    config.orientation = OrientationConfig {
+        weight: 1.0,
+        final_weight: Some(0.01),
+        ..OrientationConfig::default()
+    };
+    config.landmarks = LandmarkConfig {
+        pin: true,
+        weight: 0.0,
+        geodesic_start: true,
+    };
+    config
+}
 
 /// The preset names accepted by [`SolverConfig::preset`].
 pub fn preset_names() -> &'static [&'static str] {
@@ -285,6 +314,8 @@ impl SolverConfig {
             "arap" => smooth_preset(name, 0.0, SmoothKind::Arap),
             "nicp" => smooth_preset(name, 0.0, SmoothKind::Nicp),
             "shells" => smooth_preset(name, 0.0, SmoothKind::Shells),
+            "rhm_oriented" => oriented(smooth_preset(name, 0.0, SmoothKind::Rhm)),
+            "dirichlet_oriented" => oriented(smooth_preset(name, 1.0, SmoothKind::Dirichlet)),
             other => {
                 return Err(MatchError::UnknownPreset {
                     name: other.to_string(),

@@ -15,9 +15,9 @@
 //! descriptors drift). Distances are on the processed (unit-area) shapes,
 //! so they are scale-invariant.
 
-use crate::shape::Shape;
+use fm_spectral::Shape;
 use crate::MatchError;
-use fm_mesh::geodesic::{HeatGeodesics, HeatOptions};
+use fm_mesh::geodesic::HeatOptions;
 use fm_spectral::orientation::{orientation_operators, outward_sign};
 use ndarray::{Array2, ArrayView2, Axis};
 
@@ -124,7 +124,7 @@ impl LandmarkPairs {
 /// the processed shape (total area 1). Vertices off the source's connected
 /// component get the largest finite distance of that column.
 pub fn geodesic_distances(shape: &Shape, sources: &[usize]) -> Result<Array2<f64>, MatchError> {
-    let heat = HeatGeodesics::new(shape.mesh(), &HeatOptions::default())?;
+    let heat = shape.heat(&HeatOptions::default())?;
     let fields = heat.distances_from_each(sources)?;
     let n = shape.n_vertices();
     let mut out = Array2::<f64>::zeros((n, sources.len()));
@@ -177,12 +177,13 @@ impl OrientationOps {
                 f_2.ncols()
             )));
         }
-        let k = k.min(shape_1.basis_size()).min(shape_2.basis_size());
+        let k = k.min(shape_1.n_vertices()).min(shape_2.n_vertices());
+        let (basis_1, basis_2) = (shape_1.basis(k)?, shape_2.basis(k)?);
         let (ops_1, ops_2) = rayon::join(
             || {
                 orientation_operators(
                     shape_1.mesh(),
-                    shape_1.basis.truncated(k)?,
+                    basis_1.truncated(k)?,
                     f_1,
                     outward_sign(shape_1.mesh()),
                 )
@@ -190,7 +191,7 @@ impl OrientationOps {
             || {
                 orientation_operators(
                     shape_2.mesh(),
-                    shape_2.basis.truncated(k)?,
+                    basis_2.truncated(k)?,
                     f_2,
                     outward_sign(shape_2.mesh()),
                 )
@@ -303,6 +304,18 @@ pub struct LandmarkConfig {
     /// distances to the landmarks), its embedding normalized to unit
     /// area-weighted mean square like the primal block; 0 is off.
     pub weight: f64,
+    /// Start from the nearest geodesic-distance vectors to the landmarks
+    /// ([`descriptor_initial_maps`]) instead of the initialization's own
+    /// maps (the paper's 5 x 5 fit): that fit sends a gorilla's arms to a
+    /// man's legs, the distances to labelled landmarks cannot.
+    pub geodesic_start: bool,
+}
+
+impl LandmarkConfig {
+    /// Whether landmarks do anything beyond the initialization.
+    pub fn is_used(&self) -> bool {
+        self.pin || self.weight > 0.0 || self.geodesic_start
+    }
 }
 
 impl Default for LandmarkConfig {
@@ -310,6 +323,7 @@ impl Default for LandmarkConfig {
         LandmarkConfig {
             pin: false,
             weight: 0.0,
+            geodesic_start: false,
         }
     }
 }
@@ -450,16 +464,18 @@ impl Guidance {
 /// size), `n` energies, every column divided by its area-weighted L2 norm
 /// (so the descriptors of two shapes are comparable). #V by n.
 pub fn wks_descriptors(shape: &Shape, k: usize, n: usize) -> Result<Array2<f64>, MatchError> {
-    let k = k.min(shape.basis_size());
+    let k = k.min(shape.n_vertices());
+    let basis = shape.basis(k)?;
     let mut d = fm_spectral::descriptors::wks_auto(
-        shape.basis.eigenvalues_truncated(k)?,
-        shape.basis.truncated(k)?,
+        basis.eigenvalues_truncated(k)?,
+        basis.truncated(k)?,
         n,
     )?;
+    let mass = shape.mass()?;
     for mut col in d.columns_mut() {
         let norm = col
             .iter()
-            .zip(shape.mass())
+            .zip(mass)
             .map(|(v, a)| a * v * v)
             .sum::<f64>()
             .sqrt();

@@ -25,7 +25,7 @@
 
 use crate::confidence::orientation_score;
 use crate::guidance::{descriptor_initial_maps, geodesic_distances, Guidance, LandmarkPairs};
-use crate::shape::Shape;
+use fm_spectral::Shape;
 use crate::solver::{solve_guided, MatchResult};
 use crate::{MatchError, SolverConfig};
 
@@ -50,7 +50,7 @@ pub fn extremities(shape: &Shape, m: usize) -> Result<Vec<usize>, MatchError> {
             d(a).total_cmp(&d(b))
         })
         .expect("n > 0");
-    let heat = fm_mesh::geodesic::HeatGeodesics::new(mesh, &Default::default())?;
+    let heat = shape.heat(&Default::default())?;
     let argmax = |values: &[f64]| {
         values
             .iter()
@@ -245,7 +245,7 @@ pub fn score_landmark_hypotheses(
             config.orientation.max_descriptors,
         )?;
         let start = descriptor_initial_maps(&guidance, n1, n2)?;
-        let result = solve_guided(shape_1, shape_2, &start, &cheap, &guidance, &mut |_| {})?;
+        let result = solve_guided(shape_1, shape_2, &start, &cheap, &guidance, &mut crate::NoProgress)?;
         let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
         scored.push(ScoredHypothesis {
             name: format!("extremities #{i}"),
@@ -285,7 +285,7 @@ pub fn handedness(
     let run = |reversing: bool| -> Result<ScoredHypothesis, MatchError> {
         let mut cheap = cheap_config(config, k_max_cheap);
         cheap.orientation.reversing = reversing;
-        let result = solve_guided(shape_1, shape_2, start, &cheap, guidance, &mut |_| {})?;
+        let result = solve_guided(shape_1, shape_2, start, &cheap, guidance, &mut crate::NoProgress)?;
         let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
         Ok(ScoredHypothesis {
             name: if reversing { "reversing" } else { "preserving" }.into(),

@@ -11,6 +11,11 @@
 //! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized;
 //! - [`orientation`]: the orientation operators `g -> <n x grad f, grad g>`
 //!   of descriptors in a basis, and the commutator energy of a map with them.
+//! - [`shape`]: [`Shape`], the one shape type of matching and evaluation: a
+//!   preprocessed mesh with its original <-> processed ids and every
+//!   quantity (Laplacian, basis grown on request, cotan stiffness, areas,
+//!   heat geodesics) computed on first use and cached, shareable across
+//!   threads.
 
 pub mod basis;
 pub mod descriptors;
@@ -20,4 +25,6 @@ pub mod knn;
 pub mod maps;
 pub mod orientation;
 pub mod projection;
+pub mod shape;
 pub use error::SpectralError;
+pub use shape::{Shape, ShapeOptions, ShapeTimings};
