@@ -209,7 +209,9 @@ fn row_path(cache: &Path, pair: &PairSpec, method: &str) -> PathBuf {
 }
 
 fn confidence_path(cache: &Path, pair: &PairSpec, method: &str) -> PathBuf {
-    cache.join(pair.id()).join(format!("{method}.confidence.json"))
+    cache
+        .join(pair.id())
+        .join(format!("{method}.confidence.json"))
 }
 
 fn read_row(path: &Path) -> Option<ResultRow> {
@@ -410,7 +412,8 @@ fn run_pair(
             .map_err(|e| format!("{method}: {e}"))?;
         // The ground-truth-free signals beside the row (docs/results.md's
         // confidence table reads them).
-        let signals = serde_json::to_string_pretty(&outcome.confidence).map_err(|e| e.to_string())?;
+        let signals =
+            serde_json::to_string_pretty(&outcome.confidence).map_err(|e| e.to_string())?;
         write_atomic(&confidence_path(cache, pair, method), &signals)?;
         let result = outcome.result;
         computed.push((method.clone(), result.p2p_12, result.p2p_21, result.seconds));

@@ -221,7 +221,8 @@ pub fn penalized_solve(
     while iterations < penalty.max_iterations && rr.sqrt() > penalty.tolerance * b_norm {
         let ap = apply(&p);
         let pap: f64 = (&p * &ap).sum();
-        if !(pap > 0.0) {
+        // Not positive (or NaN): the direction carries no curvature.
+        if pap.is_nan() || pap <= 0.0 {
             break;
         }
         let alpha = rr / pap;
@@ -252,6 +253,9 @@ pub fn fmap_single_oriented(
     penalized_solve(None, rhs.view(), penalty)
 }
 
+/// `(C_12, C_21)`.
+pub type FmapPair = (Array2<f64>, Array2<f64>);
+
 /// [`crate::fmap_update::fmap_bijective_pair`] with the orientation
 /// penalty: `(C_12, C_21)` (k2 x k1, k1 x k2), each minimizing its
 /// bijective energy plus the penalty (for `C_21` with the roles of the
@@ -268,7 +272,7 @@ pub fn fmap_bijective_pair_oriented(
     mass_2: &[f64],
     w: f64,
     penalty: &OrientationPenalty<'_>,
-) -> Result<((Array2<f64>, Array2<f64>), usize), EnergyError> {
+) -> Result<(FmapPair, usize), EnergyError> {
     crate::fmap_update::check_bijective_inputs(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w)?;
     let [(s_12, rhs_12), (s_21, rhs_21)] =
         crate::fmap_update::bijective_pair_systems(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w);

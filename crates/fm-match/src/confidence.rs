@@ -22,11 +22,11 @@
 //! [`assess`] computes them and the [`Confidence::warnings`] a user should
 //! read: a map that looks mirrored or collapsed.
 
-use fm_mesh::vertex_map::check_map;
-use fm_spectral::Shape;
 use crate::MatchError;
 use fm_mesh::geometry::{face_areas, face_normals};
+use fm_mesh::vertex_map::check_map;
 use fm_spectral::orientation::outward_sign;
+use fm_spectral::Shape;
 
 /// Below this orientation score a map is reported as mirrored.
 pub const MIRRORED_BELOW: f64 = 0.0;
@@ -121,11 +121,7 @@ pub fn assess(
             .filter(|(h, _)| **h)
             .map(|(_, a)| a)
             .sum();
-        Ok::<f64, MatchError>(if total > 0.0 {
-            covered / total
-        } else {
-            0.0
-        })
+        Ok::<f64, MatchError>(if total > 0.0 { covered / total } else { 0.0 })
     };
     let x_1 = shape_1.mesh().vertices();
     let mass_1 = shape_1.mass()?;

@@ -15,10 +15,10 @@
 //! descriptors drift). Distances are on the processed (unit-area) shapes,
 //! so they are scale-invariant.
 
-use fm_spectral::Shape;
 use crate::MatchError;
 use fm_mesh::geodesic::HeatOptions;
 use fm_spectral::orientation::{orientation_operators, outward_sign};
+use fm_spectral::Shape;
 use ndarray::{Array2, ArrayView2, Axis};
 
 /// Validated landmark pairs `(S1 vertex, S2 vertex)`, processed ids: no

@@ -25,9 +25,9 @@
 
 use crate::confidence::orientation_score;
 use crate::guidance::{descriptor_initial_maps, geodesic_distances, Guidance, LandmarkPairs};
-use fm_spectral::Shape;
 use crate::solver::{solve_guided, MatchResult};
 use crate::{MatchError, SolverConfig};
+use fm_spectral::Shape;
 
 /// The geodesic extremities of a shape: `m` vertices by farthest-point
 /// sampling with heat-method distances, starting from the vertex farthest
@@ -150,7 +150,10 @@ fn permutations(m: usize) -> Vec<Vec<usize>> {
         let Some(i) = (1..m).rev().find(|&i| current[i - 1] < current[i]) else {
             break;
         };
-        let j = (i..m).rev().find(|&j| current[j] > current[i - 1]).expect("exists");
+        let j = (i..m)
+            .rev()
+            .find(|&j| current[j] > current[i - 1])
+            .expect("exists");
         current.swap(i - 1, j);
         current[i..].reverse();
     }
@@ -245,7 +248,14 @@ pub fn score_landmark_hypotheses(
             config.orientation.max_descriptors,
         )?;
         let start = descriptor_initial_maps(&guidance, n1, n2)?;
-        let result = solve_guided(shape_1, shape_2, &start, &cheap, &guidance, &mut crate::NoProgress)?;
+        let result = solve_guided(
+            shape_1,
+            shape_2,
+            &start,
+            &cheap,
+            &guidance,
+            &mut crate::NoProgress,
+        )?;
         let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
         scored.push(ScoredHypothesis {
             name: format!("extremities #{i}"),
@@ -285,7 +295,14 @@ pub fn handedness(
     let run = |reversing: bool| -> Result<ScoredHypothesis, MatchError> {
         let mut cheap = cheap_config(config, k_max_cheap);
         cheap.orientation.reversing = reversing;
-        let result = solve_guided(shape_1, shape_2, start, &cheap, guidance, &mut crate::NoProgress)?;
+        let result = solve_guided(
+            shape_1,
+            shape_2,
+            start,
+            &cheap,
+            guidance,
+            &mut crate::NoProgress,
+        )?;
         let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
         Ok(ScoredHypothesis {
             name: if reversing { "reversing" } else { "preserving" }.into(),

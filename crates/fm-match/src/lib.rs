@@ -8,8 +8,9 @@
 //! - [`progress`]: the [`Progress`] trait (stages, iterations,
 //!   cancellation) through which a match reports and can be stopped;
 //! - [`config`]: the typed solver configuration, the named presets
-//!   (`zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`, `arap`, `nicp`,
-//!   `shells`) and TOML overrides;
+//!   (the paper's `zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`,
+//!   `arap`, `nicp`, `shells`; ours `rhm_oriented`, the default, and
+//!   `dirichlet_oriented`) and TOML overrides;
 //! - [`confidence`]: ground-truth-free signals of a map (orientation score,
 //!   collapse, coverage, round trip) and the warnings they raise;
 //! - [`guidance`]: what binds a refinement besides its start: landmark
@@ -43,7 +44,7 @@
 //!     source: MeshSource::Path("a.off".into()),
 //!     target: MeshSource::Path("b.off".into()),
 //!     init: InitMethod::landmarks(vec![(0, 0), (10, 12), (20, 25)]),
-//!     options: MatchOptions::default(), // the dirichlet preset, K = 200
+//!     options: MatchOptions::default(), // the rhm_oriented preset, K = 200
 //! };
 //! let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
 //! println!("vertex 0 of a.off -> vertex {} of b.off", outcome.src_to_tgt[0]);

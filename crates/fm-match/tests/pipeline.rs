@@ -207,7 +207,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
             tgt_to_src: None,
             derive: DeriveMissing::Spectral { k: 100 },
         },
-        // The defaults: dirichlet up to k = 60, K = 200.
+        // The defaults: the default preset (rhm_oriented) up to k = 60, K = 200.
         options: MatchOptions::default(),
     };
     let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
@@ -220,7 +220,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
     let warnings = outcome.warnings.join("\n");
     for needle in [
         "lowered from 200 to 66",
-        "schedule of preset dirichlet",
+        "schedule of preset rhm_oriented",
         "spectral derivation's k is lowered from 100",
     ] {
         assert!(warnings.contains(needle), "{needle} in {warnings}");

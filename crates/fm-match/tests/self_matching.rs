@@ -128,7 +128,9 @@ preset_tests!(
     rhm,
     arap,
     nicp,
-    shells
+    shells,
+    rhm_oriented,
+    dirichlet_oriented
 );
 
 /// `directions = target_to_source` refines p2p_21 alone: on ZoomOut, whose

@@ -30,7 +30,7 @@ pub fn hat_gradients(mesh: &TriMesh) -> Vec<[[f64; 3]; 3]> {
             let p = [v[f[0]], v[f[1]], v[f[2]]];
             let twice_normal = cross(sub(p[1], p[0]), sub(p[2], p[0]));
             let twice_area_sq = dot(twice_normal, twice_normal);
-            if !(twice_area_sq > 0.0) {
+            if twice_area_sq.is_nan() || twice_area_sq <= 0.0 {
                 return [[0.0; 3]; 3];
             }
             // n x e_k / (2 area) = (2 area n) x e_k / (2 area)^2.
@@ -150,7 +150,7 @@ pub fn signed_volume(mesh: &TriMesh) -> f64 {
 pub fn mean_field_length(mesh: &TriMesh, field: &[[f64; 3]]) -> f64 {
     let areas = crate::geometry::face_areas(mesh);
     let total: f64 = areas.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return 0.0;
     }
     field
@@ -204,8 +204,8 @@ mod tests {
         }
         // Hats sum to the constant function: their gradients sum to zero.
         for hats in hat_gradients(&mesh) {
-            for d in 0..3 {
-                assert!((hats[0][d] + hats[1][d] + hats[2][d]).abs() < 1e-12);
+            for ((a, b), c) in hats[0].iter().zip(&hats[1]).zip(&hats[2]) {
+                assert!((a + b + c).abs() < 1e-12);
             }
         }
     }

@@ -526,7 +526,9 @@ mod tests {
             };
             let lbfgs = p.solve_lbfgs(&tight).unwrap();
             let gap = (&lbfgs - &exact).iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            assert!(gap < 1e-8 * size, "k={k}: tight gap {gap}");
+            // (The orientation terms of `problem` worsen the conditioning:
+            // the gradient tolerance reaches C to ~1e-9 relative.)
+            assert!(gap < 1e-7 * size, "k={k}: tight gap {gap}");
         }
     }
 }

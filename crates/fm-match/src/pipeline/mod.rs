@@ -337,10 +337,16 @@ fn refine_start(
     let (shape_1, shape_2) = (&start.source, &start.target);
     progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));
     let t = Instant::now();
-    let (guidance, guided_start, guidance_info) =
-        guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
-    let initial = guided_start.unwrap_or_else(|| start.maps.clone());
-    let mut result = solve_guided(shape_1, shape_2, &initial, &config, &guidance, progress)?;
+    let guided = guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
+    let initial = guided.start.unwrap_or_else(|| start.maps.clone());
+    let mut result = solve_guided(
+        shape_1,
+        shape_2,
+        &initial,
+        &config,
+        &guided.guidance,
+        progress,
+    )?;
     // Building the guidance (geodesics, operators) counts as solving.
     result.seconds = t.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Solve, result.seconds);
@@ -349,6 +355,7 @@ fn refine_start(
     let confidence = assess(shape_1, shape_2, &result.p2p_12, &result.p2p_21)?;
     let mut warnings = start.warnings.clone();
     warnings.extend(lowered);
+    warnings.extend(guided.warning);
     warnings.extend(confidence.warnings.iter().cloned());
     Ok(MatchOutcome {
         source: Arc::clone(shape_1),
@@ -358,7 +365,7 @@ fn refine_start(
         src_to_tgt,
         tgt_to_src,
         initial,
-        guidance: guidance_info,
+        guidance: guided.info,
         confidence,
         init_kind: start.kind.clone(),
         init_info: start.info.clone(),

@@ -16,8 +16,11 @@ use fm_spectral::ShapeOptions;
 use std::path::{Path, PathBuf};
 
 /// The preset of a match when neither the caller nor a configuration file
-/// names one.
-pub const DEFAULT_PRESET: &str = "dirichlet";
+/// names one: `rhm_oriented`, the landmark-bound, orientation-aware RHM
+/// (issue 10; docs/results.md section 6: on FAUST_r with 5 landmarks mean
+/// accuracy 1.93 and no pair above 6, where the paper's `dirichlet` has 9
+/// mirrored pairs). Without landmarks it is the paper's `rhm`.
+pub const DEFAULT_PRESET: &str = "rhm_oriented";
 
 /// One of the two meshes of a match.
 #[derive(Debug, Clone)]

@@ -65,8 +65,9 @@ pub struct MatchArgs {
     pub src: PathBuf,
     /// Target mesh S2 (.off, .obj or .ply).
     pub tgt: PathBuf,
-    /// Solver preset: zoomout, bijective_zoomout, dirichlet, rhm, arap, nicp, shells
-    /// [default: dirichlet, or the config file's `preset`].
+    /// Solver preset: the paper's zoomout, bijective_zoomout, dirichlet, rhm, arap, nicp,
+    /// shells; ours rhm_oriented, dirichlet_oriented (landmark-bound, orientation-aware)
+    /// [default: rhm_oriented, or the config file's `preset`].
     #[arg(long)]
     pub preset: Option<String>,
     /// Initialization (see below for the default).
