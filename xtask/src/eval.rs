@@ -58,7 +58,8 @@ pub struct EvalArgs {
     #[arg(long)]
     pub pairs: Option<PathBuf>,
     /// Methods, comma-separated: init (the initial map itself) and solver
-    /// presets (the list comes from the energy registry).
+    /// presets (the list comes from the energy registry and the oriented
+    /// presets).
     #[arg(
         help = format!(
             "Methods, comma-separated: init (the initial map itself) and solver presets ({})",
@@ -66,7 +67,7 @@ pub struct EvalArgs {
         ),
         long,
         value_delimiter = ',',
-        default_value = "init,zoomout,bijective_zoomout,dirichlet,rhm"
+        default_value = "init,zoomout,bijective_zoomout,dirichlet,rhm,rhm_oriented,dirichlet_oriented"
     )]
     pub methods: Vec<String>,
     /// Initialization: landmarks (5 farthest-point GT landmarks), wks, or
@@ -223,6 +224,12 @@ fn cache_dir(out: &Path, args: &EvalArgs) -> PathBuf {
 
 fn row_path(cache: &Path, pair: &PairSpec, method: &str) -> PathBuf {
     cache.join(pair.id()).join(format!("{method}.json"))
+}
+
+fn confidence_path(cache: &Path, pair: &PairSpec, method: &str) -> PathBuf {
+    cache
+        .join(pair.id())
+        .join(format!("{method}.confidence.json"))
 }
 
 fn read_row(path: &Path) -> Option<ResultRow> {
@@ -429,6 +436,11 @@ fn run_pair(
             .iter()
             .filter(|w| !start.warnings.contains(w))
             .for_each(say);
+        // The ground-truth-free signals beside the row (docs/results.md's
+        // confidence table reads them).
+        let signals =
+            serde_json::to_string_pretty(&outcome.confidence).map_err(|e| e.to_string())?;
+        write_atomic(&confidence_path(cache, pair, method), &signals)?;
         let result = outcome.result;
         computed.push((method.clone(), result.p2p_12, result.p2p_21, result.seconds));
     }

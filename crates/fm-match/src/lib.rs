@@ -8,8 +8,18 @@
 //! - [`progress`]: the [`Progress`] trait (stages, iterations,
 //!   cancellation) through which a match reports and can be stopped;
 //! - [`config`]: the typed solver configuration, the named presets
-//!   (`zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`, `arap`, `nicp`,
-//!   `shells`) and TOML overrides;
+//!   (the paper's `zoomout`, `bijective_zoomout`, `dirichlet`, `rhm`,
+//!   `arap`, `nicp`, `shells`; ours `rhm_oriented`, the default, and
+//!   `dirichlet_oriented`) and TOML overrides;
+//! - [`confidence`]: ground-truth-free signals of a map (orientation score,
+//!   collapse, coverage, round trip) and the warnings they raise;
+//! - [`guidance`]: what binds a refinement besides its start: landmark
+//!   pairs pinned in both maps, geodesic distances to them as descriptors,
+//!   orientation operators for the orientation penalty, and the
+//!   `[orientation]` / `[landmarks]` configuration tables;
+//! - [`hypotheses`]: candidate starts refined cheaply and scored without
+//!   ground truth (landmark-free matching from geodesic extremities, the
+//!   handedness check of landmarks);
 //! - [`init`]: initial maps (landmarks, WKS descriptors, a given map, the
 //!   blurred ground truth for evaluation);
 //! - [`lbfgs`]: L-BFGS with L-BFGS-B's steps and stopping rules (the
@@ -34,16 +44,19 @@
 //!     source: MeshSource::Path("a.off".into()),
 //!     target: MeshSource::Path("b.off".into()),
 //!     init: InitMethod::landmarks(vec![(0, 0), (10, 12), (20, 25)]),
-//!     options: MatchOptions::default(), // the dirichlet preset, K = 200
+//!     options: MatchOptions::default(), // the rhm_oriented preset, K = 200
 //! };
 //! let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
 //! println!("vertex 0 of a.off -> vertex {} of b.off", outcome.src_to_tgt[0]);
 //! outcome.write_to(std::path::Path::new("out")).unwrap();
 //! ```
 
+pub mod confidence;
 pub mod config;
 mod embedding;
 mod error;
+pub mod guidance;
+pub mod hypotheses;
 pub mod init;
 pub mod lbfgs;
 pub mod pipeline;
@@ -53,7 +66,8 @@ pub mod solver;
 pub use config::{preset_names, Directions, SolverConfig};
 pub use error::MatchError;
 pub use fm_spectral::{Shape, ShapeOptions};
+pub use guidance::{Guidance, LandmarkPairs};
 pub use init::{InitialMaps, LandmarkInitOptions};
 pub use pipeline::{InitMethod, MatchOptions, MatchOutcome, MatchRequest, Matcher, MeshSource};
 pub use progress::{NoProgress, Progress, Stage};
-pub use solver::{solve, IterationRecord, MatchResult};
+pub use solver::{solve, solve_guided, IterationRecord, MatchResult};

@@ -18,8 +18,12 @@ use crate::config::{Directions, FmapConfig, FmapUpdateKind, SolverConfig};
 use crate::embedding::{
     block_energies, coefficient_blocks, euclidean_gram, reduced_embeddings, stacked_block_energies,
 };
+use crate::guidance::Guidance;
 use crate::progress::Progress;
 use crate::{InitialMaps, MatchError};
+use fm_energies::fmap_orientation::{
+    fmap_bijective_pair_oriented, fmap_single_oriented, OrientationPenalty,
+};
 use fm_energies::fmap_update::{fmap_bijective_pair, fmap_single, try_orthogonalize};
 use fm_energies::smooth::{make_energy, SmoothInput, SmoothnessEnergy};
 use fm_energies::spectral::{
@@ -98,14 +102,27 @@ fn both<A: Send, B: Send>(
 /// bijective update computes both directions at once (shared products).
 /// `one_way` ([`Directions::TargetToSource`], single update only): `C_12`
 /// alone, and `C_21 = C_12^T`.
+/// With an orientation `penalty`, [`update_fmaps_oriented`].
 fn update_fmaps(
     fmap: &FmapConfig,
     one_way: bool,
     parallel: bool,
+    penalty: Option<&OrientationPenalty<'_>>,
     (p2p_12, p2p_21): (&[usize], &[usize]),
     (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
     (mass_1, mass_2): (&[f64], &[f64]),
 ) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    if let Some(penalty) = penalty {
+        return update_fmaps_oriented(
+            fmap,
+            one_way,
+            parallel,
+            penalty,
+            (p2p_12, p2p_21),
+            (phi_1, phi_2),
+            (mass_1, mass_2),
+        );
+    }
     if one_way {
         let c_12 = fmap_single(p2p_21, phi_1, phi_2, mass_2)?;
         let c_12 = if fmap.orthogonalize {
@@ -147,12 +164,65 @@ fn update_fmaps(
     }
 }
 
+/// [`update_fmaps`] with the orientation penalty (`C_21` with the
+/// operators' roles swapped).
+fn update_fmaps_oriented(
+    fmap: &FmapConfig,
+    one_way: bool,
+    parallel: bool,
+    penalty: &OrientationPenalty<'_>,
+    (p2p_12, p2p_21): (&[usize], &[usize]),
+    (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
+) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    let orthogonal = |c: Array2<f64>| -> Result<Array2<f64>, MatchError> {
+        Ok(if fmap.orthogonalize {
+            try_orthogonalize(c.view())?
+        } else {
+            c
+        })
+    };
+    if one_way {
+        let c_12 = orthogonal(fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, penalty)?.0)?;
+        let c_21 = c_12.t().to_owned();
+        return Ok((c_12, c_21));
+    }
+    let (c_12, c_21) = match fmap.update {
+        FmapUpdateKind::Single => {
+            let swapped = penalty.swapped();
+            let (c_12, c_21) = both(
+                parallel,
+                || fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, penalty),
+                || fmap_single_oriented(p2p_12, phi_2, phi_1, mass_1, &swapped),
+            );
+            (c_12?.0, c_21?.0)
+        }
+        FmapUpdateKind::Bijective => {
+            fmap_bijective_pair_oriented(
+                p2p_21,
+                p2p_12,
+                phi_1,
+                phi_2,
+                mass_1,
+                mass_2,
+                fmap.bijective_w(),
+                penalty,
+            )?
+            .0
+        }
+    };
+    Ok((orthogonal(c_12)?, orthogonal(c_21)?))
+}
+
 /// One direction's view of the two shapes, written as the update of
 /// `p2p_21`: "2" is the domain of the map being updated (its rows query),
 /// "1" the shape it points into (searched), as in
 /// `fm_energies::spectral::spectral_blocks_21`. The update of `p2p_12`
 /// takes S1 as "2" and S2 as "1" (see `solve`).
 struct Side<'a> {
+    /// The guidance's descriptors of the image and the domain (n_1 x p,
+    /// n_2 x p), when the configuration weighs them.
+    descriptors: Option<(ArrayView2<'a, f64>, ArrayView2<'a, f64>)>,
     /// Basis of the domain, n_2 x k.
     phi_2: ArrayView2<'a, f64>,
     /// Basis of the image, n_1 x k.
@@ -184,6 +254,14 @@ fn primal_blocks(
             sm.couple_weight,
             sm.normalize_terms,
             gamma,
+        )?);
+    }
+    if let Some((d_1, d_2)) = side.descriptors {
+        primal.push(crate::guidance::descriptor_block(
+            d_1,
+            d_2,
+            side.mass_2,
+            config.landmarks.weight,
         )?);
     }
     Ok(primal)
@@ -301,6 +379,33 @@ pub fn solve(
     config: &SolverConfig,
     progress: &mut dyn Progress,
 ) -> Result<MatchResult, MatchError> {
+    solve_guided(
+        shape_1,
+        shape_2,
+        init,
+        config,
+        &Guidance::default(),
+        progress,
+    )
+}
+
+/// [`solve`] with a [`Guidance`]: as the configuration's `[orientation]`
+/// and `[landmarks]` tables say, the functional-map updates carry the
+/// orientation penalty of the guidance's operators, the pointwise updates
+/// the block of its descriptors, and its landmark pairs are pinned in both
+/// maps after every pointwise update (so the output maps send each landmark
+/// exactly to its partner). Parts the configuration does not use are
+/// ignored; with an empty guidance this is [`solve`].
+///
+/// Errors: as [`solve`], and guidance whose sizes do not fit the shapes.
+pub fn solve_guided(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    init: &InitialMaps,
+    config: &SolverConfig,
+    guidance: &Guidance,
+    progress: &mut dyn Progress,
+) -> Result<MatchResult, MatchError> {
     let start = Instant::now();
     config.validate()?;
     let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
@@ -352,8 +457,30 @@ pub fn solve(
 
     let (x_1, x_2) = (shape_1.points(), shape_2.points());
     let (mass_1, mass_2) = (&laplacian_1.mass[..], &laplacian_2.mass[..]);
+    guidance.check(n1, n2)?;
+    let landmarks = guidance.landmarks.as_ref().filter(|_| config.landmarks.pin);
+    let descriptors = guidance
+        .descriptors
+        .as_ref()
+        .filter(|_| config.landmarks.weight > 0.0);
+    let penalty = guidance
+        .orientation
+        .as_ref()
+        .filter(|ops| config.orientation.is_on() && !ops.is_empty())
+        .map(|ops| OrientationPenalty {
+            ops_1: &ops.ops_1,
+            ops_2: &ops.ops_2,
+            weight: config.orientation.weight,
+            reversing: config.orientation.reversing,
+            max_iterations: config.orientation.cg_iterations,
+            tolerance: 1e-6,
+        });
+    let penalty_weights = config.orientation.weight_schedule(ks.len());
     let mut p2p_12 = init.p2p_12.clone();
     let mut p2p_21 = init.p2p_21.clone();
+    if let Some(l) = landmarks {
+        l.pin(&mut p2p_12, &mut p2p_21);
+    }
     let mut c_12 = Array2::<f64>::zeros((0, 0));
     let mut c_21 = Array2::<f64>::zeros((0, 0));
     let mut y_12: Option<Array2<f64>> = None;
@@ -373,10 +500,15 @@ pub fn solve(
             let t = Instant::now();
             let mut record_energies = Vec::new();
 
+            let penalty_t = penalty.map(|p| OrientationPenalty {
+                weight: penalty_weights[outer],
+                ..p
+            });
             (c_12, c_21) = update_fmaps(
                 &config.fmap,
                 one_way,
                 parallel,
+                penalty_t.as_ref().filter(|p| p.weight > 0.0),
                 (&p2p_12, &p2p_21),
                 (phi_1, phi_2),
                 (mass_1, mass_2),
@@ -417,6 +549,7 @@ pub fn solve(
 
             // p2p_21: domain S2, as written; p2p_12: domain S1, roles swapped.
             let side_12 = Side {
+                descriptors: descriptors.map(|(d_1, d_2)| (d_2.view(), d_1.view())),
                 phi_2: phi_1,
                 phi_1: phi_2,
                 evals_2: evals_1,
@@ -426,6 +559,7 @@ pub fn solve(
                 gram_2: gram_1.view(),
             };
             let side_21 = Side {
+                descriptors: descriptors.map(|(d_1, d_2)| (d_1.view(), d_2.view())),
                 phi_2,
                 phi_1,
                 evals_2,
@@ -488,6 +622,9 @@ pub fn solve(
             };
             let (new_21, energies_21) = res_21?;
             p2p_21 = new_21;
+            if let Some(l) = landmarks {
+                l.pin(&mut p2p_12, &mut p2p_21);
+            }
             for (energies, suffix) in [(energies_12, "12"), (energies_21, "21")] {
                 record_energies.extend(
                     energies

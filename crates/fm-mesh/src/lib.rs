@@ -17,6 +17,8 @@
 //!   noise, non-manifold fins, slivers, unwelded seams, debris, extreme
 //!   coordinates) with their correspondence to the clean vertices, for tests;
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
+//! - [`gradient`]: per-face gradients of vertex functions, their rotation
+//!   in the tangent plane, the orientation operator's weak form, signed volume;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
 //! - [`intrinsic_mesh`]: a triangulation known by its edge lengths, the one
 //!   type the intrinsic Laplacian and the heat method compute on;
@@ -37,6 +39,7 @@ pub mod damage;
 mod error;
 pub mod geodesic;
 pub mod geometry;
+pub mod gradient;
 pub mod intrinsic_mesh;
 pub mod io;
 pub mod laplacian;

@@ -9,6 +9,8 @@
 //! - [`knn`]: exact nearest neighbours for a run-time dimension, and 3-D;
 //! - [`projection`]: projecting points onto a mesh's triangles;
 //! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized;
+//! - [`orientation`]: the orientation operators `g -> <n x grad f, grad g>`
+//!   of descriptors in a basis, and the commutator energy of a map with them.
 //! - [`shape`]: [`Shape`], the one shape type of matching and evaluation: a
 //!   preprocessed mesh with its original <-> processed ids and every
 //!   quantity (Laplacian, basis grown on request, cotan stiffness, areas,
@@ -21,6 +23,7 @@ pub mod eigen;
 mod error;
 pub mod knn;
 pub mod maps;
+pub mod orientation;
 pub mod projection;
 pub mod shape;
 pub use error::SpectralError;

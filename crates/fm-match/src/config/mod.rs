@@ -17,6 +17,7 @@
 //! (`[smooth.rhm] bij_weight = 1e4`; see `fm_energies::smooth::SmoothParams`
 //! for its keys, including the flat ones of earlier files).
 
+use crate::guidance::{LandmarkConfig, OrientationConfig};
 use crate::MatchError;
 use fm_energies::smooth::{registry, SmoothParams};
 use fm_energies::spectral::SpectralTerms;
@@ -28,14 +29,46 @@ mod toml_file;
 /// (`fm_energies::smooth::ENERGIES`) adds the smooth preset of its name.
 const SPECTRAL_PRESETS: [&str; 2] = ["zoomout", "bijective_zoomout"];
 
-/// The preset names accepted by [`SolverConfig::preset`], in the order of
-/// docs/algorithm.md: `zoomout`, `bijective_zoomout`, then one per registered
-/// smoothness energy (`dirichlet`, `rhm`, `arap`, `nicp`, `shells`).
+/// Our landmark-bound, orientation-aware presets (issue 10,
+/// docs/algorithm.md), each with the paper's smooth preset it builds on.
+const ORIENTED_PRESETS: [(&str, &str); 2] =
+    [("rhm_oriented", "rhm"), ("dirichlet_oriented", "dirichlet")];
+
+/// The preset names accepted by [`SolverConfig::preset`]: the paper's first,
+/// in the order of docs/algorithm.md (`zoomout`, `bijective_zoomout`, then
+/// one per registered smoothness energy: `dirichlet`, `rhm`, `arap`, `nicp`,
+/// `shells`), then ours (`rhm_oriented`, `dirichlet_oriented`).
 pub fn preset_names() -> Vec<&'static str> {
     SPECTRAL_PRESETS
         .into_iter()
         .chain(registry::names())
+        .chain(ORIENTED_PRESETS.iter().map(|(name, _)| *name))
         .collect()
+}
+
+/// A smooth preset made landmark-bound and orientation-aware (the
+/// `*_oriented` presets): with landmarks, the start is the nearest
+/// geodesic-distance vector ([`crate::guidance::descriptor_initial_maps`])
+/// instead of the paper's 5 x 5 fit, the landmark pairs are pinned in both
+/// maps, and every functional-map update carries the orientation penalty
+/// of the landmarks' distance fields, from weight 1 at the first k down to
+/// 0.01 at the last (geometrically): strong while the map is coarse and a
+/// mirror image is still reachable, nearly off once the map is fine, so it
+/// does not fight the smoothness energy. Without landmarks these presets
+/// are their paper preset.
+fn oriented(mut config: SolverConfig, name: &str) -> SolverConfig {
+    config.preset = name.to_string();
+    config.orientation = OrientationConfig {
+        weight: 1.0,
+        final_weight: Some(0.01),
+        ..OrientationConfig::default()
+    };
+    config.landmarks = LandmarkConfig {
+        pin: true,
+        weight: 0.0,
+        geodesic_start: true,
+    };
+    config
 }
 
 /// The preset names for a help text: `"zoomout, bijective_zoomout, ..., shells"`.
@@ -179,6 +212,14 @@ pub struct SolverConfig {
     pub smooth: Option<SmoothParams>,
     /// Nearest-neighbour options.
     pub knn: KnnConfig,
+    /// The orientation penalty of the functional-map updates (off unless
+    /// `weight > 0` and the guidance has operators).
+    #[serde(default)]
+    pub orientation: OrientationConfig,
+    /// How landmark pairs bind the refinement (off unless set and the
+    /// guidance has landmarks).
+    #[serde(default)]
+    pub landmarks: LandmarkConfig,
 }
 
 fn spectral_terms(
@@ -228,6 +269,8 @@ impl SolverConfig {
             smooth: None,
             precise_final: false,
             knn: KnnConfig::default(),
+            orientation: OrientationConfig::default(),
+            landmarks: LandmarkConfig::default(),
         };
         let bijective_fmap = FmapConfig {
             update: FmapUpdateKind::Bijective,
@@ -252,6 +295,8 @@ impl SolverConfig {
             smooth: Some(smooth),
             precise_final: false,
             knn: KnnConfig::default(),
+            orientation: OrientationConfig::default(),
+            landmarks: LandmarkConfig::default(),
         };
         let config = match name {
             // docs/algorithm.md's `zoomout` row (the reference's Discrete-Optimization
@@ -273,6 +318,13 @@ impl SolverConfig {
                 spectral_terms(1.0, 1.0, 1.0, false, 1.0),
                 bijective_fmap.clone(),
             ),
+            other if ORIENTED_PRESETS.iter().any(|(name, _)| *name == other) => {
+                let (_, base) = ORIENTED_PRESETS
+                    .iter()
+                    .find(|(name, _)| *name == other)
+                    .expect("just found");
+                oriented(SolverConfig::preset(base)?, other)
+            }
             other => match registry::find(other) {
                 // Each energy's preset: its reference weights, and the
                 // orthogonal coupling the reference pairs it with.
@@ -363,6 +415,12 @@ impl SolverConfig {
             ("spectral.descriptor", s.descriptor),
             ("spectral.global_reweight", s.global_reweight),
             ("fmap.bij_weight", self.fmap.bij_weight),
+            ("orientation.weight", self.orientation.weight),
+            (
+                "orientation.final_weight",
+                self.orientation.final_weight.unwrap_or(0.0),
+            ),
+            ("landmarks.weight", self.landmarks.weight),
         ] {
             if !(w.is_finite() && w >= 0.0) {
                 return bad(format!("{name} = {w}: weights must be finite and >= 0"));
@@ -383,6 +441,20 @@ impl SolverConfig {
                  use descriptors for the initialization instead"
                     .into(),
             );
+        }
+        if self.orientation.is_on()
+            && (self.orientation.k == 0
+                || self.orientation.max_descriptors == 0
+                || self.orientation.cg_iterations == 0)
+        {
+            return bad(format!(
+                "orientation.weight = {} needs orientation.k, orientation.max_descriptors and \
+                 orientation.cg_iterations >= 1 (got {}, {}, {})",
+                self.orientation.weight,
+                self.orientation.k,
+                self.orientation.max_descriptors,
+                self.orientation.cg_iterations
+            ));
         }
         if self.directions == Directions::TargetToSource {
             let coupled = [

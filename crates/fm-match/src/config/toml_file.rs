@@ -137,6 +137,7 @@ fn to_table(config: &SolverConfig) -> Result<toml::Table, MatchError> {
 fn key_template(extra: Option<&SmoothParams>) -> Result<toml::Table, MatchError> {
     let mut full = SolverConfig::preset("dirichlet")?;
     full.k_max = Some(full.k_init);
+    full.orientation.final_weight = Some(0.0);
     let mut table = to_table(&full)?;
     table.insert("preset".into(), toml::Value::String(String::new()));
     let smooth = SmoothParams::key_template(extra)

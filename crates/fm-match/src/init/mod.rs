@@ -76,6 +76,15 @@ pub struct FitOptions {
     pub w_lap: f64,
     /// Weight of descriptor-operator commutativity.
     pub w_dcomm: f64,
+    /// Weight of orientation-operator commutativity (Ren et al. 2018; pyFM's
+    /// `w_orient`): `w_orient/2 sum_d ||C O1_d - s O2_d C||^2` with the
+    /// orientation operators of the descriptors
+    /// (`fm_spectral::orientation`); 0 (the paper's init) is off.
+    #[serde(default)]
+    pub w_orient: f64,
+    /// `s = -1`: fit an orientation-reversing map (pyFM's `orient_reversing`).
+    #[serde(default)]
+    pub orient_reversing: bool,
     /// How the energy is minimized.
     pub solver: FitSolver,
 }
@@ -130,6 +139,8 @@ impl Default for LandmarkInitOptions {
                 w_descr: 1.0,
                 w_lap: 1e-2,
                 w_dcomm: 1e-1,
+                w_orient: 0.0,
+                orient_reversing: false,
                 solver: FitSolver::default(),
             },
             min_landmarks: 3,

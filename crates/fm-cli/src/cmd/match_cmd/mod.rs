@@ -67,10 +67,12 @@ pub struct MatchArgs {
     pub src: PathBuf,
     /// Target mesh S2 (.off, .obj or .ply).
     pub tgt: PathBuf,
-    /// Solver preset (the list comes from the energy registry).
+    /// Solver preset (the list comes from the energy registry and the
+    /// oriented presets).
     #[arg(long, help = format!(
-        "Solver preset: {} [default: dirichlet, or the config file's `preset`]",
-        fm_match::config::preset_help()
+        "Solver preset: {} [default: {}, or the config file's `preset`]",
+        fm_match::config::preset_help(),
+        fm_match::pipeline::DEFAULT_PRESET
     ))]
     pub preset: Option<String>,
     /// Initialization (see below for the default).
