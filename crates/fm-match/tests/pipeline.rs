@@ -252,7 +252,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
     let warnings = outcome.warnings.join("\n");
     for needle in [
         format!("lowered from 200 to {n}"),
-        "schedule of preset dirichlet".to_string(),
+        "schedule of preset rhm_oriented".to_string(),
         "spectral derivation's k is lowered from 100".to_string(),
     ] {
         assert!(warnings.contains(&needle), "{needle} in {warnings}");
