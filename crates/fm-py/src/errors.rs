@@ -10,7 +10,7 @@
 //!   Laplacians or configuration keys;
 //! - `RuntimeError` for numerical failures (a factorization or the
 //!   eigensolver breaking down) and for a panic, which would be a bug;
-//! - `KeyboardInterrupt` when Ctrl-C cancelled a match (re-raised by
+//! - `KeyboardInterrupt` when Ctrl-C cancelled a match (raised by
 //!   `matching`, which holds the interpreter's own exception).
 //!
 //! The message is always the library's, which names the file, line,
@@ -53,8 +53,9 @@ pub fn spectral_error(e: SpectralError) -> PyErr {
     }
 }
 
-/// A match error; [`MatchError::Cancelled`] is handled by the caller (it
-/// has the `KeyboardInterrupt` to re-raise), here it is a `RuntimeError`.
+/// A match error. [`MatchError::Cancelled`] does not reach here from
+/// `fmkit.match` (which raises the interpreter's `KeyboardInterrupt`
+/// instead); should it, it is a `RuntimeError`.
 pub fn match_error(e: MatchError) -> PyErr {
     match e {
         MatchError::Mesh(m) => mesh_error(m),
@@ -108,17 +109,18 @@ pub fn viz_error(e: VizError) -> PyErr {
 /// Run `f`, turning a panic into a `RuntimeError` (a bug of the library:
 /// the interpreter must survive it, and `except Exception` catch it).
 pub fn no_panic<T>(f: impl FnOnce() -> Result<T, PyErr>) -> Result<T, PyErr> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(result) => result,
-        Err(payload) => {
-            let what = payload
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| payload.downcast_ref::<&str>().copied())
-                .unwrap_or("unknown panic");
-            Err(PyRuntimeError::new_err(format!(
-                "internal error in fmkit (a bug, please report it with the inputs): {what}"
-            )))
-        }
-    }
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .unwrap_or_else(|payload| Err(panic_error(payload.as_ref())))
+}
+
+/// The `RuntimeError` of a caught panic.
+pub fn panic_error(payload: &(dyn std::any::Any + Send)) -> PyErr {
+    let what = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or("unknown panic");
+    PyRuntimeError::new_err(format!(
+        "internal error in fmkit (a bug, please report it with the inputs): {what}"
+    ))
 }

@@ -3,7 +3,7 @@
 //! released and Ctrl-C polled between stages and iterations.
 
 use crate::arrays;
-use crate::errors::{match_error, no_panic};
+use crate::errors::match_error;
 use crate::mesh::mesh_source;
 use fm_match::init::DeriveMissing;
 use fm_match::pipeline::{resolve_config, resolve_config_toml};
@@ -15,26 +15,65 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Mutex};
+use std::time::{Duration, Instant};
 
-/// A [`Progress`] that asks the interpreter, between stages and iterations,
-/// whether a signal arrived (Ctrl-C): `Python::check_signals` under a short
-/// re-acquire of the GIL runs the Python handler, whose exception (usually
-/// `KeyboardInterrupt`) is kept to be raised once the match has stopped.
-#[derive(Default)]
-struct Interruptible {
-    raised: Mutex<Option<PyErr>>,
+/// What a running match asks between stages and iterations: whether the
+/// thread watching the interpreter saw Ctrl-C.
+struct CancelFlag<'a>(&'a AtomicBool);
+
+impl Progress for CancelFlag<'_> {
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
 }
 
-impl Progress for Interruptible {
-    fn cancelled(&self) -> bool {
-        let mut raised = self.raised.lock().unwrap_or_else(|e| e.into_inner());
-        if raised.is_none() {
-            *raised = Python::attach(|py| py.check_signals()).err();
+/// Run `job` on a worker thread with the GIL released, while the calling
+/// thread watches for signals: every 50 ms it takes the GIL for a moment
+/// and calls `Python::check_signals` (which runs Python's own handlers, so
+/// on the main thread Ctrl-C raises there). A raised exception sets the
+/// flag the job's `Progress` reads; the job stops at its next check and
+/// the exception (usually `KeyboardInterrupt`) is returned. The watching
+/// thread is the caller's, so this works whatever pool the job runs in.
+/// A panic of the job becomes a `RuntimeError`.
+fn run_interruptible<T: Send>(
+    py: Python<'_>,
+    job: impl FnOnce(&mut dyn Progress) -> T + Send,
+) -> PyResult<Result<T, PyErr>> {
+    let cancel = AtomicBool::new(false);
+    let (done_tx, done_rx) = mpsc::channel::<()>();
+    // Shared with the GIL-free wait below, which must be `Send`.
+    let done_rx = Mutex::new(done_rx);
+    let mut raised: Option<PyErr> = None;
+    let joined = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let out = job(&mut CancelFlag(&cancel));
+            let _ = done_tx.send(());
+            out
+        });
+        loop {
+            let waited = py.detach(|| {
+                let done = done_rx.lock().unwrap_or_else(|e| e.into_inner());
+                done.recv_timeout(Duration::from_millis(50))
+            });
+            if !matches!(waited, Err(mpsc::RecvTimeoutError::Timeout)) {
+                break;
+            }
+            if raised.is_none() {
+                if let Err(e) = py.check_signals() {
+                    raised = Some(e);
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
         }
-        raised.is_some()
-    }
+        py.detach(|| worker.join())
+    });
+    let out = joined.map_err(|payload| crate::errors::panic_error(payload.as_ref()))?;
+    Ok(match raised {
+        Some(e) => Err(e),
+        None => Ok(out),
+    })
 }
 
 /// The library's Laplacian kind from its name.
@@ -182,18 +221,12 @@ pub fn match_meshes(
         init,
         options,
     };
-    let mut progress = Interruptible::default();
-    let result = no_panic(|| Ok(py.detach(|| Matcher::run(&request, &mut progress))))?;
-    let mut outcome = match result {
-        Ok(outcome) => outcome,
-        Err(MatchError::Cancelled) => {
-            let raised = progress
-                .raised
-                .into_inner()
-                .unwrap_or_else(|e| e.into_inner());
-            return Err(raised.unwrap_or_else(|| match_error(MatchError::Cancelled)));
-        }
-        Err(e) => return Err(match_error(e)),
+    let run = run_interruptible(py, |progress| Matcher::run(&request, progress))?;
+    let mut outcome = match run {
+        // Ctrl-C: the interpreter's exception, whether or not the match
+        // reached a check before it ended.
+        Err(interrupt) => return Err(interrupt),
+        Ok(result) => result.map_err(match_error)?,
     };
     outcome.timings.load = load;
     MatchResult::new(py, outcome)
