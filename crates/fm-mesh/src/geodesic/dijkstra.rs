@@ -52,14 +52,14 @@ pub fn dijkstra_pairs(mesh: &TriMesh, pairs: &[(usize, usize)]) -> Result<Vec<f6
 /// vertex `v` are `neighbors[offsets[v]..offsets[v + 1]]`, with the lengths
 /// of the edges to them alongside. Each edge shared by several faces appears
 /// once per direction.
-struct EdgeGraph {
-    offsets: Vec<usize>,
-    neighbors: Vec<usize>,
-    lengths: Vec<f64>,
+pub(super) struct EdgeGraph {
+    pub(super) offsets: Vec<usize>,
+    pub(super) neighbors: Vec<usize>,
+    pub(super) lengths: Vec<f64>,
 }
 
 impl EdgeGraph {
-    fn new(mesh: &TriMesh) -> Self {
+    pub(super) fn new(mesh: &TriMesh) -> Self {
         let n = mesh.n_vertices();
         let mut directed: Vec<(usize, usize)> = Vec::with_capacity(6 * mesh.n_faces());
         for f in mesh.faces() {
@@ -98,9 +98,9 @@ impl EdgeGraph {
 
 /// A heap entry: tentative distance of a vertex (min-heap by distance).
 #[derive(Clone, Copy, PartialEq)]
-struct Entry {
-    dist: f64,
-    vertex: usize,
+pub(super) struct Entry {
+    pub(super) dist: f64,
+    pub(super) vertex: usize,
 }
 
 impl Eq for Entry {}

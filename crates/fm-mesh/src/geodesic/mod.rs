@@ -9,6 +9,9 @@
 //! - [`dijkstra`] / [`dijkstra_pairs`]: shortest paths along the edges,
 //!   with Euclidean edge lengths. Always `>=` the geodesic distance (a few %
 //!   longer on typical meshes), exact along straight edge chains.
+//! - [`farthest_point_sampling`] and [`distances_within`] (same edge-graph
+//!   distances): well-spread samples with their cells, and radius-bounded
+//!   local distances, for the reduced problems of large meshes.
 //!
 //! Conventions shared by both: distances are in the units of the vertex
 //! coordinates; a vertex that cannot be reached from any source (another
@@ -18,9 +21,11 @@
 mod block_cholesky;
 mod dijkstra;
 mod heat;
+mod sampling;
 
 pub use dijkstra::{dijkstra, dijkstra_pairs};
 pub use heat::{HeatGeodesics, HeatOptions};
+pub use sampling::{distances_within, farthest_point_sampling, FarthestPoints};
 
 use crate::MeshError;
 
