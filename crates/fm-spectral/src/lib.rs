@@ -8,6 +8,9 @@
 //!   and vertex-to-point);
 //! - [`knn`]: exact nearest neighbours for a run-time dimension, and 3-D;
 //! - [`projection`]: projecting points onto a mesh's triangles;
+//! - [`reduced`]: the reduced problem of a large mesh (samples, local
+//!   functions, the reduced Laplacian and basis) and the dense map lifted
+//!   from a reduced one;
 //! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized.
 
 pub mod basis;
@@ -17,4 +20,5 @@ mod error;
 pub mod knn;
 pub mod maps;
 pub mod projection;
+pub mod reduced;
 pub use error::SpectralError;

@@ -3,6 +3,9 @@
 //!
 //! - [`eigen_basis`]: shift-invert thick-restart block Lanczos on a sparse
 //!   Cholesky factorization of `W - shift A` (the solver for real meshes);
+//! - [`eigen_basis_mass_matrix`]: the same solver for a sparse,
+//!   non-diagonal mass matrix M (the consistent mass of a reduced problem,
+//!   `crate::reduced`), returning M-orthonormal vectors;
 //! - [`dense_eigen`]: the dense reference for small meshes and tests.
 //!
 //! Both return a [`Basis`] with ascending eigenvalues and A-orthonormal
@@ -24,11 +27,13 @@
 //! converged so that none below the K-th is missing.
 
 mod dense;
+mod generalized;
 mod lanczos;
 mod random;
 mod shift_invert;
 
 pub use dense::{dense_eigen, DENSE_MAX_VERTICES};
+pub use generalized::eigen_basis_mass_matrix;
 
 use crate::basis::Basis;
 use crate::SpectralError;
@@ -157,7 +162,7 @@ pub fn eigen_basis(
 /// FAUST with K = 200: 2 nev converges in fewer restarts but costs more,
 /// as reorthogonalization grows with the square of the basis), at least 4
 /// blocks beyond `nev`, in whole blocks.
-fn lanczos_basis_size(nev: usize, b: usize) -> usize {
+pub(crate) fn lanczos_basis_size(nev: usize, b: usize) -> usize {
     (nev + nev.div_ceil(2)).max(nev + 4 * b).div_ceil(b) * b
 }
 
@@ -165,7 +170,7 @@ fn lanczos_basis_size(nev: usize, b: usize) -> usize {
 /// to `n` for Lanczos.
 pub const DENSE_FALLBACK_MAX_VERTICES: usize = 3000;
 
-fn check_options(opts: &EigenOptions) -> Result<(), SpectralError> {
+pub(crate) fn check_options(opts: &EigenOptions) -> Result<(), SpectralError> {
     if !(opts.shift.is_finite() && opts.shift < 0.0) {
         return Err(SpectralError::Numerical(format!(
             "EigenOptions::shift is {}; it must be a finite negative number (the smallest \
