@@ -68,6 +68,10 @@ pub fn eigen_basis_mass_matrix(
         block_size: b,
         max_dim,
         tolerance: opts.tolerance,
+        // The residual a computed product with S^{-1} can show (see
+        // `robust.rs`): machine epsilon times its norm, estimated from
+        // above by twice a power iteration.
+        inverse_residual_floor: f64::EPSILON * 2.0 * operator.inverse_norm_estimate(),
         max_restarts: opts.max_restarts,
         seed: opts.seed,
     };
@@ -344,6 +348,27 @@ impl GeneralizedShiftInvert {
         self.shifted
             .solve_in_place_with_conj(Conj::No, out.as_mut());
         self.mass.mul_bt(out.as_mut());
+    }
+
+    /// About `||S^{-1}||` (the largest `lambda - shift`): 30 steps of the
+    /// power method from a fixed start (a lower estimate, within a few %
+    /// once the top eigenvalue dominates).
+    fn inverse_norm_estimate(&self) -> f64 {
+        let n = self.mass.fwd.len();
+        let mut x = faer::Mat::<f64>::from_fn(n, 1, |i, _| 1.0 + ((i * 7919) % 101) as f64 / 101.0);
+        let mut y = faer::Mat::<f64>::zeros(n, 1);
+        let mut estimate = 0.0;
+        for _ in 0..30 {
+            let norm = x.norm_l2();
+            if !(norm > 0.0 && norm.is_finite()) {
+                break;
+            }
+            x *= faer::Scale(1.0 / norm);
+            self.apply_inverse(x.as_ref(), y.as_mut());
+            estimate = y.norm_l2();
+            std::mem::swap(&mut x, &mut y);
+        }
+        estimate
     }
 
     /// `out = S^{-1} input = B^{-1} (W - shift M) B^{-T} input`, without a

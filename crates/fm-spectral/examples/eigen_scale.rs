@@ -1,0 +1,92 @@
+//! K eigenpairs of a mesh at scale: the exact shift-invert Lanczos of
+//! `fm_spectral::eigen` and the reduced basis of `fm_spectral::reduced`,
+//! with CPU seconds and peak memory, for docs/large_meshes.md.
+//!
+//! ```text
+//! RAYON_NUM_THREADS=1 cargo run --release -p fm-spectral --example eigen_scale -- MESH.off [K] [exact|reduced|both] [N_SAMPLES]
+//! ```
+
+use fm_mesh::io::read_mesh;
+use fm_mesh::preprocess::{preprocess, PreprocessOptions};
+use fm_mesh::{laplacian, LaplacianKind};
+use fm_spectral::eigen::{eigen_basis, EigenOptions};
+use fm_spectral::reduced::{ReducedOptions, ReducedSpace};
+use std::path::Path;
+
+/// User + system CPU seconds of this process (`/proc/self/stat`).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let tick = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (tick(11) + tick(12)) / 100.0
+}
+
+/// Peak resident memory in MB (`VmHWM`).
+fn peak_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .unwrap_or_default()
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let path = args
+        .first()
+        .ok_or("usage: eigen_scale MESH [K] [exact|reduced|both] [N_SAMPLES]")?;
+    let k: usize = args.get(1).map_or(Ok(200), |s| s.parse())?;
+    let which = args.get(2).map_or("both", String::as_str);
+    let n_samples: usize = args.get(3).map_or(Ok(3000), |s| s.parse())?;
+    let mesh = preprocess(&read_mesh(Path::new(path))?, &PreprocessOptions::default())?.mesh;
+    let lap = laplacian(&mesh, LaplacianKind::Cotan)?;
+    println!("{path}: {} vertices, K = {k}", mesh.n_vertices());
+    let mut exact = None;
+    if which != "reduced" {
+        let t = cpu_seconds();
+        let basis = eigen_basis(&lap, k, &EigenOptions::default())?;
+        println!(
+            "exact   basis: cpu {:7.2} s, peak {:6.0} MB",
+            cpu_seconds() - t,
+            peak_mb()
+        );
+        exact = Some(basis);
+    }
+    if which != "exact" {
+        let t = cpu_seconds();
+        let opts = ReducedOptions {
+            n_samples,
+            ..Default::default()
+        };
+        let space = ReducedSpace::new(&mesh, &lap, &opts)?;
+        let t_space = cpu_seconds() - t;
+        let basis = space.basis(k, &EigenOptions::default())?;
+        println!(
+            "reduced basis: cpu {:7.2} s (samples + local functions {t_space:.2} s), m = {}, peak {:6.0} MB",
+            cpu_seconds() - t,
+            space.n_samples(),
+            peak_mb()
+        );
+        if let Some(exact) = &exact {
+            for j in [1, 10, 50, 100, 150, k - 1].into_iter().filter(|&j| j < k) {
+                let (r, e) = (basis.eigenvalues[j], exact.eigenvalues[j]);
+                println!(
+                    "  lambda_{j:<3}: exact {e:10.3}  reduced {r:10.3}  ({:+.2}%)",
+                    100.0 * (r / e - 1.0)
+                );
+            }
+        }
+    }
+    Ok(())
+}
