@@ -18,7 +18,6 @@ use super::check_vertices;
 use super::dijkstra::{EdgeGraph, Entry};
 use crate::{MeshError, TriMesh};
 use rayon::prelude::*;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// The result of [`farthest_point_sampling`].
@@ -39,107 +38,100 @@ pub struct FarthestPoints {
     pub covering_radius: f64,
 }
 
-/// A candidate for the next sample: max-heap by distance, the smallest
-/// vertex id first on a tie.
-#[derive(Clone, Copy, PartialEq)]
-struct Far {
-    dist: f64,
-    vertex: usize,
-}
-
-impl Eq for Far {}
-
-impl Ord for Far {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.dist
-            .total_cmp(&other.dist)
-            .then_with(|| other.vertex.cmp(&self.vertex))
-    }
-}
-
-impl PartialOrd for Far {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
+/// Vertices per block of the running maximum of the distances.
+const BLOCK: usize = 512;
 
 struct Sampler<'g> {
     graph: &'g EdgeGraph,
     dist: Vec<f64>,
     nearest: Vec<usize>,
     vertices: Vec<usize>,
-    near_heap: BinaryHeap<Entry>,
-    far_heap: BinaryHeap<Far>,
-    /// Vertices below this id all have a finite distance (the scan for
-    /// vertices no sample reaches yet starts here).
-    unreached_cursor: usize,
+    heap: BinaryHeap<Entry>,
+    /// The largest distance in each block of [`BLOCK`] consecutive
+    /// vertices, valid unless the block is in `dirty`.
+    block_max: Vec<f64>,
+    dirty: Vec<usize>,
+    is_dirty: Vec<bool>,
 }
 
 impl Sampler<'_> {
-    /// Make `s` the next sample and update the distances it improves.
+    fn new(graph: &EdgeGraph, n: usize, capacity: usize) -> Sampler<'_> {
+        let blocks = n.div_ceil(BLOCK);
+        Sampler {
+            graph,
+            dist: vec![f64::INFINITY; n],
+            nearest: vec![usize::MAX; n],
+            vertices: Vec::with_capacity(capacity),
+            heap: BinaryHeap::new(),
+            block_max: vec![f64::INFINITY; blocks],
+            dirty: Vec::new(),
+            is_dirty: vec![false; blocks],
+        }
+    }
+
+    fn touch(&mut self, v: usize) {
+        let b = v / BLOCK;
+        if !self.is_dirty[b] {
+            self.is_dirty[b] = true;
+            self.dirty.push(b);
+        }
+    }
+
+    /// Make `s` the next sample and update the distances it improves (a
+    /// Dijkstra that expands only the vertices it brings closer: any vertex
+    /// it improves has a shortest path from `s` whose vertices all improve).
     fn add(&mut self, s: usize) {
         let index = self.vertices.len();
         self.vertices.push(s);
         self.dist[s] = 0.0;
         self.nearest[s] = index;
-        self.near_heap.push(Entry {
+        self.touch(s);
+        self.heap.push(Entry {
             dist: 0.0,
             vertex: s,
         });
-        while let Some(Entry { dist, vertex }) = self.near_heap.pop() {
+        while let Some(Entry { dist, vertex }) = self.heap.pop() {
             if dist > self.dist[vertex] {
                 continue;
             }
             let range = self.graph.offsets[vertex]..self.graph.offsets[vertex + 1];
-            for (&next, &length) in self.graph.neighbors[range.clone()]
-                .iter()
-                .zip(&self.graph.lengths[range])
-            {
-                let candidate = dist + length;
+            for p in range {
+                let (next, candidate) = (self.graph.neighbors[p], dist + self.graph.lengths[p]);
                 if candidate < self.dist[next] {
                     self.dist[next] = candidate;
                     self.nearest[next] = index;
-                    self.near_heap.push(Entry {
-                        dist: candidate,
-                        vertex: next,
-                    });
-                    self.far_heap.push(Far {
+                    self.touch(next);
+                    self.heap.push(Entry {
                         dist: candidate,
                         vertex: next,
                     });
                 }
             }
         }
-        // Stale entries pile up; rebuild when they dominate.
-        let n = self.dist.len();
-        if self.far_heap.len() > 4 * n + 1024 {
-            self.far_heap = (0..n)
-                .filter(|&v| self.dist[v] > 0.0 && self.dist[v].is_finite())
-                .map(|v| Far {
-                    dist: self.dist[v],
-                    vertex: v,
-                })
-                .collect();
-        }
     }
 
-    /// The vertex farthest from every sample, `None` when every vertex is
-    /// at distance 0 (a sample or a duplicate of one). Vertices no sample
-    /// reaches come first (lowest id), so every component gets a sample.
+    /// The vertex farthest from every sample (the smallest id on a tie;
+    /// vertices no sample reaches, at infinity, first), `None` when every
+    /// vertex is at distance 0 (a sample or a duplicate of one).
     fn farthest(&mut self) -> Option<usize> {
-        while self.unreached_cursor < self.dist.len() {
-            if self.dist[self.unreached_cursor].is_infinite() {
-                return Some(self.unreached_cursor);
-            }
-            self.unreached_cursor += 1;
+        let n = self.dist.len();
+        for b in self.dirty.drain(..) {
+            self.is_dirty[b] = false;
+            let range = b * BLOCK..((b + 1) * BLOCK).min(n);
+            self.block_max[b] = self.dist[range].iter().copied().fold(0.0, f64::max);
         }
-        while let Some(&Far { dist, vertex }) = self.far_heap.peek() {
-            if dist == self.dist[vertex] && dist > 0.0 {
-                return Some(vertex);
+        let (mut best, mut best_block) = (0.0, None);
+        for (b, &m) in self.block_max.iter().enumerate() {
+            if m > best {
+                (best, best_block) = (m, Some(b));
             }
-            self.far_heap.pop();
         }
-        None
+        let b = best_block?;
+        let start = b * BLOCK;
+        self.dist[start..((b + 1) * BLOCK).min(n)]
+            .iter()
+            .position(|&d| d == best)
+            .map(|i| start + i)
     }
 }
 
@@ -171,32 +163,19 @@ pub fn farthest_point_sampling(
     let n = mesh.n_vertices();
     check_vertices(seeds.iter().copied(), n, "seed")?;
     let graph = EdgeGraph::new(mesh);
-    let mut sampler = Sampler {
-        graph: &graph,
-        dist: vec![f64::INFINITY; n],
-        nearest: vec![usize::MAX; n],
-        vertices: Vec::with_capacity(n_samples.min(n)),
-        near_heap: BinaryHeap::new(),
-        far_heap: BinaryHeap::new(),
-        unreached_cursor: 0,
-    };
     let wanted = n_samples.min(n);
+    let mut sampler = Sampler::new(&graph, n, wanted);
     if seeds.is_empty() {
         // The vertex farthest from vertex 0, through the sampler's own
         // search (then forgotten).
         sampler.add(0);
-        let first = (0..n)
-            .filter(|&v| sampler.dist[v].is_finite())
-            .max_by(|&a, &b| {
-                sampler.dist[a]
-                    .total_cmp(&sampler.dist[b])
-                    .then_with(|| b.cmp(&a))
-            })
-            .unwrap_or(0);
-        sampler.dist.fill(f64::INFINITY);
-        sampler.nearest.fill(usize::MAX);
-        sampler.vertices.clear();
-        sampler.far_heap.clear();
+        let mut first = 0;
+        for (v, &d) in sampler.dist.iter().enumerate() {
+            if d.is_finite() && d > sampler.dist[first] {
+                first = v;
+            }
+        }
+        sampler = Sampler::new(&graph, n, wanted);
         sampler.add(first);
     } else {
         for &s in seeds {

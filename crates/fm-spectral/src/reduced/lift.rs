@@ -1,6 +1,16 @@
 //! A dense pointwise map from a reduced one: for each vertex of the query
 //! shape, the nearest vertex of the other shape in the lifted embedding,
 //! searched only where the reduced map says the answer is.
+//!
+//! The queries of one cell (the vertices nearest to sample j) share their
+//! candidates: the vertices of the other shape in the cells of the images,
+//! under the reduced map, of every sample whose local function covers a
+//! vertex of cell j (plus `rings` rings of cells around them). A smooth
+//! map sends a vertex between the images of the samples around it, so
+//! the answer of the unrestricted search lies there; the restriction is
+//! what makes the cost about `n_a c` distance evaluations for `c`
+//! candidates (a few dozen cells) instead of `n_a n_b`. Memory: the
+//! embeddings plus one candidate set per thread.
 
 use super::ReducedSpace;
 use crate::knn::{nearest_neighbors_with, KnnOptions};
@@ -11,9 +21,8 @@ use rayon::prelude::*;
 /// Tuning of [`lift_map`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LiftOptions {
-    /// Rings of neighbouring cells added around the image cells (0: the
-    /// image cells alone). Default 1.
-    pub neighbor_rings: usize,
+    /// Rings of neighbouring cells added around the image cells. Default 0.
+    pub rings: usize,
     /// The exact nearest-neighbour search inside each candidate set.
     pub knn: KnnOptions,
 }
@@ -21,7 +30,7 @@ pub struct LiftOptions {
 impl Default for LiftOptions {
     fn default() -> Self {
         LiftOptions {
-            neighbor_rings: 1,
+            rings: 0,
             knn: KnnOptions::default(),
         }
     }
@@ -30,14 +39,9 @@ impl Default for LiftOptions {
 /// `p2p_ab` for every vertex of shape a (n_a entries, each a vertex of b)
 /// from the reduced map `p2p_ab_samples` (m_a entries: for each sample of
 /// `space_a`, a sample index of `space_b`) and the dense embeddings `emb_a`
-/// (n_a x d, the queries) and `emb_b` (n_b x d, the searched rows).
-///
-/// Vertex x of a, in the cell of sample j, gets the row of `emb_b` nearest
-/// to `emb_a[x]` (exact, ties to the smallest id) among the candidates of
-/// its cell: the vertices of b in the cells of the images of every sample
-/// whose local function covers a vertex of cell j, and in
-/// `opts.neighbor_rings` rings of cells around them. Memory is that of the
-/// embeddings plus one candidate set per thread, never n_a x n_b.
+/// (n_a x d, the queries) and `emb_b` (n_b x d, the searched rows): for
+/// each query the nearest candidate (module documentation), exactly, ties
+/// to the smallest id.
 ///
 /// Errors: sizes that do not fit the two reduced spaces, a sample index
 /// out of range, non-finite embeddings.
@@ -49,6 +53,50 @@ pub fn lift_map(
     emb_b: ArrayView2<'_, f64>,
     opts: &LiftOptions,
 ) -> Result<Vec<usize>, SpectralError> {
+    check(space_a, space_b, p2p_ab_samples, emb_a, emb_b)?;
+    let (m_a, m_b) = (space_a.n_samples(), space_b.n_samples());
+    let members_a = cell_members(&space_a.cells, m_a);
+    let members_b = cell_members(&space_b.cells, m_b);
+    let per_cell: Vec<Result<Vec<(usize, usize)>, SpectralError>> = (0..m_a)
+        .into_par_iter()
+        .map(|j| {
+            let queries = &members_a[j];
+            let mut images: Vec<usize> = Vec::new();
+            for &x in queries {
+                if let Some(row) = space_a.interpolation.outer_view(x) {
+                    images.extend(row.indices().iter().map(|&s| p2p_ab_samples[s]));
+                }
+            }
+            let cells = with_rings(space_b, images, opts.rings);
+            let mut rows: Vec<usize> = cells
+                .iter()
+                .flat_map(|&c| members_b[c].iter().copied())
+                .collect();
+            rows.sort_unstable();
+            let best = nearest(emb_b, &rows, emb_a, queries, &opts.knn)?;
+            Ok(queries
+                .iter()
+                .zip(best)
+                .map(|(&x, c)| (x, rows[c]))
+                .collect())
+        })
+        .collect();
+    let mut p2p = vec![0usize; space_a.n_vertices()];
+    for cell in per_cell {
+        for (x, y) in cell? {
+            p2p[x] = y;
+        }
+    }
+    Ok(p2p)
+}
+
+fn check(
+    space_a: &ReducedSpace,
+    space_b: &ReducedSpace,
+    p2p_ab_samples: &[usize],
+    emb_a: ArrayView2<'_, f64>,
+    emb_b: ArrayView2<'_, f64>,
+) -> Result<(), SpectralError> {
     let (n_a, n_b) = (space_a.n_vertices(), space_b.n_vertices());
     let (m_a, m_b) = (space_a.n_samples(), space_b.n_samples());
     if p2p_ab_samples.len() != m_a {
@@ -74,31 +122,7 @@ pub fn lift_map(
             emb_b.ncols()
         )));
     }
-    let members_a = cell_members(&space_a.cells, m_a);
-    let members_b = cell_members(&space_b.cells, m_b);
-    let per_cell: Vec<Result<Vec<(usize, usize)>, SpectralError>> = (0..m_a)
-        .into_par_iter()
-        .map(|j| {
-            let queries = &members_a[j];
-            let candidates =
-                candidates_of_cell(space_a, space_b, p2p_ab_samples, queries, &members_b, opts);
-            let data = gather(emb_b, &candidates);
-            let query_rows = gather(emb_a, queries);
-            let local = nearest_neighbors_with(data.view(), query_rows.view(), &opts.knn)?;
-            Ok(queries
-                .iter()
-                .zip(local)
-                .map(|(&x, c)| (x, candidates[c]))
-                .collect())
-        })
-        .collect();
-    let mut p2p = vec![0usize; n_a];
-    for cell in per_cell {
-        for (x, y) in cell? {
-            p2p[x] = y;
-        }
-    }
-    Ok(p2p)
+    Ok(())
 }
 
 /// The vertices of each cell, ascending.
@@ -110,44 +134,39 @@ fn cell_members(cells: &[usize], m: usize) -> Vec<Vec<usize>> {
     out
 }
 
-/// The candidate vertices of b (ascending) for the queries of one cell of a.
-fn candidates_of_cell(
-    space_a: &ReducedSpace,
-    space_b: &ReducedSpace,
-    p2p_ab_samples: &[usize],
-    queries: &[usize],
-    members_b: &[Vec<usize>],
-    opts: &LiftOptions,
-) -> Vec<usize> {
-    let mut cells: Vec<usize> = Vec::new();
-    for &x in queries {
-        if let Some(row) = space_a.interpolation.outer_view(x) {
-            cells.extend(row.indices().iter().map(|&j| p2p_ab_samples[j]));
-        }
-    }
+/// `cells` (sample indices of `space`) and `rings` rings of neighbouring
+/// cells around them, ascending, without repeats.
+fn with_rings(space: &ReducedSpace, mut cells: Vec<usize>, rings: usize) -> Vec<usize> {
     cells.sort_unstable();
     cells.dedup();
     let mut frontier = cells.clone();
-    for _ in 0..opts.neighbor_rings {
+    for _ in 0..rings {
         let mut next: Vec<usize> = frontier
             .iter()
-            .flat_map(|&c| space_b.cell_neighbors[c].iter().copied())
+            .flat_map(|&c| space.cell_neighbors[c].iter().copied())
+            .filter(|c| cells.binary_search(c).is_err())
             .collect();
         next.sort_unstable();
         next.dedup();
-        next.retain(|c| cells.binary_search(c).is_err());
         cells.extend_from_slice(&next);
         cells.sort_unstable();
         frontier = next;
     }
-    let mut out: Vec<usize> = cells
-        .iter()
-        .flat_map(|&c| members_b[c].iter().copied())
-        .collect();
-    out.sort_unstable();
-    out
+    cells
 }
 
-fn gather(emb: ArrayView2<'_, f64>, rows: &[usize]) -> Array2<f64> {
-    Array2::from_shape_fn((rows.len(), emb.ncols()), |(r, d)| emb[[rows[r], d]])
+/// For each of `queries` (rows of `emb_a`), the position in `rows` of its
+/// nearest row of `emb_b`.
+fn nearest(
+    emb_b: ArrayView2<'_, f64>,
+    rows: &[usize],
+    emb_a: ArrayView2<'_, f64>,
+    queries: &[usize],
+    knn: &KnnOptions,
+) -> Result<Vec<usize>, SpectralError> {
+    let gather = |emb: ArrayView2<'_, f64>, rows: &[usize]| {
+        Array2::from_shape_fn((rows.len(), emb.ncols()), |(r, d)| emb[[rows[r], d]])
+    };
+    let (data, query) = (gather(emb_b, rows), gather(emb_a, queries));
+    nearest_neighbors_with(data.view(), query.view(), knn)
 }
