@@ -4,13 +4,13 @@
 //!
 //! The queries of one cell (the vertices nearest to sample j) share their
 //! candidates: the vertices of the other shape in the cells of the images,
-//! under the reduced map, of every sample whose local function covers a
-//! vertex of cell j (plus `rings` rings of cells around them). A smooth
-//! map sends a vertex between the images of the samples around it, so
-//! the answer of the unrestricted search lies there; the restriction is
-//! what makes the cost about `n_a c` distance evaluations for `c`
-//! candidates (a few dozen cells) instead of `n_a n_b`. Memory: the
-//! embeddings plus one candidate set per thread.
+//! under the reduced map, of sample j and of the samples of the cells
+//! touching cell j, and in `rings` rings of cells around those images. A
+//! smooth map sends a vertex of cell j between the images of the samples
+//! around it, within a cell of them: the answer of the unrestricted search
+//! lies there. The restriction is what makes the cost about `n_a c`
+//! distance evaluations for `c` candidates (a few dozen cells) instead of
+//! `n_a n_b`. Memory: the embeddings plus one candidate set per thread.
 
 use super::ReducedSpace;
 use crate::knn::{nearest_neighbors_with, KnnOptions};
@@ -21,7 +21,7 @@ use rayon::prelude::*;
 /// Tuning of [`lift_map`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LiftOptions {
-    /// Rings of neighbouring cells added around the image cells. Default 0.
+    /// Rings of neighbouring cells added around the image cells. Default 1.
     pub rings: usize,
     /// The exact nearest-neighbour search inside each candidate set.
     pub knn: KnnOptions,
@@ -30,7 +30,7 @@ pub struct LiftOptions {
 impl Default for LiftOptions {
     fn default() -> Self {
         LiftOptions {
-            rings: 0,
+            rings: 1,
             knn: KnnOptions::default(),
         }
     }
@@ -61,12 +61,10 @@ pub fn lift_map(
         .into_par_iter()
         .map(|j| {
             let queries = &members_a[j];
-            let mut images: Vec<usize> = Vec::new();
-            for &x in queries {
-                if let Some(row) = space_a.interpolation.outer_view(x) {
-                    images.extend(row.indices().iter().map(|&s| p2p_ab_samples[s]));
-                }
-            }
+            let images: Vec<usize> = std::iter::once(j)
+                .chain(space_a.cell_neighbors[j].iter().copied())
+                .map(|s| p2p_ab_samples[s])
+                .collect();
             let cells = with_rings(space_b, images, opts.rings);
             let mut rows: Vec<usize> = cells
                 .iter()
