@@ -11,7 +11,12 @@
 //! - [`reduced`]: the reduced problem of a large mesh (samples, local
 //!   functions, the reduced Laplacian and basis) and the dense map lifted
 //!   from a reduced one;
-//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized.
+//! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized;
+//! - [`shape`]: [`Shape`], the one shape type of matching and evaluation: a
+//!   preprocessed mesh with its original <-> processed ids and every
+//!   quantity (Laplacian, basis grown on request, cotan stiffness, areas,
+//!   heat geodesics) computed on first use and cached, shareable across
+//!   threads.
 
 pub mod basis;
 pub mod descriptors;
@@ -21,4 +26,6 @@ pub mod knn;
 pub mod maps;
 pub mod projection;
 pub mod reduced;
+pub mod shape;
 pub use error::SpectralError;
+pub use shape::{Shape, ShapeOptions, ShapeTimings};
