@@ -46,6 +46,7 @@ impl Progress for BarProgress {
                 }
                 self.bar.set_message(self.preset.clone());
             }
+            Stage::Lift => self.bar.set_message("dense maps from the reduced ones"),
         }
     }
 

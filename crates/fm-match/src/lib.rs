@@ -54,6 +54,9 @@ pub use config::{preset_names, Directions, SolverConfig};
 pub use error::MatchError;
 pub use fm_spectral::{Shape, ShapeOptions};
 pub use init::{InitialMaps, LandmarkInitOptions};
-pub use pipeline::{InitMethod, MatchOptions, MatchOutcome, MatchRequest, Matcher, MeshSource};
+pub use pipeline::{
+    InitMethod, LargeMeshOptions, MatchOptions, MatchOutcome, MatchRequest, Matcher, MeshSource,
+    ReducedMode, DEFAULT_LARGE_THRESHOLD,
+};
 pub use progress::{NoProgress, Progress, Stage};
 pub use solver::{solve, IterationRecord, MatchResult};

@@ -22,17 +22,20 @@ pub enum Stage {
     Init,
     /// The solver's iterations (one [`Progress::iteration`] call each).
     Solve,
+    /// The large-mesh path only: the dense maps from the reduced ones.
+    Lift,
 }
 
 impl Stage {
     /// A short lower-case name for messages ("read", "shapes", "init",
-    /// "solve").
+    /// "solve", "lift").
     pub fn name(self) -> &'static str {
         match self {
             Stage::Read => "read",
             Stage::Shapes => "shapes",
             Stage::Init => "init",
             Stage::Solve => "solve",
+            Stage::Lift => "lift",
         }
     }
 }

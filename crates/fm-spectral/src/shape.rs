@@ -76,6 +76,9 @@ pub struct Shape {
     vertex_areas: OnceLock<Vec<f64>>,
     /// The largest basis computed so far.
     basis: Mutex<Option<Arc<Basis>>>,
+    /// The basis was given with the operators ([`Shape::with_operators`]):
+    /// it cannot be grown.
+    basis_fixed: bool,
     heat: Mutex<Vec<(HeatOptions, Arc<HeatGeodesics>)>>,
     /// Held while the Laplacian is computed, so that it is computed once.
     laplacian_lock: Mutex<()>,
@@ -107,11 +110,54 @@ impl Shape {
             cotan: OnceLock::new(),
             vertex_areas: OnceLock::new(),
             basis: Mutex::new(None),
+            basis_fixed: false,
             heat: Mutex::new(Vec::new()),
             laplacian_lock: Mutex::new(()),
             timings: Mutex::new(ShapeTimings::default()),
         };
         lock(&shape.timings).preprocess = t.elapsed().as_secs_f64();
+        Ok(shape)
+    }
+
+    /// A shape whose operators are given rather than computed from its
+    /// mesh: `mesh` taken as it is (no preprocessing; original ids are its
+    /// vertex ids), `laplacian` (W n x n, A n entries) and a `basis` (n x
+    /// K, A-orthonormal) that stays this shape's basis (a larger one cannot
+    /// be computed: [`Shape::basis`] errs above K). The reduced problem of
+    /// a large mesh is such a shape (`fm_spectral::reduced`): its mesh
+    /// joins the samples, its Laplacian and basis are the Galerkin ones.
+    ///
+    /// Errors: operators whose sizes are not the mesh's vertex count.
+    pub fn with_operators(
+        mesh: TriMesh,
+        laplacian: Laplacian,
+        basis: Basis,
+        eigen: &EigenOptions,
+    ) -> Result<Shape, SpectralError> {
+        let n = mesh.n_vertices();
+        if laplacian.mass.len() != n || laplacian.stiffness.rows() != n || basis.n() != n {
+            return Err(SpectralError::ShapeMismatch(format!(
+                "Shape::with_operators: a mesh of {n} vertices with a Laplacian of {} and a                  basis of {} rows",
+                laplacian.mass.len(),
+                basis.n()
+            )));
+        }
+        let as_given = PreprocessOptions {
+            center: false,
+            unit_area: false,
+            ..PreprocessOptions::keep_everything()
+        };
+        let mut shape = Shape::new(
+            mesh,
+            &ShapeOptions {
+                laplacian: laplacian.kind,
+                preprocess: as_given,
+                eigen: eigen.clone(),
+            },
+        )?;
+        shape.laplacian = OnceLock::from(laplacian);
+        shape.basis = Mutex::new(Some(Arc::new(basis)));
+        shape.basis_fixed = true;
         Ok(shape)
     }
 
@@ -195,6 +241,12 @@ impl Shape {
         let mut cached = lock(&self.basis);
         if let Some(b) = cached.as_ref().filter(|b| b.k() >= k) {
             return Ok(Arc::clone(b));
+        }
+        if self.basis_fixed {
+            return Err(SpectralError::InvalidSize(format!(
+                "asked for a basis of {k} functions from a shape whose basis was given with                  {} (Shape::with_operators); build it with a larger basis",
+                cached.as_ref().map_or(0, |b| b.k())
+            )));
         }
         let lap = self.laplacian()?;
         let t = Instant::now();

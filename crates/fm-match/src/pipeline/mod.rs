@@ -16,6 +16,11 @@
 //! 5. the maps back in the user's original ids ([`MatchOutcome`]), which
 //!    also writes the output folder ([`MatchOutcome::write_to`]).
 //!
+//! Above a size threshold ([`LargeMeshOptions`], by default
+//! [`DEFAULT_LARGE_THRESHOLD`] vertices) steps 3 and 4 run on the reduced
+//! problems of the shapes and the maps are made dense before step 5
+//! (the large-mesh path, `large.rs`).
+//!
 //! For shapes prepared once and matched many times, [`Matcher::match_shapes`]
 //! runs steps 2 (bases only) to 5, and [`Matcher::start`] and
 //! [`Matcher::refine`] split it so that one start serves several solver
@@ -23,10 +28,12 @@
 //! iterations, cancellation between them); the library prints nothing.
 
 mod init_method;
+mod large;
 mod outcome;
 mod request;
 
 pub use init_method::InitMethod;
+pub use large::{LargeMeshOptions, Reduced, ReducedMode, DEFAULT_LARGE_THRESHOLD};
 pub use outcome::{MatchOutcome, Timings};
 pub use request::{
     fit_config, fit_to_meshes, resolve_config, MatchOptions, MatchRequest, MeshSource,
@@ -58,8 +65,11 @@ pub struct Start {
     /// The names of the meshes in the summary.
     pub source_name: String,
     pub target_name: String,
-    /// The initial maps, processed ids.
+    /// The initial maps, processed ids of the shapes that are solved: on
+    /// the large-mesh path, sample ids of the reduced shapes.
     pub maps: InitialMaps,
+    /// The reduced problems, on the large-mesh path.
+    pub reduced: Option<Arc<Reduced>>,
     /// The summary's `init_kind` and `init`.
     pub kind: String,
     pub info: Value,
@@ -280,9 +290,36 @@ fn start_prepared(
     }
     let (k, warning) = fit_to_meshes(options.n_eigen, shape_1.n_vertices(), shape_2.n_vertices());
     warnings.extend(warning);
-    let (basis_1, basis_2) = rayon::join(|| shape_1.basis(k), || shape_2.basis(k));
-    basis_1.map_err(|e| named.error(e, 0))?;
-    basis_2.map_err(|e| named.error(e, 1))?;
+    let reduced = if options
+        .large
+        .applies(shape_1.n_vertices(), shape_2.n_vertices())
+    {
+        let (r_1, r_2) = rayon::join(
+            || large::reduce(&shape_1, k, &options.large, &options.eigen),
+            || large::reduce(&shape_2, k, &options.large, &options.eigen),
+        );
+        let ((r_1, space_1), (r_2, space_2)) = (
+            r_1.map_err(|e| named.error(e, 0))?,
+            r_2.map_err(|e| named.error(e, 1))?,
+        );
+        warnings.push(format!(
+            "large meshes ({} and {} vertices): solved on reduced problems of {} and {} samples,              maps made dense at the end (MatchOptions::large, fm match --reduce)",
+            shape_1.n_vertices(),
+            shape_2.n_vertices(),
+            space_1.n_samples(),
+            space_2.n_samples()
+        ));
+        Some(Arc::new(Reduced {
+            shapes: [Arc::new(r_1), Arc::new(r_2)],
+            spaces: [space_1, space_2],
+            lift: options.large.lift,
+        }))
+    } else {
+        let (basis_1, basis_2) = rayon::join(|| shape_1.basis(k), || shape_2.basis(k));
+        basis_1.map_err(|e| named.error(e, 0))?;
+        basis_2.map_err(|e| named.error(e, 1))?;
+        None
+    };
     let shapes_wall = started.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Shapes, shapes_wall);
     check_cancelled(progress)?;
@@ -291,7 +328,13 @@ fn start_prepared(
     progress.stage_started(Stage::Init, None);
     let mut init = init.clone();
     warnings.extend(init.fit_basis_size(k));
-    let (maps, info) = init.initialize(&shape_1, &shape_2)?;
+    let (maps, info) = match &reduced {
+        None => init.initialize(&shape_1, &shape_2)?,
+        Some(r) => {
+            let on_samples = large::reduced_init(&init, [&shape_1, &shape_2], &r.spaces)?;
+            on_samples.initialize(&r.shapes[0], &r.shapes[1])?
+        }
+    };
     let init_seconds = t.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Init, init_seconds);
     check_cancelled(progress)?;
@@ -302,6 +345,7 @@ fn start_prepared(
         source_name,
         target_name,
         maps,
+        reduced,
         kind: init.kind().to_string(),
         info,
         n_eigen: k,
@@ -321,15 +365,40 @@ fn refine_start(
     config: &SolverConfig,
     progress: &mut dyn Progress,
 ) -> Result<MatchOutcome, MatchError> {
-    let (config, lowered) = fit_config(config, start.n_eigen);
+    let (mut config, lowered) = fit_config(config, start.n_eigen);
     let (shape_1, shape_2) = (&start.source, &start.target);
-    progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));
-    let result = solve(shape_1, shape_2, &start.maps, &config, progress)?;
-    progress.stage_finished(Stage::Solve, result.seconds);
-    let src_to_tgt = shape_1.map_to_original(&result.p2p_12, shape_2)?;
-    let tgt_to_src = shape_2.map_to_original(&result.p2p_21, shape_1)?;
     let mut warnings = start.warnings.clone();
     warnings.extend(lowered);
+    progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));
+    let (result, initial) = match &start.reduced {
+        None => {
+            let result = solve(shape_1, shape_2, &start.maps, &config, progress)?;
+            progress.stage_finished(Stage::Solve, result.seconds);
+            (result, start.maps.clone())
+        }
+        Some(reduced) => {
+            if config.precise_final {
+                warnings.push(
+                    "precise_final is not available on the large-mesh path: the final maps are                      vertex to vertex"
+                        .into(),
+                );
+                config.precise_final = false;
+            }
+            let [r_1, r_2] = &reduced.shapes;
+            let result = solve(r_1, r_2, &start.maps, &config, progress)?;
+            progress.stage_finished(Stage::Solve, result.seconds);
+            check_cancelled(progress)?;
+            let t = Instant::now();
+            progress.stage_started(Stage::Lift, None);
+            let seconds = result.seconds;
+            let mut dense = large::lift_result(result, reduced)?;
+            dense.seconds = seconds + t.elapsed().as_secs_f64();
+            progress.stage_finished(Stage::Lift, t.elapsed().as_secs_f64());
+            (dense, large::spread_maps(&start.maps, reduced))
+        }
+    };
+    let src_to_tgt = shape_1.map_to_original(&result.p2p_12, shape_2)?;
+    let tgt_to_src = shape_2.map_to_original(&result.p2p_21, shape_1)?;
     Ok(MatchOutcome {
         source: Arc::clone(shape_1),
         target: Arc::clone(shape_2),
@@ -337,7 +406,7 @@ fn refine_start(
         target_name: start.target_name.clone(),
         src_to_tgt,
         tgt_to_src,
-        initial: start.maps.clone(),
+        initial,
         init_kind: start.kind.clone(),
         init_info: start.info.clone(),
         laplacian: shape_1.laplacian_kind(),

@@ -7,7 +7,7 @@
 //! [`fit_config`]).
 
 use crate::config::SolverConfig;
-use crate::pipeline::InitMethod;
+use crate::pipeline::{InitMethod, LargeMeshOptions};
 use crate::MatchError;
 use fm_mesh::preprocess::PreprocessOptions;
 use fm_mesh::{LaplacianKind, TriMesh};
@@ -60,6 +60,9 @@ pub struct MatchOptions {
     pub preprocess: PreprocessOptions,
     /// Eigensolver parameters.
     pub eigen: EigenOptions,
+    /// When and how the match is solved on reduced problems (default:
+    /// from [`crate::pipeline::DEFAULT_LARGE_THRESHOLD`] vertices on).
+    pub large: LargeMeshOptions,
 }
 
 impl Default for MatchOptions {
@@ -71,6 +74,7 @@ impl Default for MatchOptions {
             threads: None,
             preprocess: PreprocessOptions::default(),
             eigen: EigenOptions::default(),
+            large: LargeMeshOptions::default(),
         }
     }
 }

@@ -42,7 +42,7 @@ pub use lift::{lift_map, LiftOptions};
 
 use crate::basis::Basis;
 use crate::eigen::{eigen_basis_mass_matrix, normalize_signs, EigenOptions};
-use crate::SpectralError;
+use crate::{Shape, SpectralError};
 use faer::Side;
 use fm_mesh::geodesic::{distances_within, farthest_point_sampling};
 use fm_mesh::{Laplacian, TriMesh};
@@ -188,6 +188,46 @@ impl ReducedSpace {
             eigen_basis_mass_matrix(&self.laplacian.stiffness, &self.consistent_mass, k, opts)?;
         let vectors = orthonormalize_flag(consistent.vectors, &self.laplacian.mass)?;
         Basis::new(consistent.eigenvalues, vectors)
+    }
+
+    /// The mesh on the samples (m vertices at the samples' positions on
+    /// `mesh`, the mesh this space reduces): a triangle for every three
+    /// cells that meet at a face of `mesh` (the dual of the cells,
+    /// oriented as that face, each vertex set once). It gives the reduced
+    /// problem its positions and the edges of the energies that need them;
+    /// it may have small non-manifold parts, nothing computes its own
+    /// Laplacian.
+    pub fn sample_mesh(&self, mesh: &TriMesh) -> Result<TriMesh, SpectralError> {
+        let vertices: Vec<[f64; 3]> = self.samples.iter().map(|&v| mesh.vertices()[v]).collect();
+        let mut seen = std::collections::HashSet::new();
+        let mut faces = Vec::new();
+        for f in mesh.faces() {
+            let t = f.map(|v| self.cells[v]);
+            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                continue;
+            }
+            let mut key = t;
+            key.sort_unstable();
+            if seen.insert(key) {
+                faces.push(t);
+            }
+        }
+        Ok(TriMesh::new(vertices, faces)?)
+    }
+
+    /// The reduced problem as a [`Shape`]: [`ReducedSpace::sample_mesh`],
+    /// the reduced Laplacian (`W_r`, `a_r`) and the reduced basis of `k`
+    /// functions ([`ReducedSpace::basis`]), so that every initialization
+    /// and solver that runs on a shape runs on the reduced problem. Its
+    /// vertex j is sample j.
+    pub fn shape(
+        &self,
+        mesh: &TriMesh,
+        k: usize,
+        opts: &EigenOptions,
+    ) -> Result<Shape, SpectralError> {
+        let basis = self.basis(k, opts)?;
+        Shape::with_operators(self.sample_mesh(mesh)?, self.laplacian.clone(), basis, opts)
     }
 
     /// The functions `U c` on the mesh (n x d) of the coefficients `c`

@@ -132,7 +132,7 @@ impl Progress for DemoProgress<'_> {
                     self.landmarks, self.preset
                 ),
             ),
-            Stage::Read | Stage::Solve => {}
+            Stage::Read | Stage::Solve | Stage::Lift => {}
         }
     }
 }

@@ -7,7 +7,7 @@ use super::MatchArgs;
 use crate::error::CliError;
 use fm_match::init::DeriveMissing;
 use fm_match::pipeline::resolve_config;
-use fm_match::{InitMethod, MatchError, MatchOptions};
+use fm_match::{InitMethod, LargeMeshOptions, MatchError, MatchOptions, ReducedMode};
 use fm_mesh::io::{ids, IdBase};
 use fm_mesh::MeshError;
 
@@ -43,14 +43,25 @@ pub(crate) fn id_error(e: MeshError, flag: &str) -> CliError {
     }
 }
 
-/// The options from --preset, --config, --laplacian and -k, validated.
+/// The options from --preset, --config, --laplacian, -k and --reduce*, validated.
 pub(super) fn options(args: &MatchArgs) -> Result<MatchOptions, CliError> {
     let config =
         resolve_config(args.preset.as_deref(), args.config.as_deref()).map_err(match_error)?;
+    let mut large = LargeMeshOptions {
+        mode: match args.reduce.as_str() {
+            "always" => ReducedMode::Always,
+            "never" => ReducedMode::Never,
+            _ => ReducedMode::Auto,
+        },
+        threshold: args.reduce_threshold,
+        ..LargeMeshOptions::default()
+    };
+    large.reduced.n_samples = args.samples;
     let options = MatchOptions {
         config,
         laplacian: args.laplacian,
         n_eigen: args.n_eigen,
+        large,
         ..MatchOptions::default()
     };
     options.validate().map_err(match_error)?;

@@ -95,6 +95,16 @@ pub struct MatchArgs {
     /// with the schedule and a warning, for meshes with fewer vertices).
     #[arg(short = 'k', long = "n-eigen", default_value_t = 200)]
     pub n_eigen: usize,
+    /// Large-mesh path (solve on reduced problems of --samples samples, dense maps at the
+    /// end): auto (when a mesh has --reduce-threshold vertices or more), always or never.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "always", "never"])]
+    pub reduce: String,
+    /// Vertex count from which --reduce auto takes the large-mesh path.
+    #[arg(long, value_name = "N", default_value_t = fm_match::DEFAULT_LARGE_THRESHOLD)]
+    pub reduce_threshold: usize,
+    /// Samples of each reduced problem on the large-mesh path.
+    #[arg(long, value_name = "M", default_value_t = 3000)]
+    pub samples: usize,
     /// Output directory (created if needed). Without it nothing is written.
     #[arg(short = 'o', long = "out", value_name = "DIR")]
     pub out: Option<PathBuf>,
