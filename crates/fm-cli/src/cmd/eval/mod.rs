@@ -40,13 +40,17 @@ Pictures (PNG, each written atomically; nothing is written if an input is invali
                     pairs if it has several), viridis from dark purple (0) to yellow
                     (--color-max and above), grey where x has no ground truth; colour
                     bar on the right
+  --view FILE       the pair as an interactive HTML page (as fm view), opening on the
+                    per-vertex errors: source and target side by side, drag to turn them
 
 Examples:
   fm eval fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
       --map out/src_to_tgt.txt --map-back out/tgt_to_src.txt \\
       --gt-map fixtures/pair/gt_a_to_b.txt --json
-  fm eval a.off b.off --map out/src_to_tgt.txt --gt-identity \\
-      --plot errors.png --plot-mesh errors_mesh.png")]
+  fm eval fixtures/pair/creature_a.off fixtures/pair/creature_b.off \\
+      --map out/src_to_tgt.txt --gt-map fixtures/pair/gt_a_to_b.txt \\
+      --plot errors.png --plot-mesh errors_mesh.png --view errors.html
+(out/ as written by the first example of fm match --help)")]
 pub struct EvalArgs {
     /// Source mesh (.off, .obj or .ply).
     pub src: PathBuf,
@@ -88,6 +92,10 @@ pub struct EvalArgs {
     /// Views of --plot-mesh, left to right (as fm render --views).
     #[arg(long, value_name = "LIST", default_value = "front,back", value_parser = parse_views)]
     pub plot_views: ViewList,
+    /// Write the pair as an interactive HTML page coloured by the error of
+    /// each source vertex (as `fm view`).
+    #[arg(long, value_name = "OUT.html")]
+    pub view: Option<PathBuf>,
 }
 
 fn parse_number(text: &str) -> Result<f64, String> {
@@ -162,7 +170,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         geodesics,
         also_dijkstra: args.also_dijkstra,
         curve_steps: 0,
-        keep_errors: !outputs.is_empty(),
+        keep_errors: !outputs.is_empty() || args.view.is_some(),
         ..MetricOptions::default()
     };
     let t = Instant::now();
@@ -182,10 +190,23 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         metrics.geodesics,
         t.elapsed().as_secs_f64()
     ));
+    let errors = metrics.errors.take().unwrap_or_default();
+    if let Some(html) = &args.view {
+        let per_vertex = fm_viz::plot::vertex_errors(n_src, gt.as_pairs(), &errors)
+            .map_err(crate::cmd::render::viz_error)?;
+        let pair = fm_viz::ViewerPair {
+            p2p_12: Some(map_12.as_slice()),
+            p2p_21: map_21.as_ref().map(|m| m.as_slice()),
+            vertex_errors: Some(&per_vertex),
+            error_max: args.color_max,
+            coloring: fm_viz::Coloring::Error,
+            ..fm_viz::ViewerPair::new(src.original(), tgt.original())
+        };
+        crate::cmd::view::write_page(html, &args.src, &args.tgt, pair)?;
+    }
     if !outputs.is_empty() {
         let t = Instant::now();
         let spinner = output::spinner("fm eval: pictures");
-        let errors = metrics.errors.take().unwrap_or_default();
         let pictures = draw_pictures(args, src.original(), &errors, &gt);
         spinner.finish_and_clear();
         write_pictures(&outputs, pictures?)?;
@@ -205,12 +226,15 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         if let Some(p) = &args.plot_mesh {
             value["plot_mesh"] = p.display().to_string().into();
         }
+        if let Some(p) = &args.view {
+            value["view"] = p.display().to_string().into();
+        }
         return print_json(&value);
     }
     emit(&text_report(args, &metrics, &gt))
 }
 
-fn in_file(e: fm_spectral::SpectralError, path: &std::path::Path) -> CliError {
+pub(crate) fn in_file(e: fm_spectral::SpectralError, path: &std::path::Path) -> CliError {
     match e {
         fm_spectral::SpectralError::Mesh(m) => CliError::Mesh(m.in_file(path)),
         other => CliError::Input(format!("{}: {other}", path.display())),
