@@ -30,7 +30,7 @@ use std::sync::Arc;
 /// Meshes with at least this many processed vertices (either shape) take
 /// the large-mesh path by default: below it the full problem costs seconds
 /// and results stay those of the full problem.
-pub const DEFAULT_LARGE_THRESHOLD: usize = 20_000;
+pub const DEFAULT_LARGE_THRESHOLD: usize = 12_000;
 
 /// When a match takes the large-mesh path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

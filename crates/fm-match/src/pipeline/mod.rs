@@ -303,7 +303,8 @@ fn start_prepared(
             r_2.map_err(|e| named.error(e, 1))?,
         );
         warnings.push(format!(
-            "large meshes ({} and {} vertices): solved on reduced problems of {} and {} samples,              maps made dense at the end (MatchOptions::large, fm match --reduce)",
+            "large meshes ({} and {} vertices): solved on reduced problems of {} and {} samples, \
+             maps made dense at the end (MatchOptions::large, fm match --reduce)",
             shape_1.n_vertices(),
             shape_2.n_vertices(),
             space_1.n_samples(),
@@ -354,6 +355,7 @@ fn start_prepared(
             shapes_wall,
             init: init_seconds,
             solve: 0.0,
+            lift: 0.0,
         },
         warnings,
     })
@@ -370,16 +372,17 @@ fn refine_start(
     let mut warnings = start.warnings.clone();
     warnings.extend(lowered);
     progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));
-    let (result, initial) = match &start.reduced {
+    let (result, initial, lift_seconds) = match &start.reduced {
         None => {
             let result = solve(shape_1, shape_2, &start.maps, &config, progress)?;
             progress.stage_finished(Stage::Solve, result.seconds);
-            (result, start.maps.clone())
+            (result, start.maps.clone(), 0.0)
         }
         Some(reduced) => {
             if config.precise_final {
                 warnings.push(
-                    "precise_final is not available on the large-mesh path: the final maps are                      vertex to vertex"
+                    "precise_final is not available on the large-mesh path: the final maps are \
+                     vertex to vertex"
                         .into(),
                 );
                 config.precise_final = false;
@@ -390,11 +393,10 @@ fn refine_start(
             check_cancelled(progress)?;
             let t = Instant::now();
             progress.stage_started(Stage::Lift, None);
-            let seconds = result.seconds;
-            let mut dense = large::lift_result(result, reduced)?;
-            dense.seconds = seconds + t.elapsed().as_secs_f64();
-            progress.stage_finished(Stage::Lift, t.elapsed().as_secs_f64());
-            (dense, large::spread_maps(&start.maps, reduced))
+            let dense = large::lift_result(result, reduced)?;
+            let seconds = t.elapsed().as_secs_f64();
+            progress.stage_finished(Stage::Lift, seconds);
+            (dense, large::spread_maps(&start.maps, reduced), seconds)
         }
     };
     let src_to_tgt = shape_1.map_to_original(&result.p2p_12, shape_2)?;
@@ -413,8 +415,10 @@ fn refine_start(
         n_eigen: start.n_eigen,
         timings: Timings {
             solve: result.seconds,
+            lift: lift_seconds,
             ..start.timings
         },
+        reduced: start.reduced.clone(),
         result,
         config,
         warnings,

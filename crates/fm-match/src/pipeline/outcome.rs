@@ -28,6 +28,8 @@ pub struct Timings {
     pub init: f64,
     /// The solver.
     pub solve: f64,
+    /// The dense maps from the reduced ones (large-mesh path only).
+    pub lift: f64,
 }
 
 /// The result of a match (see the module documentation). S1 is the source,
@@ -66,6 +68,10 @@ pub struct MatchOutcome {
     /// the match lowered on its own (K, the schedule), one sentence each;
     /// empty for clean meshes of the usual sizes.
     pub warnings: Vec<String>,
+    /// The reduced problems the match was solved on (large-mesh path), or
+    /// `None` (the full problem). `result.c_12` and `c_21` are then in the
+    /// reduced bases.
+    pub reduced: Option<Arc<crate::pipeline::Reduced>>,
 }
 
 impl MatchOutcome {
@@ -105,6 +111,10 @@ impl MatchOutcome {
             "config": serde_json::to_value(&self.config).expect("the configuration serializes"),
             "laplacian": self.laplacian.name(),
             "n_eigen": self.n_eigen,
+            "reduced": self.reduced.as_ref().map(|r| json!({
+                "samples": {"source": r.spaces[0].n_samples(), "target": r.spaces[1].n_samples()},
+                "support_radius": {"source": r.spaces[0].radius, "target": r.spaces[1].radius},
+            })),
             "k_schedule": self.config.k_schedule(),
             "gamma_schedule": self.config.gamma_schedule(),
             "init": self.init_info,
@@ -131,9 +141,10 @@ impl MatchOutcome {
                 "shapes_wall": t.shapes_wall,
                 "init": t.init,
                 "solve": t.solve,
+                "lift": t.lift,
                 "write": 0.0,
                 "eval": 0.0,
-                "total": t.load + t.shapes_wall + t.init + t.solve,
+                "total": t.load + t.shapes_wall + t.init + t.solve + t.lift,
             },
             "metrics": Value::Null,
             "iterations": self.result.iterations.iter().map(iteration_json).collect::<Vec<_>>(),

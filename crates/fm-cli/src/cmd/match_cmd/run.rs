@@ -35,6 +35,15 @@ fn shape_details(role: &str, path: &Path, shape: &Shape) {
     ));
 }
 
+/// The peak resident memory of this process in MB (`VmHWM` of
+/// `/proc/self/status`; `None` where that does not exist).
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
+    let kb: f64 = kb.trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kb / 1024.0)
+}
+
 /// Run `fm match`.
 pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     let start = Instant::now();
@@ -85,6 +94,15 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     outcome.timings.load = load_seconds;
     shape_details("source", &args.src, &outcome.source);
     shape_details("target", &args.tgt, &outcome.target);
+    if let Some(reduced) = &outcome.reduced {
+        output::detail(&format!(
+            "fm match: large-mesh path: reduced problems of {} and {} samples (Laplacians, \
+             samples, local functions, reduced bases: {:.3} s wall for both shapes)",
+            reduced.spaces[0].n_samples(),
+            reduced.spaces[1].n_samples(),
+            outcome.timings.shapes_wall
+        ));
+    }
     output::detail(&format!(
         "fm match: initial maps ({}) in {:.3} s",
         outcome.init_kind, outcome.timings.init
@@ -97,6 +115,15 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
         outcome.config.max_k(),
         outcome.timings.solve
     ));
+    if outcome.reduced.is_some() {
+        output::detail(&format!(
+            "fm match: dense maps from the reduced ones in {:.3} s",
+            outcome.timings.lift
+        ));
+    }
+    if let Some(mb) = peak_memory_mb() {
+        output::detail(&format!("fm match: peak memory so far {mb:.0} MB"));
+    }
     for warning in &outcome.warnings {
         output::note(&format!("fm match: {warning}"));
     }
