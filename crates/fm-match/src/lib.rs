@@ -68,6 +68,9 @@ pub use error::MatchError;
 pub use fm_spectral::{Shape, ShapeOptions};
 pub use guidance::{Guidance, LandmarkPairs};
 pub use init::{InitialMaps, LandmarkInitOptions};
-pub use pipeline::{InitMethod, MatchOptions, MatchOutcome, MatchRequest, Matcher, MeshSource};
+pub use pipeline::{
+    InitMethod, LargeMeshOptions, MatchOptions, MatchOutcome, MatchRequest, Matcher, MeshSource,
+    ReducedMode, DEFAULT_LARGE_THRESHOLD,
+};
 pub use progress::{NoProgress, Progress, Stage};
 pub use solver::{solve, solve_guided, IterationRecord, MatchResult};

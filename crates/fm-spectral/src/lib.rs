@@ -8,6 +8,9 @@
 //!   and vertex-to-point);
 //! - [`knn`]: exact nearest neighbours for a run-time dimension, and 3-D;
 //! - [`projection`]: projecting points onto a mesh's triangles;
+//! - [`reduced`]: the reduced problem of a large mesh (samples, local
+//!   functions, the reduced Laplacian and basis) and the dense map lifted
+//!   from a reduced one;
 //! - [`descriptors`]: HKS and WKS, whole-shape and landmark-localized;
 //! - [`orientation`]: the orientation operators `g -> <n x grad f, grad g>`
 //!   of descriptors in a basis, and the commutator energy of a map with them.
@@ -25,6 +28,7 @@ pub mod knn;
 pub mod maps;
 pub mod orientation;
 pub mod projection;
+pub mod reduced;
 pub mod shape;
 pub use error::SpectralError;
 pub use shape::{Shape, ShapeOptions, ShapeTimings};

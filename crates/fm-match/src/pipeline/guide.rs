@@ -53,7 +53,7 @@ pub(crate) fn guidance_for(
     let (handedness, _) = orientation_score(shape_1, shape_2, &geodesic.p2p_12)?;
     let warning = (handedness < MIRRORED_BELOW).then(|| {
         format!(
-            "the landmarks look wrong-handed (left and right swapped?): the map given by the              geodesic distances to them reverses the orientation (score {handedness:.2}; +1              keeps it, -1 is a mirror image); check the landmark file's pairs"
+            "the landmarks look wrong-handed (left and right swapped?): the map given by the geodesic distances to them reverses the orientation (score {handedness:.2}; +1 keeps it, -1 is a mirror image); check the landmark file's pairs"
         )
     });
     let start = config.landmarks.geodesic_start.then_some(geodesic);

@@ -21,6 +21,11 @@
 //!    ([`crate::confidence::assess`], also in `warnings`); the outcome
 //!    also writes the output folder ([`MatchOutcome::write_to`]).
 //!
+//! Above a size threshold ([`LargeMeshOptions`], by default
+//! [`DEFAULT_LARGE_THRESHOLD`] vertices) steps 3 and 4 run on the reduced
+//! problems of the shapes and the maps are made dense before step 5
+//! (the large-mesh path, `large.rs`).
+//!
 //! For shapes prepared once and matched many times, [`Matcher::match_shapes`]
 //! runs steps 2 (bases only) to 5, and [`Matcher::start`] and
 //! [`Matcher::refine`] split it so that one start serves several solver
@@ -29,10 +34,12 @@
 
 mod guide;
 mod init_method;
+mod large;
 mod outcome;
 mod request;
 
 pub use init_method::InitMethod;
+pub use large::{LargeMeshOptions, Reduced, ReducedMode, DEFAULT_LARGE_THRESHOLD};
 pub use outcome::{MatchOutcome, Timings};
 pub use request::{
     fit_config, fit_to_meshes, resolve_config, resolve_config_toml, MatchOptions, MatchRequest,
@@ -43,7 +50,7 @@ use crate::confidence::assess;
 use crate::config::SolverConfig;
 use crate::init::InitialMaps;
 use crate::progress::{Progress, Stage};
-use crate::solver::solve_guided;
+use crate::solver::{solve, solve_guided};
 use crate::MatchError;
 use fm_mesh::TriMesh;
 use fm_spectral::{Shape, SpectralError};
@@ -65,11 +72,14 @@ pub struct Start {
     /// The names of the meshes in the summary.
     pub source_name: String,
     pub target_name: String,
-    /// The initial maps, processed ids.
+    /// The initial maps, processed ids of the shapes that are solved: on
+    /// the large-mesh path, sample ids of the reduced shapes.
     pub maps: InitialMaps,
     /// The initialization's landmark pairs, processed ids (`None` without
     /// landmarks): they guide the refinement when its configuration asks.
     pub landmarks: Option<Vec<(usize, usize)>>,
+    /// The reduced problems, on the large-mesh path.
+    pub reduced: Option<Arc<Reduced>>,
     /// The summary's `init_kind` and `init`.
     pub kind: String,
     pub info: Value,
@@ -298,9 +308,37 @@ fn start_prepared(
     }
     let (k, warning) = fit_to_meshes(options.n_eigen, shape_1.n_vertices(), shape_2.n_vertices());
     warnings.extend(warning);
-    let (basis_1, basis_2) = rayon::join(|| shape_1.basis(k), || shape_2.basis(k));
-    basis_1.map_err(|e| named.error(e, 0))?;
-    basis_2.map_err(|e| named.error(e, 1))?;
+    let reduced = if options
+        .large
+        .applies(shape_1.n_vertices(), shape_2.n_vertices())
+    {
+        let (r_1, r_2) = rayon::join(
+            || large::reduce(&shape_1, k, &options.large, &options.eigen),
+            || large::reduce(&shape_2, k, &options.large, &options.eigen),
+        );
+        let ((r_1, space_1), (r_2, space_2)) = (
+            r_1.map_err(|e| named.error(e, 0))?,
+            r_2.map_err(|e| named.error(e, 1))?,
+        );
+        warnings.push(format!(
+            "large meshes ({} and {} vertices): solved on reduced problems of {} and {} samples, \
+             maps made dense at the end (MatchOptions::large, fm match --reduce)",
+            shape_1.n_vertices(),
+            shape_2.n_vertices(),
+            space_1.n_samples(),
+            space_2.n_samples()
+        ));
+        Some(Arc::new(Reduced {
+            shapes: [Arc::new(r_1), Arc::new(r_2)],
+            spaces: [space_1, space_2],
+            lift: options.large.lift,
+        }))
+    } else {
+        let (basis_1, basis_2) = rayon::join(|| shape_1.basis(k), || shape_2.basis(k));
+        basis_1.map_err(|e| named.error(e, 0))?;
+        basis_2.map_err(|e| named.error(e, 1))?;
+        None
+    };
     let shapes_wall = started.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Shapes, shapes_wall);
     check_cancelled(progress)?;
@@ -309,8 +347,18 @@ fn start_prepared(
     progress.stage_started(Stage::Init, None);
     let mut init = init.clone();
     warnings.extend(init.fit_basis_size(k));
-    let (maps, info) = init.initialize(&shape_1, &shape_2)?;
-    let landmarks = init.processed_landmarks(&shape_1, &shape_2)?;
+    let (maps, info, landmarks) = match &reduced {
+        None => {
+            let (maps, info) = init.initialize(&shape_1, &shape_2)?;
+            let landmarks = init.processed_landmarks(&shape_1, &shape_2)?;
+            (maps, info, landmarks)
+        }
+        Some(r) => {
+            let on_samples = large::reduced_init(&init, [&shape_1, &shape_2], &r.spaces)?;
+            let (maps, info) = on_samples.initialize(&r.shapes[0], &r.shapes[1])?;
+            (maps, info, init.processed_landmarks(&shape_1, &shape_2)?)
+        }
+    };
     let init_seconds = t.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Init, init_seconds);
     check_cancelled(progress)?;
@@ -322,6 +370,7 @@ fn start_prepared(
         target_name,
         maps,
         landmarks,
+        reduced,
         kind: init.kind().to_string(),
         info,
         n_eigen: k,
@@ -331,6 +380,7 @@ fn start_prepared(
             shapes_wall,
             init: init_seconds,
             solve: 0.0,
+            lift: 0.0,
         },
         warnings,
     })
@@ -345,29 +395,71 @@ fn refine_start(
     if !start.k_lowered {
         request::check_schedule(config, start.n_eigen)?;
     }
-    let (config, lowered) = fit_config(config, start.n_eigen);
+    let (mut config, lowered) = fit_config(config, start.n_eigen);
     let (shape_1, shape_2) = (&start.source, &start.target);
+    let mut warnings = start.warnings.clone();
+    warnings.extend(lowered);
     progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));
     let t = Instant::now();
-    let guided = guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
-    let initial = guided.start.unwrap_or_else(|| start.maps.clone());
-    let mut result = solve_guided(
-        shape_1,
-        shape_2,
-        &initial,
-        &config,
-        &guided.guidance,
-        progress,
-    )?;
-    // Building the guidance (geodesics, operators) counts as solving.
-    result.seconds = t.elapsed().as_secs_f64();
-    progress.stage_finished(Stage::Solve, result.seconds);
+    let (result, initial, lift_seconds, guidance_info) = match &start.reduced {
+        None => {
+            let guided =
+                guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
+            let initial = guided.start.unwrap_or_else(|| start.maps.clone());
+            let mut result = solve_guided(
+                shape_1,
+                shape_2,
+                &initial,
+                &config,
+                &guided.guidance,
+                progress,
+            )?;
+            // Building the guidance (geodesics, operators) counts as solving.
+            result.seconds = t.elapsed().as_secs_f64();
+            progress.stage_finished(Stage::Solve, result.seconds);
+            warnings.extend(guided.warning);
+            (result, initial, 0.0, guided.info)
+        }
+        Some(reduced) => {
+            if config.precise_final {
+                warnings.push(
+                    "precise_final is not available on the large-mesh path: the final maps are \
+                     vertex to vertex"
+                        .into(),
+                );
+                config.precise_final = false;
+            }
+            if config.landmarks.is_used() || config.orientation.is_on() {
+                // The guidance (geodesic start, pinned pairs, orientation
+                // penalty) is built on full meshes; on the reduced problems
+                // the preset runs as its paper preset.
+                warnings.push(format!(
+                    "the landmark guidance and orientation penalty of preset {} are not yet \
+                     available on the large-mesh path: the reduced problems are refined without \
+                     them (--reduce never keeps them, at the full problem's cost)",
+                    config.preset
+                ));
+            }
+            let [r_1, r_2] = &reduced.shapes;
+            let result = solve(r_1, r_2, &start.maps, &config, progress)?;
+            progress.stage_finished(Stage::Solve, result.seconds);
+            check_cancelled(progress)?;
+            let t = Instant::now();
+            progress.stage_started(Stage::Lift, None);
+            let dense = large::lift_result(result, reduced)?;
+            let seconds = t.elapsed().as_secs_f64();
+            progress.stage_finished(Stage::Lift, seconds);
+            (
+                dense,
+                large::spread_maps(&start.maps, reduced),
+                seconds,
+                Value::Null,
+            )
+        }
+    };
     let src_to_tgt = shape_1.map_to_original(&result.p2p_12, shape_2)?;
     let tgt_to_src = shape_2.map_to_original(&result.p2p_21, shape_1)?;
     let confidence = assess(shape_1, shape_2, &result.p2p_12, &result.p2p_21)?;
-    let mut warnings = start.warnings.clone();
-    warnings.extend(lowered);
-    warnings.extend(guided.warning);
     warnings.extend(confidence.warnings.iter().cloned());
     Ok(MatchOutcome {
         source: Arc::clone(shape_1),
@@ -377,7 +469,7 @@ fn refine_start(
         src_to_tgt,
         tgt_to_src,
         initial,
-        guidance: guided.info,
+        guidance: guidance_info,
         confidence,
         init_kind: start.kind.clone(),
         init_info: start.info.clone(),
@@ -385,8 +477,10 @@ fn refine_start(
         n_eigen: start.n_eigen,
         timings: Timings {
             solve: result.seconds,
+            lift: lift_seconds,
             ..start.timings
         },
+        reduced: start.reduced.clone(),
         result,
         config,
         warnings,
