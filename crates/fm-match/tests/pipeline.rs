@@ -239,7 +239,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
             derive: DeriveMissing::Spectral { k: 100 },
         },
         // The default K = 200 and dirichlet with twice its steps, up to
-        // k = 110: both above the 66 vertices.
+        // k = 110: both above the 18 vertices.
         options: MatchOptions::with_config(long_dirichlet()),
     };
     let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
@@ -252,7 +252,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
     let warnings = outcome.warnings.join("\n");
     for needle in [
         format!("lowered from 200 to {n}"),
-        "schedule of preset rhm_oriented".to_string(),
+        "schedule of preset dirichlet".to_string(),
         "spectral derivation's k is lowered from 100".to_string(),
     ] {
         assert!(warnings.contains(&needle), "{needle} in {warnings}");
