@@ -218,7 +218,7 @@ fn conformal_and_descriptor_blocks_have_the_documented_weights() {
     assert!((blocks[0].weight - 3.0 * 4.0 / k as f64).abs() < 1e-14);
     assert!(block_energy(&blocks[0], &id) < 1e-20);
     assert_eq!(blocks[1].name, "descriptors");
-    // Divided by k (ALGORITHM.md), not by p (the reference).
+    // Divided by k (docs/algorithm.md), not by p (the reference).
     assert!((blocks[1].weight - 5.0 * 4.0 / k as f64).abs() < 1e-14);
     assert_eq!(blocks[1].emb_1.dim(), (n, p));
     // A C that does not commute with Lambda has a positive conformal energy.

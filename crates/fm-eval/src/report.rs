@@ -42,7 +42,7 @@ impl Default for MetricOptions {
     }
 }
 
-/// The metrics of a map (ALGORITHM.md section 7); see [`crate::metrics`]
+/// The metrics of a map (docs/algorithm.md section 7); see [`crate::metrics`]
 /// for each formula. Geodesic figures are x100, in units of sqrt(area).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Metrics {

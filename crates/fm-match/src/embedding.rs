@@ -6,7 +6,7 @@
 //! `fm_energies::spectral::spectral_blocks_21`; the update of `p2p_12`
 //! passes the shapes with their roles swapped.
 //!
-//! Every spectral block of ALGORITHM.md section 2 is a basis times a small
+//! Every spectral block of docs/algorithm.md section 2 is a basis times a small
 //! matrix: `emb_1 = Phi_1 M_1`, `emb_2 = Phi_2 M_2` (Phi n x k, M k x w).
 //! `fm_energies::spectral::spectral_blocks_21` is linear in the bases, so
 //! calling it with identity "bases" (k x k) returns exactly the coefficient

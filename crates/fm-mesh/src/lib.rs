@@ -17,6 +17,8 @@
 //!   noise, non-manifold fins, slivers, unwelded seams, debris, extreme
 //!   coordinates) with their correspondence to the clean vertices, for tests;
 //! - [`geometry`] and [`topology`]: areas, normals, edges, boundary loops;
+//! - [`gradient`]: per-face gradients of vertex functions, their rotation
+//!   in the tangent plane, the orientation operator's weak form, signed volume;
 //! - [`laplacian`](mod@laplacian): cotangent and intrinsic-Delaunay Laplacians;
 //! - [`intrinsic_mesh`]: a triangulation known by its edge lengths, the one
 //!   type the intrinsic Laplacian and the heat method compute on;
@@ -26,12 +28,18 @@
 //! - [`subdivide`]: midpoint subdivision (1 -> 4 triangles, original vertex
 //!   ids first), to build large meshes whose ground truth is the input's;
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
-//!   to faer, which computes inside.
+//!   to faer, which computes inside, and the one sparse SPD factorization
+//!   ([`linalg::SpdFactor`]);
+//! - [`vec3`]: 3-vector arithmetic on `[f64; 3]` (`sub`, `dot`, `cross`,
+//!   `norm`, ...), defined once for the workspace;
+//! - [`rng`]: the one seeded random generator (splitmix64) for generated
+//!   data: damage, sampled pairs, test inputs.
 
 pub mod damage;
 mod error;
 pub mod geodesic;
 pub mod geometry;
+pub mod gradient;
 pub mod intrinsic_mesh;
 pub mod io;
 pub mod laplacian;
@@ -40,9 +48,11 @@ mod mesh;
 pub mod preprocess;
 pub mod primitives;
 pub mod report;
+pub mod rng;
 mod spatial;
 pub mod subdivide;
 pub mod topology;
+pub mod vec3;
 pub mod vertex_map;
 
 pub use error::MeshError;

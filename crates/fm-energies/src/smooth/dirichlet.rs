@@ -1,4 +1,4 @@
-//! The Dirichlet energy with coupling ("Ours w/ D", ALGORITHM.md section 5.1):
+//! The Dirichlet energy with coupling ("Ours w/ D", docs/algorithm.md section 5, energy 1):
 //!
 //! `E(Y) = tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2}`,
 //! minimized by `(W_2 + mu A_2) Y = mu A_2 Pi_21 X_1`,
@@ -7,13 +7,59 @@
 //! The matrix depends on S2 only: it is factored (sparse Cholesky) once, at
 //! construction; each solve is a triangular solve with 3 right-hand sides.
 
-use super::linear::{csc_triplets, SparseSpd};
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::linear::{self, csc_triplets};
+use super::registry::EnergyParams;
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
+
+/// The Dirichlet energy has no parameters of its own: only the shared
+/// weights (`mu = couple_weight / smooth_weight`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DirichletParams {}
+
+impl EnergyParams for DirichletParams {
+    const NAME: &'static str = "dirichlet";
+    const SUMMARY: &'static str = "Dirichlet energy (\"Ours w/ D\")";
+    /// The reference's Dirichlet preset keeps the orthogonal coupling.
+    const PRESET_ORTH_COUPLE: f64 = 1.0;
+
+    /// smoothFM v1 `zoomout_dirichlet.yml`: smooth 1e-3, couple 1 (mu = 1e3),
+    /// `gamma` from 1e-2 to 1.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1e-3,
+            sm_weight_range: [1e-2, 1.0],
+            ..SmoothParams::reference_base(DirichletParams {})
+        }
+    }
+
+    /// The seed's section 5: "the Dirichlet energy was weighted by 1 for
+    /// all", `gamma` from 0.1 to 1; the coupling (1e3) is the reference's mu,
+    /// which the seed does not give.
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            couple_weight: 1e3,
+            ..SmoothParams::paper_base(DirichletParams {})
+        }
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        Ok(Box::new(DirichletEnergy::new(
+            domain.laplacian,
+            params.mu()?,
+        )?))
+    }
+}
 
 /// `tr(Y^T W Y)` for `y` n x c (W n x n CSC).
 pub(crate) fn dirichlet_value(stiffness: &CsMat<f64>, y: ArrayView2<f64>) -> f64 {
@@ -51,7 +97,7 @@ pub struct DirichletEnergy {
     stiffness: CsMat<f64>,
     mass: Vec<f64>,
     mu: f64,
-    system: SparseSpd,
+    system: SpdFactor,
 }
 
 impl DirichletEnergy {
@@ -64,7 +110,7 @@ impl DirichletEnergy {
         let mass = laplacian_2.mass.clone();
         let triplets = csc_triplets(&laplacian_2.stiffness)
             .chain(mass.iter().enumerate().map(|(j, &a)| (j, j, mu * a)));
-        let system = SparseSpd::new("Dirichlet system W_2 + mu A_2", n, triplets)?;
+        let system = linear::factor("Dirichlet system W_2 + mu A_2", n, triplets)?;
         Ok(DirichletEnergy {
             stiffness: laplacian_2.stiffness.clone(),
             mass,
@@ -103,7 +149,7 @@ impl SmoothnessEnergy for DirichletEnergy {
         input.check_coupling("DirichletEnergy::solve", self.mass.len())?;
         let mut rhs = check::scale_rows(input.coupled_target(), &self.mass);
         rhs *= self.mu;
-        self.system.solve(rhs.view())
+        linear::solve(&self.system, rhs.view())
     }
 
     /// `tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2}` (NaN on bad input).

@@ -1,5 +1,5 @@
 //! Non-rigid ICP (Amberg et al. 2007) as a smoothness energy ("Ours w/
-//! nICP", ALGORITHM.md section 5.4, the seed's eq. 1).
+//! nICP", docs/algorithm.md section 5, energy 4, the seed's eq. 1).
 //!
 //! The unknowns are per-vertex affine transforms `D_j` (4 x 3) of S2, stacked
 //! in `D` (4 n2 x 3, rows `4j..4j+4` for vertex j); the deformed vertex is
@@ -20,7 +20,7 @@
 //!
 //! Difference from the reference (`stiffness_matrix_cotan`): its incidence
 //! matrix holds `w_ij` itself, so `||M G D||^2` weighs the edges by
-//! `w_ij^2`; we follow ALGORITHM.md (`w_ij`), the weights of the Dirichlet
+//! `w_ij^2`; we follow docs/algorithm.md (`w_ij`), the weights of the Dirichlet
 //! energy. Landmarks, border skipping, normals and the inner
 //! correspondence updates of the original are left out, as in the seed.
 //!
@@ -32,14 +32,87 @@
 //! transforms are then free): they return a [`EnergyError::Numerical`].
 
 use super::dirichlet::weighted_sq_distance;
-use super::linear::SparseSpd;
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::linear;
+use super::registry::EnergyParams;
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
 use std::sync::OnceLock;
+
+/// nICP's own parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NicpParams {
+    /// The weight `gamma` of the translation row: the stiffness is
+    /// `sum_ij w_ij ||G (D_i - D_j)||_F^2`, `G = diag(1, 1, 1, gamma)`
+    /// (Amberg et al.), so translation differences weigh `gamma^2`. > 0;
+    /// 1e3 in the reference.
+    pub skew_weight: f64,
+    /// Weight the data term by S2's vertex areas `A_2` (the seed's eq. 1
+    /// writes `||D o X - Pi X||^2_A`) instead of uniformly (the reference
+    /// code, whose tuned weights assume it).
+    pub area_weighted: bool,
+}
+
+impl Default for NicpParams {
+    fn default() -> Self {
+        NicpParams {
+            skew_weight: 1e3,
+            area_weighted: false,
+        }
+    }
+}
+
+impl EnergyParams for NicpParams {
+    const NAME: &'static str = "nicp";
+    const SUMMARY: &'static str = "non-rigid ICP (Amberg et al. 2007)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("nicp_skew_weight", "skew_weight"),
+        ("nicp_area_weighted", "area_weighted"),
+    ];
+
+    /// smoothFM v1 `zoomout_nicp.yml`: smooth 1, couple 1, skew 1e3, cotan
+    /// stiffness, uniform data term, `gamma` from 0.15 to 1.5.
+    fn reference() -> SmoothParams {
+        SmoothParams::reference_base(NicpParams::default())
+    }
+
+    /// The seed's section 5: coupling 1e-2, `gamma` from 0.1 to 1 (skew 1e3
+    /// from the reference: the seed does not give it).
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            couple_weight: 1e-2,
+            ..SmoothParams::paper_base(NicpParams::default())
+        }
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        check::positive("nicp.skew_weight", self.skew_weight)
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        let data_weights = if self.area_weighted {
+            domain.laplacian.mass.clone()
+        } else {
+            vec![1.0; domain.mesh.n_vertices()]
+        };
+        Ok(Box::new(NicpEnergy::new(
+            domain.mesh,
+            domain.laplacian,
+            params.mu()?,
+            self.skew_weight,
+            data_weights,
+        )?))
+    }
+}
 
 /// Non-rigid ICP on S2, its 4 n2 x 4 n2 normal equations factored once.
 pub struct NicpEnergy {
@@ -51,8 +124,8 @@ pub struct NicpEnergy {
     row_weights: [f64; 4],
     mu: f64,
     data_weights: Vec<f64>,
-    system: SparseSpd,
-    constrained: OnceLock<Result<SparseSpd, String>>,
+    system: SpdFactor,
+    constrained: OnceLock<Result<SpdFactor, String>>,
     transforms: Option<Array2<f64>>,
 }
 
@@ -98,7 +171,7 @@ impl NicpEnergy {
                 }
             }
         }
-        let system = SparseSpd::new(
+        let system = linear::factor(
             "nICP normal equations (W_2 ⊗ G^2 + mu data); is S2 planar?",
             4 * n,
             triplets,
@@ -169,7 +242,7 @@ impl NicpEnergy {
 
     /// The constrained system: D_j = x~_j y_j^T / |x~_j|^2 + N_j Z_j, N_j an
     /// orthonormal basis (4 x 3) of x~_j's orthogonal complement.
-    fn constrained_system(&self) -> Result<&SparseSpd, EnergyError> {
+    fn constrained_system(&self) -> Result<&SpdFactor, EnergyError> {
         self.constrained
             .get_or_init(|| {
                 let bases: Vec<[[f64; 4]; 3]> =
@@ -189,7 +262,7 @@ impl NicpEnergy {
                         }
                     }
                 }
-                SparseSpd::new(
+                linear::factor(
                     "nICP constrained stiffness (energy of positions); is S2 planar?",
                     3 * self.n,
                     triplets,
@@ -234,7 +307,7 @@ impl NicpEnergy {
                 }
             }
         }
-        let z = system.solve(rhs.view())?;
+        let z = linear::solve(system, rhs.view())?;
         for (j, basis) in bases.iter().enumerate() {
             for (a, b) in basis.iter().enumerate() {
                 for k in 0..4 {
@@ -298,7 +371,7 @@ impl SmoothnessEnergy for NicpEnergy {
                 }
             }
         }
-        let d = self.system.solve(rhs.view())?;
+        let d = linear::solve(&self.system, rhs.view())?;
         let y = self.apply(d.view())?;
         self.transforms = Some(d);
         Ok(y)

@@ -1,5 +1,5 @@
 //! Reversible harmonic maps (Ezuz et al. 2019) as a smoothness energy
-//! ("Ours w/ RHM", ALGORITHM.md section 5.2):
+//! ("Ours w/ RHM", docs/algorithm.md section 5, energy 2):
 //!
 //! `E(Y) = tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2} + beta ||Pi_12 Y - X_1||^2_{A_1}`
 //!
@@ -13,18 +13,69 @@
 //! matrix's pattern never changes: the symbolic Cholesky analysis is done
 //! once, at construction, and each solve refactors numerically.
 //!
-//! ALGORITHM.md writes the added term as `beta ||Pi_12 Y - X_2||^2_{A_1}`, a
-//! typo: its right-hand side `beta Pi_12^T A_1 X_1`, its explanation
+//! The added term is `beta ||Pi_12 Y - X_1||^2_{A_1}` (docs/algorithm.md
+//! section 5, energy 2). The method's original write-up prints `X_2` there,
+//! a typo: its right-hand side `beta Pi_12^T A_1 X_1`, its explanation
 //! (`Pi_12 Y_21 ~ X_1`) and the reference all use `X_1`, as here.
 
 use super::dirichlet::{dirichlet_value, weighted_sq_distance};
-use super::linear::{csc_triplets, SparseSpd};
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::linear::{self, csc_triplets};
+use super::registry::EnergyParams;
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::Laplacian;
 use ndarray::{Array2, ArrayView2};
 use sprs::CsMat;
+
+/// RHM's own parameter.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RhmParams {
+    /// The bijectivity weight (`beta * smooth_weight`), >= 0; 1e4 in the
+    /// reference and the seed.
+    pub bij_weight: f64,
+}
+
+impl Default for RhmParams {
+    fn default() -> Self {
+        RhmParams { bij_weight: 1e4 }
+    }
+}
+
+impl EnergyParams for RhmParams {
+    const NAME: &'static str = "rhm";
+    const SUMMARY: &'static str = "reversible harmonic maps (Ezuz et al. 2019)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] =
+        &[("rhm_bij_weight", "bij_weight")];
+
+    /// smoothFM v1 `zoomout_rhm.yml`: smooth 1, couple 1, bijectivity 1e4,
+    /// `gamma` from 0.15 to 1.5.
+    fn reference() -> SmoothParams {
+        SmoothParams::reference_base(RhmParams::default())
+    }
+
+    /// The seed's section 5: coupling 1, bijectivity 1e4, `gamma` from 0.1 to 1.
+    fn paper() -> SmoothParams {
+        SmoothParams::paper_base(RhmParams::default())
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        check::weight("rhm.bij_weight", self.bij_weight)
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        let mu = params.mu()?;
+        EnergyParams::validate(self)?;
+        let beta = self.bij_weight / params.smooth_weight;
+        Ok(Box::new(RhmEnergy::new(domain.laplacian, mu, beta)?))
+    }
+}
 
 /// The RHM energy on S2: symbolic factorization once, numeric per solve.
 pub struct RhmEnergy {
@@ -32,7 +83,9 @@ pub struct RhmEnergy {
     mass: Vec<f64>,
     mu: f64,
     beta: f64,
-    system: SparseSpd,
+    system: SpdFactor,
+    /// The values of `W_2 + mu A_2` in the system's pattern order.
+    base: Vec<f64>,
 }
 
 impl RhmEnergy {
@@ -46,12 +99,14 @@ impl RhmEnergy {
         let mass = laplacian_2.mass.clone();
         let triplets = csc_triplets(&laplacian_2.stiffness)
             .chain(mass.iter().enumerate().map(|(j, &a)| (j, j, mu * a)));
-        let system = SparseSpd::new(
+        let system = linear::factor(
             "RHM system W_2 + mu A_2 + beta Pi_12^T A_1 Pi_12",
             n,
             triplets,
         )?;
+        let base = system.values().to_vec();
         Ok(RhmEnergy {
+            base,
             stiffness: laplacian_2.stiffness.clone(),
             mass,
             mu,
@@ -102,8 +157,8 @@ impl SmoothnessEnergy for RhmEnergy {
                 rhs[[j, k]] += a * input.points_1[[i, k]];
             }
         }
-        self.system.refactor_with_diagonal(&extra)?;
-        self.system.solve(rhs.view())
+        linear::refactor_with_diagonal(&mut self.system, &self.base, &extra)?;
+        linear::solve(&self.system, rhs.view())
     }
 
     /// `tr(Y^T W_2 Y) + mu ||Y - Pi_21 X_1||^2_{A_2} + beta ||Pi_12 Y - X_1||^2_{A_1}` (NaN on bad input).

@@ -1,4 +1,4 @@
-//! The metrics of the seed's tables (ALGORITHM.md section 7, conventions of
+//! The metrics of the seed's tables (docs/algorithm.md section 7, conventions of
 //! `shared/reference/NOTES.md`), one concept per module. Everything here
 //! works on *processed* meshes and ids ([`fm_spectral::Shape`]: centered, unit
 //! area); [`crate::report`] converts from the user's original ids.

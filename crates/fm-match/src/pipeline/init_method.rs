@@ -125,6 +125,24 @@ impl InitMethod {
         })
     }
 
+    /// The landmark pairs of this initialization in processed ids (`None`
+    /// for initializations without landmarks): what binds the refinement
+    /// when the configuration's `[landmarks]` or `[orientation]` table asks.
+    pub fn processed_landmarks(
+        &self,
+        shape_1: &Shape,
+        shape_2: &Shape,
+    ) -> Result<Option<Vec<(usize, usize)>>, MatchError> {
+        match self {
+            InitMethod::Landmarks { pairs, .. } => Ok(Some(shape_1.pairs_to_processed(
+                pairs,
+                shape_2,
+                "landmarks",
+            )?)),
+            _ => Ok(None),
+        }
+    }
+
     /// The initial maps between the processed shapes (S1 = source), and the
     /// summary's description of how they were obtained.
     pub fn initialize(

@@ -11,9 +11,14 @@
 //!    K lowered to what the meshes allow ([`fit_to_meshes`], with a
 //!    warning), Laplacian and basis ([`fm_spectral::Shape`]);
 //! 3. the initial maps ([`InitMethod::initialize`]): a [`Start`];
-//! 4. the solver ([`crate::solve`]), its schedule lowered with K
-//!    ([`fit_config`]);
-//! 5. the maps back in the user's original ids ([`MatchOutcome`]), which
+//! 4. the solver ([`crate::solve_guided`]), its schedule lowered with K
+//!    ([`fit_config`]), guided by the start's landmarks as the
+//!    configuration's `[landmarks]` and `[orientation]` tables ask (pinned
+//!    pairs, geodesic start, orientation penalty; nothing in the paper's
+//!    presets);
+//! 5. the maps back in the user's original ids ([`MatchOutcome`]) with
+//!    their ground-truth-free confidence signals
+//!    ([`crate::confidence::assess`], also in `warnings`); the outcome
 //!    also writes the output folder ([`MatchOutcome::write_to`]).
 //!
 //! For shapes prepared once and matched many times, [`Matcher::match_shapes`]
@@ -22,6 +27,7 @@
 //! configurations. Progress goes through [`crate::Progress`] (stages,
 //! iterations, cancellation between them); the library prints nothing.
 
+mod guide;
 mod init_method;
 mod outcome;
 mod request;
@@ -33,10 +39,11 @@ pub use request::{
     MeshSource, DEFAULT_PRESET,
 };
 
+use crate::confidence::assess;
 use crate::config::SolverConfig;
 use crate::init::InitialMaps;
 use crate::progress::{Progress, Stage};
-use crate::solver::solve;
+use crate::solver::solve_guided;
 use crate::MatchError;
 use fm_mesh::TriMesh;
 use fm_spectral::{Shape, SpectralError};
@@ -60,14 +67,23 @@ pub struct Start {
     pub target_name: String,
     /// The initial maps, processed ids.
     pub maps: InitialMaps,
+    /// The initialization's landmark pairs, processed ids (`None` without
+    /// landmarks): they guide the refinement when its configuration asks.
+    pub landmarks: Option<Vec<(usize, usize)>>,
     /// The summary's `init_kind` and `init`.
     pub kind: String,
     pub info: Value,
     /// The basis size K of both shapes.
     pub n_eigen: usize,
+    /// Whether K is below the one asked for because a mesh has fewer
+    /// vertices: then [`Matcher::refine`] lowers a schedule that goes
+    /// beyond K (with a warning); otherwise that is an error, as in
+    /// [`MatchOptions::validate`].
+    pub k_lowered: bool,
     /// `load`, `shapes_wall` and `init` (`solve` is 0).
     pub timings: Timings,
-    /// What was lowered so far (K, the initialization's sizes).
+    /// What preprocessing repaired and what was lowered so far (K, the
+    /// initialization's sizes), one sentence each.
     pub warnings: Vec<String>,
 }
 
@@ -128,7 +144,9 @@ impl Matcher {
     }
 
     /// Refine `start` with `config` (its schedule lowered to the start's K
-    /// when needed, with a warning) and express the maps in original ids.
+    /// when K was lowered for the meshes, with a warning) and express the
+    /// maps in original ids. Error when the schedule goes beyond a K the
+    /// caller asked for.
     pub fn refine(
         start: &Start,
         config: &SolverConfig,
@@ -292,6 +310,7 @@ fn start_prepared(
     let mut init = init.clone();
     warnings.extend(init.fit_basis_size(k));
     let (maps, info) = init.initialize(&shape_1, &shape_2)?;
+    let landmarks = init.processed_landmarks(&shape_1, &shape_2)?;
     let init_seconds = t.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Init, init_seconds);
     check_cancelled(progress)?;
@@ -302,9 +321,11 @@ fn start_prepared(
         source_name,
         target_name,
         maps,
+        landmarks,
         kind: init.kind().to_string(),
         info,
         n_eigen: k,
+        k_lowered: k < options.n_eigen,
         timings: Timings {
             load: 0.0,
             shapes_wall,
@@ -321,15 +342,33 @@ fn refine_start(
     config: &SolverConfig,
     progress: &mut dyn Progress,
 ) -> Result<MatchOutcome, MatchError> {
+    if !start.k_lowered {
+        request::check_schedule(config, start.n_eigen)?;
+    }
     let (config, lowered) = fit_config(config, start.n_eigen);
     let (shape_1, shape_2) = (&start.source, &start.target);
     progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));
-    let result = solve(shape_1, shape_2, &start.maps, &config, progress)?;
+    let t = Instant::now();
+    let guided = guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
+    let initial = guided.start.unwrap_or_else(|| start.maps.clone());
+    let mut result = solve_guided(
+        shape_1,
+        shape_2,
+        &initial,
+        &config,
+        &guided.guidance,
+        progress,
+    )?;
+    // Building the guidance (geodesics, operators) counts as solving.
+    result.seconds = t.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Solve, result.seconds);
     let src_to_tgt = shape_1.map_to_original(&result.p2p_12, shape_2)?;
     let tgt_to_src = shape_2.map_to_original(&result.p2p_21, shape_1)?;
+    let confidence = assess(shape_1, shape_2, &result.p2p_12, &result.p2p_21)?;
     let mut warnings = start.warnings.clone();
     warnings.extend(lowered);
+    warnings.extend(guided.warning);
+    warnings.extend(confidence.warnings.iter().cloned());
     Ok(MatchOutcome {
         source: Arc::clone(shape_1),
         target: Arc::clone(shape_2),
@@ -337,7 +376,9 @@ fn refine_start(
         target_name: start.target_name.clone(),
         src_to_tgt,
         tgt_to_src,
-        initial: start.maps.clone(),
+        initial,
+        guidance: guided.info,
+        confidence,
         init_kind: start.kind.clone(),
         init_info: start.info.clone(),
         laplacian: shape_1.laplacian_kind(),

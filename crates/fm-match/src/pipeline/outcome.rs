@@ -3,6 +3,7 @@
 //! output folder ([`MatchOutcome::write_to`]), written the same way by the
 //! CLI, the demo and the Python package.
 
+use crate::confidence::Confidence;
 use crate::config::SolverConfig;
 use crate::init::InitialMaps;
 use crate::solver::{IterationRecord, MatchResult};
@@ -50,8 +51,16 @@ pub struct MatchOutcome {
     /// The solver's output in processed ids (`p2p_12`, `p2p_21`, `C_12`
     /// from `p2p_21`, `C_21`, precise maps, per-iteration records).
     pub result: MatchResult,
-    /// The initial maps in processed ids.
+    /// The initial maps in processed ids (the geodesic start when the
+    /// configuration asked for it, else the initialization's).
     pub initial: InitialMaps,
+    /// The summary's `guidance`: how landmarks bound the refinement
+    /// (`null` when they did not).
+    pub guidance: Value,
+    /// Ground-truth-free signals of the output maps (orientation score,
+    /// coverage, collapse, round trip); their warnings are also in
+    /// `warnings`.
+    pub confidence: Confidence,
     /// The summary's `init_kind` and `init` entries.
     pub init_kind: String,
     pub init_info: Value,
@@ -87,7 +96,8 @@ impl MatchOutcome {
 
     /// The summary of the match as `fm match` writes it to `summary.json`:
     /// preset, every parameter, vertex counts, seconds per stage,
-    /// per-iteration energies and the `warnings`. The keys
+    /// per-iteration energies, the guidance, the confidence signals and the
+    /// `warnings`. The keys
     /// only a caller can fill are present with neutral values: `metrics`
     /// (null), `outputs` (empty), `seconds.write`, `seconds.eval` (0) and
     /// `seconds.total` (the sum of the stages).
@@ -109,6 +119,8 @@ impl MatchOutcome {
             "gamma_schedule": self.config.gamma_schedule(),
             "init": self.init_info,
             "init_kind": self.init_kind,
+            "guidance": self.guidance,
+            "confidence": serde_json::to_value(&self.confidence).expect("the signals serialize"),
             "vertices": {
                 "source": n_src,
                 "target": n_tgt,

@@ -16,8 +16,11 @@ use fm_spectral::ShapeOptions;
 use std::path::{Path, PathBuf};
 
 /// The preset of a match when neither the caller nor a configuration file
-/// names one.
-pub const DEFAULT_PRESET: &str = "dirichlet";
+/// names one: `rhm_oriented`, the landmark-bound, orientation-aware RHM
+/// (issue 10; docs/results.md section 6: on FAUST_r with 5 landmarks mean
+/// accuracy 1.93 and no pair above 6, where the paper's `dirichlet` has 9
+/// mirrored pairs). Without landmarks it is the paper's `rhm`.
+pub const DEFAULT_PRESET: &str = "rhm_oriented";
 
 /// One of the two meshes of a match.
 #[derive(Debug, Clone)]
@@ -95,7 +98,8 @@ impl MatchOptions {
 
     /// Everything that can be checked without the meshes: the
     /// configuration's ranges, K >= 1, every k of the schedule (and the
-    /// Shells basis size) within K, a thread count >= 1.
+    /// basis functions the energy reads, Smooth Shells' K) within K, a
+    /// thread count >= 1.
     pub fn validate(&self) -> Result<(), MatchError> {
         let config = &self.config;
         config.validate()?;
@@ -104,23 +108,7 @@ impl MatchOptions {
                 "the basis size K (n_eigen) must be at least 1".into(),
             ));
         }
-        let k_top = config.max_k();
-        if k_top > self.n_eigen {
-            return Err(MatchError::InvalidArgument(format!(
-                "k={k_top} exceeds the basis size K={} (preset {} goes up to k={k_top}); compute \
-                 a larger basis (K = {k_top} or more) or lower nit/step",
-                self.n_eigen, config.preset
-            )));
-        }
-        if let Some(shells_k) = shells_k(config) {
-            if shells_k > self.n_eigen {
-                return Err(MatchError::InvalidArgument(format!(
-                    "smooth.shells_k={shells_k} exceeds the basis size K={}; lower shells_k or \
-                     raise K",
-                    self.n_eigen
-                )));
-            }
-        }
+        check_schedule(config, self.n_eigen)?;
         if self.threads == Some(0) {
             return Err(MatchError::InvalidArgument(
                 "threads must be at least 1 (or unset for the global pool)".into(),
@@ -130,13 +118,30 @@ impl MatchOptions {
     }
 }
 
-/// The basis size of the Smooth Shells energy, when the configuration uses it.
-fn shells_k(config: &SolverConfig) -> Option<usize> {
-    config
-        .smooth
-        .as_ref()
-        .filter(|sm| sm.kind == fm_energies::smooth::SmoothKind::Shells)
-        .map(|sm| sm.shells_k)
+/// Every k of `config`'s schedule, and the basis functions its energy reads
+/// (Smooth Shells' K), within a basis of `n_eigen` functions asked for by
+/// the caller.
+pub(crate) fn check_schedule(config: &SolverConfig, n_eigen: usize) -> Result<(), MatchError> {
+    let k_top = config.max_k();
+    if k_top > n_eigen {
+        return Err(MatchError::InvalidArgument(format!(
+            "k={k_top} exceeds the basis size K={} (preset {} goes up to k={k_top}); compute \
+             a larger basis (K = {k_top} or more) or lower nit/step",
+            n_eigen, config.preset
+        )));
+    }
+    if let Some(sm) = &config.smooth {
+        let energy_k = sm.energy.basis_size();
+        if energy_k > n_eigen {
+            return Err(MatchError::InvalidArgument(format!(
+                "the '{kind}' energy reads {energy_k} basis functions, more than the basis \
+                 size K={}; lower them ([smooth.{kind}]) or raise K",
+                n_eigen,
+                kind = sm.kind()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// A match to run: the meshes, the start and the options.
@@ -228,11 +233,12 @@ pub fn fit_to_meshes(n_eigen: usize, n_1: usize, n_2: usize) -> (usize, Option<S
     (n, Some(warning))
 }
 
-/// `config` with its schedule and Shells basis within a basis of `k`
-/// functions, and a sentence for each change (none when it fits). The
-/// schedule keeps its form: it runs from `k_init` (lowered if above `k`)
-/// to `k` in the same number of steps, linearly, or geometrically when it
-/// already ended at `k_max` with `log_space`.
+/// `config` with its schedule and the basis functions its energy reads
+/// (Smooth Shells' K) within a basis of `k` functions, and a sentence for
+/// each change (none when it fits). The schedule keeps its form: it runs
+/// from `k_init` (lowered if above `k`) to `k` in the same number of
+/// steps, linearly, or geometrically when it already ended at `k_max` with
+/// `log_space`.
 pub fn fit_config(config: &SolverConfig, k: usize) -> (SolverConfig, Vec<String>) {
     let mut config = config.clone();
     let mut warnings = Vec::new();
@@ -249,12 +255,13 @@ pub fn fit_config(config: &SolverConfig, k: usize) -> (SolverConfig, Vec<String>
         ));
     }
     if let Some(sm) = config.smooth.as_mut() {
-        if sm.kind == fm_energies::smooth::SmoothKind::Shells && sm.shells_k > k {
+        let energy_k = sm.energy.basis_size();
+        if energy_k > k {
             warnings.push(format!(
-                "smooth.shells_k is lowered from {} to K={k}",
-                sm.shells_k
+                "the basis functions read by the '{}' energy are lowered from {energy_k} to K={k}",
+                sm.kind()
             ));
-            sm.shells_k = k;
+            sm.energy = sm.energy.with_basis_size(k);
         }
     }
     (config, warnings)
