@@ -108,7 +108,7 @@ class MatchResult:
 def match(
     src: MeshLike,
     tgt: MeshLike,
-    preset: str = "dirichlet",
+    preset: str = "rhm_oriented",
     landmarks: Optional[IntArray] = None,
     init_map: Union[None, IntArray, Tuple[Optional[IntArray], Optional[IntArray]]] = None,
     n_eigen: int = 200,

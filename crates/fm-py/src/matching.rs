@@ -182,7 +182,7 @@ fn in_memory(py: Python<'_>, source: MeshSource) -> PyResult<(MeshSource, usize)
 #[pyo3(
     name = "match",
     signature = (src, tgt, preset = fm_match::pipeline::DEFAULT_PRESET.to_string(), landmarks = None, init_map = None, n_eigen = MatchOptions::default().n_eigen, laplacian = MatchOptions::default().laplacian.name().to_string(), config = None, *, threads = None),
-    text_signature = "(src, tgt, preset='dirichlet', landmarks=None, init_map=None, n_eigen=200, laplacian='intrinsic', config=None, *, threads=None)"
+    text_signature = "(src, tgt, preset='rhm_oriented', landmarks=None, init_map=None, n_eigen=200, laplacian='intrinsic', config=None, *, threads=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn match_meshes(
