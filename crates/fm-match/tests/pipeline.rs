@@ -142,6 +142,14 @@ fn every_entry_gives_the_same_maps() {
     let from_shapes = Matcher::match_shapes(&s1, &s2, &init, &options, &mut NoProgress).unwrap();
     let start: Start = Matcher::start(&s1, &s2, &init, &options, &mut NoProgress).unwrap();
     let refined = Matcher::refine(&start, &options.config, &mut NoProgress).unwrap();
+    // A schedule beyond the K the caller asked for is an error, not lowered
+    // (lowering is for a K lowered to fit a small mesh).
+    let beyond = SolverConfig::preset("dirichlet").unwrap();
+    let e = Matcher::refine(&start, &beyond, &mut NoProgress).unwrap_err();
+    assert!(
+        e.to_string().contains("k=60 exceeds the basis size K=30"),
+        "{e}"
+    );
     let one_thread = Matcher::run(
         &request(
             InitMethod::landmarks(landmarks()),
@@ -164,6 +172,15 @@ fn every_entry_gives_the_same_maps() {
             .fold(0.0f64, |m, d| m.max(d.abs()));
         assert!(gap < 1e-9, "C_12 differs by {gap:e}");
     }
+    for other in [&from_shapes, &refined] {
+        assert_eq!(other.result.c_12, from_run.result.c_12);
+    }
+    // faer splits its factorizations by the pool's thread count, so with
+    // one thread the functional maps agree to rounding (the maps exactly).
+    let c_gap = (&one_thread.result.c_12 - &from_run.result.c_12)
+        .iter()
+        .fold(0.0f64, |m, d| m.max(d.abs()));
+    assert!(c_gap < 1e-10, "{c_gap}");
     // The maps in original ids are the processed maps expressed back.
     let back = from_run
         .source
@@ -185,6 +202,15 @@ fn blob() -> TriMesh {
         .map(|p| [1.3 * p[0] + 0.2 * p[1] * p[1], 0.9 * p[1], 0.7 * p[2]])
         .collect();
     TriMesh::new(squashed, faces).unwrap()
+}
+
+/// The dirichlet preset with 20 steps of k (10 to 110), two inner
+/// iterations each.
+fn long_dirichlet() -> SolverConfig {
+    let mut config = SolverConfig::preset("dirichlet").unwrap();
+    config.nit = 20;
+    config.n_inner = 2;
+    config
 }
 
 #[test]
@@ -212,14 +238,15 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
             tgt_to_src: None,
             derive: DeriveMissing::Spectral { k: 100 },
         },
-        // The defaults: dirichlet up to k = 60, K = 200.
-        options: MatchOptions::default(),
+        // The default K = 200 and dirichlet with twice its steps, up to
+        // k = 110: both above the 66 vertices.
+        options: MatchOptions::with_config(long_dirichlet()),
     };
     let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
     assert_eq!(outcome.n_eigen, n);
     assert_eq!(outcome.source.computed_basis().unwrap().k(), n);
     let schedule = outcome.config.k_schedule();
-    assert_eq!(schedule.len(), 11, "the same number of steps");
+    assert_eq!(schedule.len(), 21, "the same number of steps");
     assert_eq!((schedule[0], *schedule.last().unwrap()), (10, n));
     assert!(schedule.windows(2).all(|w| w[0] <= w[1]), "{schedule:?}");
     let warnings = outcome.warnings.join("\n");
@@ -243,7 +270,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
     // Explicitly asking for more k than K is still an error.
     let too_small = MatchOptions {
         n_eigen: 30,
-        ..MatchOptions::default()
+        ..MatchOptions::with_config(long_dirichlet())
     };
     let e = Matcher::run(
         &MatchRequest {
@@ -254,7 +281,7 @@ fn a_small_mesh_lowers_the_basis_and_the_schedule_and_says_so() {
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("k=60 exceeds the basis size K=30"),
+        e.to_string().contains("k=110 exceeds the basis size K=30"),
         "{e}"
     );
 }

@@ -3,11 +3,8 @@
 //! damaged mesh) and a uniform grid for "every pair closer than a
 //! tolerance" (welding coincident vertices).
 
+use crate::vec3::distance_squared;
 use std::collections::HashMap;
-
-pub(crate) fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
-}
 
 /// Static 3-d tree over a point set, laid out implicitly: the median of each
 /// range sits at its middle index, and `axis[mid]` is the coordinate it
@@ -66,7 +63,7 @@ impl<'a> KdTree<'a> {
     }
 
     fn consider(&self, i: usize, q: [f64; 3], best: &mut (f64, usize)) {
-        let d2 = dist2(self.points[i], q);
+        let d2 = distance_squared(self.points[i], q);
         if d2 < best.0 || (d2 == best.0 && i < best.1) {
             *best = (d2, i);
         }
@@ -148,7 +145,7 @@ pub(crate) fn clusters_within(points: &[[f64; 3]], tolerance: f64) -> Vec<usize>
                             continue;
                         };
                         for &j in others {
-                            if dist2(points[j], p) <= tolerance * tolerance {
+                            if distance_squared(points[j], p) <= tolerance * tolerance {
                                 union(&mut parent, i, j);
                             }
                         }
@@ -183,7 +180,7 @@ mod tests {
     fn brute(points: &[[f64; 3]], q: [f64; 3]) -> usize {
         let mut best = (f64::INFINITY, 0);
         for (i, &p) in points.iter().enumerate() {
-            let d = dist2(p, q);
+            let d = distance_squared(p, q);
             if d < best.0 {
                 best = (d, i);
             }

@@ -1,4 +1,4 @@
-//! Initial pointwise maps, both directions (ALGORITHM.md section 6):
+//! Initial pointwise maps, both directions (docs/algorithm.md section 6):
 //!
 //! - [`from_landmarks`]: the paper's default: a small (5 x 5) functional map
 //!   fitted from whole-shape and landmark-localized WKS descriptors by

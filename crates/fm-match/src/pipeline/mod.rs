@@ -29,8 +29,8 @@ mod request;
 pub use init_method::InitMethod;
 pub use outcome::{MatchOutcome, Timings};
 pub use request::{
-    fit_config, fit_to_meshes, resolve_config, MatchOptions, MatchRequest, MeshSource,
-    DEFAULT_PRESET,
+    fit_config, fit_to_meshes, resolve_config, resolve_config_toml, MatchOptions, MatchRequest,
+    MeshSource, DEFAULT_PRESET,
 };
 
 use crate::config::SolverConfig;
@@ -65,9 +65,15 @@ pub struct Start {
     pub info: Value,
     /// The basis size K of both shapes.
     pub n_eigen: usize,
+    /// Whether K is below the one asked for because a mesh has fewer
+    /// vertices: then [`Matcher::refine`] lowers a schedule that goes
+    /// beyond K (with a warning); otherwise that is an error, as in
+    /// [`MatchOptions::validate`].
+    pub k_lowered: bool,
     /// `load`, `shapes_wall` and `init` (`solve` is 0).
     pub timings: Timings,
-    /// What was lowered so far (K, the initialization's sizes).
+    /// What preprocessing repaired and what was lowered so far (K, the
+    /// initialization's sizes), one sentence each.
     pub warnings: Vec<String>,
 }
 
@@ -128,7 +134,9 @@ impl Matcher {
     }
 
     /// Refine `start` with `config` (its schedule lowered to the start's K
-    /// when needed, with a warning) and express the maps in original ids.
+    /// when K was lowered for the meshes, with a warning) and express the
+    /// maps in original ids. Error when the schedule goes beyond a K the
+    /// caller asked for.
     pub fn refine(
         start: &Start,
         config: &SolverConfig,
@@ -305,6 +313,7 @@ fn start_prepared(
         kind: init.kind().to_string(),
         info,
         n_eigen: k,
+        k_lowered: k < options.n_eigen,
         timings: Timings {
             load: 0.0,
             shapes_wall,
@@ -321,6 +330,9 @@ fn refine_start(
     config: &SolverConfig,
     progress: &mut dyn Progress,
 ) -> Result<MatchOutcome, MatchError> {
+    if !start.k_lowered {
+        request::check_schedule(config, start.n_eigen)?;
+    }
     let (config, lowered) = fit_config(config, start.n_eigen);
     let (shape_1, shape_2) = (&start.source, &start.target);
     progress.stage_started(Stage::Solve, Some((config.nit + 1) * config.n_inner));

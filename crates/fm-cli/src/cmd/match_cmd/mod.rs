@@ -67,9 +67,11 @@ pub struct MatchArgs {
     pub src: PathBuf,
     /// Target mesh S2 (.off, .obj or .ply).
     pub tgt: PathBuf,
-    /// Solver preset: zoomout, bijective_zoomout, dirichlet, rhm, arap, nicp, shells
-    /// [default: dirichlet, or the config file's `preset`].
-    #[arg(long)]
+    /// Solver preset (the list comes from the energy registry).
+    #[arg(long, help = format!(
+        "Solver preset: {} [default: dirichlet, or the config file's `preset`]",
+        fm_match::config::preset_help()
+    ))]
     pub preset: Option<String>,
     /// Initialization (see below for the default).
     #[arg(long, value_parser = init_values())]

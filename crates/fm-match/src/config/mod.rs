@@ -1,5 +1,5 @@
 //! The solver configuration: every parameter of ZoomOut, Discrete
-//! Optimization and the smooth method, the named presets of ALGORITHM.md
+//! Optimization and the smooth method, the named presets of docs/algorithm.md
 //! (section 5) and partial TOML overrides on top of a preset.
 //!
 //! A TOML file names a preset and overrides some of its keys:
@@ -13,32 +13,38 @@
 //!
 //! Every key must exist in the configuration (a typo is an error naming the
 //! key); tables merge key by key, so unspecified keys keep the preset's value.
+//! The smoothness energy's own parameters are the table named after it
+//! (`[smooth.rhm] bij_weight = 1e4`; see `fm_energies::smooth::SmoothParams`
+//! for its keys, including the flat ones of earlier files).
 
 use crate::MatchError;
-use fm_energies::smooth::{SmoothKind, SmoothParams};
+use fm_energies::smooth::{registry, SmoothParams};
 use fm_energies::spectral::SpectralTerms;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+
+mod toml_file;
+
+/// The presets without a smoothness energy; every registered energy
+/// (`fm_energies::smooth::ENERGIES`) adds the smooth preset of its name.
+const SPECTRAL_PRESETS: [&str; 2] = ["zoomout", "bijective_zoomout"];
 
 /// The preset names accepted by [`SolverConfig::preset`], in the order of
-/// ALGORITHM.md.
-pub const PRESET_NAMES: [&str; 7] = [
-    "zoomout",
-    "bijective_zoomout",
-    "dirichlet",
-    "rhm",
-    "arap",
-    "nicp",
-    "shells",
-];
+/// docs/algorithm.md: `zoomout`, `bijective_zoomout`, then one per registered
+/// smoothness energy (`dirichlet`, `rhm`, `arap`, `nicp`, `shells`).
+pub fn preset_names() -> Vec<&'static str> {
+    SPECTRAL_PRESETS
+        .into_iter()
+        .chain(registry::names())
+        .collect()
+}
 
-/// The preset names accepted by [`SolverConfig::preset`].
-pub fn preset_names() -> &'static [&'static str] {
-    &PRESET_NAMES
+/// The preset names for a help text: `"zoomout, bijective_zoomout, ..., shells"`.
+pub fn preset_help() -> String {
+    preset_names().join(", ")
 }
 
 /// How the functional maps are updated from the pointwise maps at each inner
-/// iteration (ALGORITHM.md section 3).
+/// iteration (docs/algorithm.md section 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FmapUpdateKind {
@@ -194,10 +200,10 @@ fn spectral_terms(
 }
 
 impl SolverConfig {
-    /// The named preset (ALGORITHM.md section 5; `shells` from the seed's
+    /// The named preset (docs/algorithm.md section 5; `shells` from the seed's
     /// section 5). Error listing the valid names for an unknown one.
     ///
-    /// - `zoomout`: ALGORITHM.md's row (the reference's Discrete-Optimization
+    /// - `zoomout`: docs/algorithm.md's row (the reference's Discrete-Optimization
     ///   `zoomout`): single C, coupling + orthogonal coupling, k = 20, 25, ...,
     ///   100, one inner iteration. Classic ZoomOut is `[spectral] couple = 0`
     ///   (with `directions = "target_to_source"` to refine `p2p_21` alone, as
@@ -229,7 +235,7 @@ impl SolverConfig {
             couple_weight: 1.0,
             orthogonalize: false,
         };
-        let smooth_preset = |preset: &str, orth_couple: f64, kind: SmoothKind| SolverConfig {
+        let smooth_preset = |preset: &str, orth_couple: f64, smooth: SmoothParams| SolverConfig {
             preset: preset.to_string(),
             k_init: 10,
             step: 5,
@@ -243,12 +249,12 @@ impl SolverConfig {
             // The reference's smoothness weights (smoothFM v1); Shells is not
             // in the reference: the seed's section 5 (coupling 1e-3, gamma
             // from 0.1 to 1).
-            smooth: Some(SmoothParams::reference(kind)),
+            smooth: Some(smooth),
             precise_final: false,
             knn: KnnConfig::default(),
         };
         let config = match name {
-            // ALGORITHM.md's `zoomout` row (the reference's Discrete-Optimization
+            // docs/algorithm.md's `zoomout` row (the reference's Discrete-Optimization
             // preset): coupling plus orthogonal coupling. It reproduces the
             // reference maps exactly from the same init; classic pyFM ZoomOut
             // (orthogonal coupling only) is this preset with `[spectral] couple = 0`.
@@ -267,113 +273,22 @@ impl SolverConfig {
                 spectral_terms(1.0, 1.0, 1.0, false, 1.0),
                 bijective_fmap.clone(),
             ),
-            "dirichlet" => smooth_preset(name, 1.0, SmoothKind::Dirichlet),
-            "rhm" => smooth_preset(name, 0.0, SmoothKind::Rhm),
-            "arap" => smooth_preset(name, 0.0, SmoothKind::Arap),
-            "nicp" => smooth_preset(name, 0.0, SmoothKind::Nicp),
-            "shells" => smooth_preset(name, 0.0, SmoothKind::Shells),
-            other => {
-                return Err(MatchError::UnknownPreset {
-                    name: other.to_string(),
-                    valid: PRESET_NAMES.join(", "),
-                })
-            }
-        };
-        Ok(config)
-    }
-
-    /// Apply TOML overrides on top of this configuration.
-    ///
-    /// A `preset = "NAME"` key restarts from that preset (unless it is the
-    /// one this configuration came from, whose current values are kept);
-    /// every other key replaces the value of the same key, tables merging
-    /// key by key. Errors: TOML syntax (with its line), an unknown key
-    /// (naming it and the valid keys at that level), a value of the wrong
-    /// type, or a parameter outside its range ([`SolverConfig::validate`]).
-    pub fn with_toml(self, text: &str) -> Result<SolverConfig, MatchError> {
-        let mut overrides: toml::Table = toml::from_str(text)
-            .map_err(|e| MatchError::Config(format!("configuration is not valid TOML: {e}")))?;
-        let base = match overrides.remove("preset") {
-            None => self,
-            Some(toml::Value::String(name)) if name == self.preset => self,
-            Some(toml::Value::String(name)) => SolverConfig::preset(&name)?,
-            Some(other) => {
-                return Err(MatchError::Config(format!(
-                    "'preset' must be a string naming a preset ({}), not {other}",
-                    PRESET_NAMES.join(", ")
-                )))
-            }
-        };
-        check_known_keys(&overrides, &key_template()?, "")?;
-        let had_smooth = base.smooth.is_some();
-        let mut merged = to_table(&base)?;
-        if !had_smooth {
-            // A [smooth] section on a preset without one starts from the
-            // reference parameters of the kind it names.
-            if let Some(toml::Value::Table(sm)) = overrides.get("smooth") {
-                if let Some(toml::Value::String(kind)) = sm.get("kind") {
-                    let kind: SmoothKind = kind.parse().map_err(MatchError::Config)?;
-                    let reference = toml::Value::try_from(SmoothParams::reference(kind))
-                        .map_err(|e| MatchError::Config(format!("internal: {e}")))?;
-                    merged.insert("smooth".into(), reference);
+            other => match registry::find(other) {
+                // Each energy's preset: its reference weights, and the
+                // orthogonal coupling the reference pairs it with.
+                Ok(entry) => smooth_preset(name, entry.preset_orth_couple, entry.reference()),
+                Err(_) => {
+                    return Err(MatchError::UnknownPreset {
+                        name: other.to_string(),
+                        valid: preset_help(),
+                    })
                 }
-            }
-        }
-        merge_tables(&mut merged, overrides);
-        let config: SolverConfig = toml::Value::Table(merged).try_into().map_err(|e| {
-            let hint = if !had_smooth {
-                " (this preset has no [smooth] section: adding one needs `kind = \"dirichlet\"` \
-                 (or rhm, arap, nicp, shells))"
-            } else {
-                ""
-            };
-            MatchError::Config(format!("invalid configuration value: {e}{hint}"))
-        })?;
-        config.validate()?;
+            },
+        };
         Ok(config)
     }
 
-    /// Read a TOML configuration file: its `preset` key (default
-    /// `dirichlet`) with the file's other keys as overrides.
-    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<SolverConfig, MatchError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| MatchError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        SolverConfig::from_toml_str(&text).map_err(|e| match e {
-            MatchError::Config(message) => {
-                MatchError::Config(format!("{}: {message}", path.display()))
-            }
-            MatchError::UnknownConfigKey { key, valid } => MatchError::Config(format!(
-                "{}: unknown configuration key '{key}' (valid keys here: {valid})",
-                path.display()
-            )),
-            other => other,
-        })
-    }
-
-    /// The `preset` a TOML configuration names, if any (an error if the
-    /// text is not TOML or `preset` is not a string).
-    pub fn toml_preset(text: &str) -> Result<Option<String>, MatchError> {
-        let table: toml::Table = toml::from_str(text)
-            .map_err(|e| MatchError::Config(format!("configuration is not valid TOML: {e}")))?;
-        match table.get("preset") {
-            None => Ok(None),
-            Some(toml::Value::String(name)) => Ok(Some(name.clone())),
-            Some(other) => Err(MatchError::Config(format!(
-                "'preset' must be a string naming a preset ({}), not {other}",
-                PRESET_NAMES.join(", ")
-            ))),
-        }
-    }
-
-    /// As [`SolverConfig::from_toml_file`], from the text of a file.
-    pub fn from_toml_str(text: &str) -> Result<SolverConfig, MatchError> {
-        SolverConfig::preset("dirichlet")?.with_toml(text)
-    }
-
-    /// The values of k of the outer loop (nit+1 of them), ALGORITHM.md
+    /// The values of k of the outer loop (nit+1 of them), docs/algorithm.md
     /// section 4: `k_init + step * t` for t = 0..=nit, or from `k_init` to
     /// `k_max` geometrically (`log_space`) or linearly.
     pub fn k_schedule(&self) -> Vec<usize> {
@@ -494,34 +409,9 @@ impl SolverConfig {
             ));
         }
         if let Some(sm) = &self.smooth {
-            let [g0, g1] = sm.sm_weight_range;
-            if !(g0.is_finite() && g1.is_finite() && g0 > 0.0 && g1 > 0.0) {
-                return bad(format!(
-                    "smooth.sm_weight_range = [{g0}, {g1}]: both ends must be finite and > 0 \
-                     (the factor grows geometrically)"
-                ));
-            }
-            for (name, w) in [
-                ("smooth.smooth_weight", sm.smooth_weight),
-                ("smooth.couple_weight", sm.couple_weight),
-                ("smooth.nicp_skew_weight", sm.nicp_skew_weight),
-            ] {
-                if !(w.is_finite() && w > 0.0) {
-                    return bad(format!("{name} = {w}: must be finite and > 0"));
-                }
-            }
-            if !(sm.rhm_bij_weight.is_finite() && sm.rhm_bij_weight >= 0.0) {
-                return bad(format!(
-                    "smooth.rhm_bij_weight = {}: must be finite and >= 0",
-                    sm.rhm_bij_weight
-                ));
-            }
-            if sm.shells_k == 0 || sm.local_global_iterations == 0 {
-                return bad(format!(
-                    "smooth.shells_k = {} and smooth.local_global_iterations = {} must be >= 1",
-                    sm.shells_k, sm.local_global_iterations
-                ));
-            }
+            // Its messages name the keys of [smooth] ("rhm.bij_weight = ...").
+            sm.validate()
+                .map_err(|e| MatchError::Config(format!("smooth.{e}")))?;
         }
         Ok(())
     }
@@ -545,72 +435,6 @@ fn spaced_values(a: f64, b: f64, n: usize, geometric: bool) -> Vec<f64> {
             }
         })
         .collect()
-}
-
-fn to_table(config: &SolverConfig) -> Result<toml::Table, MatchError> {
-    match toml::Value::try_from(config) {
-        Ok(toml::Value::Table(t)) => Ok(t),
-        Ok(_) => Err(MatchError::Config(
-            "internal: the configuration did not serialize to a table".into(),
-        )),
-        Err(e) => Err(MatchError::Config(format!(
-            "internal: the configuration did not serialize: {e}"
-        ))),
-    }
-}
-
-/// A table with every key a configuration can have: a smooth preset with
-/// `k_max` set (optional fields are absent when unset).
-fn key_template() -> Result<toml::Table, MatchError> {
-    let mut full = SolverConfig::preset("dirichlet")?;
-    full.k_max = Some(full.k_init);
-    let mut table = to_table(&full)?;
-    table.insert("preset".into(), toml::Value::String(String::new()));
-    Ok(table)
-}
-
-fn check_known_keys(
-    overrides: &toml::Table,
-    template: &toml::Table,
-    prefix: &str,
-) -> Result<(), MatchError> {
-    for (key, value) in overrides {
-        let path = format!("{prefix}{key}");
-        match template.get(key) {
-            None => {
-                let mut valid: Vec<&str> = template.keys().map(String::as_str).collect();
-                valid.sort_unstable();
-                return Err(MatchError::UnknownConfigKey {
-                    key: path,
-                    valid: valid.join(", "),
-                });
-            }
-            Some(toml::Value::Table(sub_template)) => match value {
-                toml::Value::Table(sub) => {
-                    check_known_keys(sub, sub_template, &format!("{path}."))?
-                }
-                other => {
-                    return Err(MatchError::Config(format!(
-                        "'{path}' must be a table ([{path}] with keys {}), not {other}",
-                        sub_template.keys().cloned().collect::<Vec<_>>().join(", ")
-                    )))
-                }
-            },
-            Some(_) => {}
-        }
-    }
-    Ok(())
-}
-
-fn merge_tables(base: &mut toml::Table, overrides: toml::Table) {
-    for (key, value) in overrides {
-        match (base.get_mut(&key), value) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
-            (_, value) => {
-                base.insert(key, value);
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -643,7 +467,7 @@ mod tests {
         assert!(d.spectral.normalize_terms);
         assert_eq!(d.spectral.orth_couple, 1.0);
         let sm = d.smooth.as_ref().unwrap();
-        assert_eq!(sm.kind, SmoothKind::Dirichlet);
+        assert_eq!(sm.kind(), "dirichlet");
         assert_eq!(sm.smooth_weight, 1e-3);
         assert_eq!(sm.sm_weight_range, [1e-2, 1.0]);
         assert_eq!(
@@ -652,10 +476,18 @@ mod tests {
         );
 
         let r = SolverConfig::preset("rhm").unwrap();
-        assert_eq!(r.smooth.as_ref().unwrap().rhm_bij_weight, 1e4);
+        let bij = |c: &SolverConfig| {
+            let sm = c.smooth.as_ref().unwrap();
+            sm.energy_params::<fm_energies::smooth::RhmParams>()
+                .unwrap()
+                .bij_weight
+        };
+        assert_eq!(bij(&r), 1e4);
         assert_eq!(r.spectral.orth_couple, 0.0);
         let n = SolverConfig::preset("nicp").unwrap();
-        assert_eq!(n.smooth.as_ref().unwrap().nicp_skew_weight, 1e3);
+        let nicp = n.smooth.as_ref().unwrap();
+        let nicp = nicp.energy_params::<fm_energies::smooth::NicpParams>();
+        assert_eq!(nicp.unwrap().skew_weight, 1e3);
         let a = SolverConfig::preset("arap").unwrap();
         assert_eq!(a.smooth.as_ref().unwrap().smooth_weight, 1e2);
         let s = SolverConfig::preset("shells").unwrap();
@@ -755,7 +587,41 @@ mod tests {
             .unwrap_err();
         assert!(e.to_string().contains("kind"), "{e}");
         let c = SolverConfig::from_toml_str("preset='zoomout'\n[smooth]\nkind = 'rhm'\n").unwrap();
-        assert_eq!(c.smooth.unwrap().rhm_bij_weight, 1e4);
+        let sm = c.smooth.unwrap();
+        let rhm = sm.energy_params::<fm_energies::smooth::RhmParams>();
+        assert_eq!(rhm.unwrap().bij_weight, 1e4);
+    }
+
+    #[test]
+    fn energy_parameters_come_from_their_table_or_the_earlier_flat_keys() {
+        use fm_energies::smooth::{RhmParams, ShellsParams};
+        let bij = |c: &SolverConfig| {
+            let sm = c.smooth.as_ref().unwrap();
+            sm.energy_params::<RhmParams>().unwrap().bij_weight
+        };
+        let c =
+            SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij_weight = 5").unwrap();
+        assert_eq!(bij(&c), 5.0);
+        // The flat key of earlier files, and the other energies' flat keys
+        // (which earlier summaries list for every kind) are accepted.
+        let old =
+            "preset = 'rhm'\n[smooth]\nrhm_bij_weight = 6\nshells_k = 3\nnicp_skew_weight = 2";
+        let c = SolverConfig::from_toml_str(old).unwrap();
+        assert_eq!(bij(&c), 6.0);
+        // Another kind starts from that energy's reference parameters.
+        let c = SolverConfig::from_toml_str("[smooth]\nkind = 'shells'\n[smooth.shells]\nk = 7")
+            .unwrap();
+        let sm = c.smooth.as_ref().unwrap();
+        assert_eq!(sm.couple_weight, 1e-3);
+        assert_eq!(sm.energy_params::<ShellsParams>().unwrap().k, 7);
+        // Another energy's table, and unknown parameters, are errors naming them.
+        let e = SolverConfig::from_toml_str("[smooth.rhm]\nbij_weight = 5").unwrap_err();
+        assert!(e.to_string().contains("smooth.rhm"), "{e}");
+        let e = SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij = 5").unwrap_err();
+        assert!(e.to_string().contains("bij"), "{e}");
+        let e = SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij_weight = -1")
+            .unwrap_err();
+        assert!(e.to_string().contains("smooth.rhm.bij_weight"), "{e}");
     }
 
     #[test]
