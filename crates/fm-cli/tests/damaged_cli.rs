@@ -105,5 +105,34 @@ fn info_and_match_work_on_every_damage_kind() {
                 .unwrap();
         let warnings = summary["warnings"].as_array().unwrap();
         assert_eq!(!warnings.is_empty(), expect_repair, "{name}: {warnings:?}");
+        let mut nulls = Vec::new();
+        null_paths(&summary, "", &mut nulls);
+        assert!(
+            nulls.iter().all(|p| OPTIONAL_KEYS.iter().any(|k| p.ends_with(k))),
+            "{name}: summary.json has null (a non-finite number?) at {nulls:?}"
+        );
+    }
+}
+
+/// The keys of `summary.json` that are null when absent (an option not
+/// set, no metrics without ground truth). serde_json writes a non-finite
+/// f64 as null too, so a null anywhere else is a NaN or an infinity.
+const OPTIONAL_KEYS: [&str; 3] = ["metrics", ".gamma", ".descriptor_k"];
+
+/// The paths (`a.b[].c`) of every null in `value`.
+fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Array(items) => {
+            for item in items {
+                null_paths(item, &format!("{path}[]"), out);
+            }
+        }
+        serde_json::Value::Object(map) => {
+            for (key, item) in map {
+                null_paths(item, &format!("{path}.{key}"), out);
+            }
+        }
+        _ => {}
     }
 }
