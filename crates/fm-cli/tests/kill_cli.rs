@@ -3,8 +3,13 @@
 //! temporary file: the real binary is killed at many moments of a run,
 //! most of them near its end, where the files are written.
 //!
+//! Two ways to pick the moments: fractions of a first run's duration (spread
+//! over the run, dense near its end), and "the moment the m-th file appears
+//! in the output folder" (inside the writing phase, whatever the load).
+//!
 //! CI runs the bundled pair (2636 vertices). The goal's case, an 80K-vertex
-//! pair (FAUST_r subdivided twice at edge midpoints), is `#[ignore]`d:
+//! pair (FAUST_r subdivided twice at edge midpoints), killed at each file
+//! being written, is `#[ignore]`d:
 //! `cargo test --release -p fm-cli --test kill_cli -- --ignored`.
 #![cfg(unix)]
 
@@ -130,6 +135,56 @@ fn kill_at_many_moments(
     );
 }
 
+/// Kill runs while `fm` writes its files: watch the output folder and send
+/// the signal the moment its `m`-th entry (the temporary file of the m-th
+/// output) appears, for each m of `moments` (1..=5), so every kill lands
+/// inside the writing phase whatever the run's duration. Returns the
+/// result files left after each kill.
+fn kill_during_writes(
+    src: &Path,
+    tgt: &Path,
+    landmarks: &Path,
+    extra: &[&str],
+    n: (usize, usize),
+    moments: &[usize],
+) -> Vec<usize> {
+    let base = tempfile::tempdir().unwrap();
+    let mut left = Vec::new();
+    for &m in moments {
+        let signal = if m % 2 == 1 { "-TERM" } else { "-INT" };
+        let out = base.path().join(format!("write{m}"));
+        let started = Instant::now();
+        let mut child = spawn_match(src, tgt, landmarks, &out, extra);
+        let seen = loop {
+            let entries = std::fs::read_dir(&out).map_or(0, |d| d.count());
+            if entries >= m {
+                send(&child, signal);
+                break true;
+            }
+            if child.try_wait().unwrap().is_some() {
+                break false;
+            }
+            std::thread::sleep(std::time::Duration::from_micros(500));
+        };
+        let status = child.wait().unwrap();
+        let files = check_folder(&out, n.0, n.1);
+        use std::os::unix::process::ExitStatusExt;
+        assert!(
+            status.success() || status.signal().is_some(),
+            "kill at entry {m}: {status:?}"
+        );
+        if status.success() {
+            assert_eq!(files, 5, "a run that finished wrote everything");
+        }
+        eprintln!(
+            "signal {signal} at folder entry {m} (sent: {seen}, after {:?}): {files} result files, {status:?}",
+            started.elapsed()
+        );
+        left.push(files);
+    }
+    left
+}
+
 #[test]
 fn a_killed_match_leaves_no_partial_file() {
     let pair = repo("fixtures/pair");
@@ -139,6 +194,19 @@ fn a_killed_match_leaves_no_partial_file() {
         &pair.join("landmarks.txt"),
         &["-k", "60", "--config", &write_fast_config()],
         (2636, 2636),
+    );
+}
+
+#[test]
+fn a_match_killed_while_writing_leaves_no_partial_file() {
+    let pair = repo("fixtures/pair");
+    kill_during_writes(
+        &pair.join("creature_a.off"),
+        &pair.join("creature_b.off"),
+        &pair.join("landmarks.txt"),
+        &["-k", "60", "--config", &write_fast_config()],
+        (2636, 2636),
+        &[1, 2, 3, 4, 5],
     );
 }
 
@@ -164,7 +232,7 @@ fn write_80k(name: &str, dir: &Path) -> (PathBuf, usize) {
 }
 
 #[test]
-#[ignore = "heavy: an 80K-vertex pair, about 25 runs of fm match (run in release)"]
+#[ignore = "heavy: an 80K-vertex pair, 3 runs of fm match killed while writing (run in release)"]
 fn a_killed_match_on_an_80k_pair_leaves_no_partial_file() {
     let dir = tempfile::tempdir().unwrap();
     let (src, n_src) = write_80k("tr_reg_000", dir.path());
@@ -177,11 +245,16 @@ fn a_killed_match_on_an_80k_pair_leaves_no_partial_file() {
         "412 412\n3011 3011\n1500 1500\n4000 4000\n2500 2500\n",
     )
     .unwrap();
-    kill_at_many_moments(
+    // Every run costs the whole match (minutes at this size): the kills go
+    // where the files are written, into each of the two 80K-line maps and
+    // the summary.
+    let left = kill_during_writes(
         &src,
         &tgt,
         &marks,
-        &["-k", "60", "--config", &write_fast_config()],
+        &["-k", "40", "--config", &write_fast_config()],
         (n_src, n_tgt),
+        &[1, 2, 5],
     );
+    assert!(left.iter().all(|&f| f < 5), "some kill came too late: {left:?}");
 }
