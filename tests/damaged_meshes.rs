@@ -105,12 +105,24 @@ impl Run {
         }
     }
 
+    /// The shape of `target` with this run's options (its basis grows on
+    /// the first match and is shared by the next ones).
+    fn shape(&self, target: &Damaged) -> Arc<Shape> {
+        let options = self.options().shape_options();
+        Arc::new(Shape::new(target.mesh.clone(), &options).unwrap())
+    }
+
     /// Match `pair.src` (its shape `s1`) to `target` (the clean target or a
-    /// damaged one, the landmarks moved to its ids) and return the accuracy
-    /// of both maps expressed on the clean meshes.
-    fn accuracy(&self, pair: &Pair, s1: &Arc<Shape>, target: &Damaged, start: Start) -> f64 {
+    /// damaged one, the landmarks moved to its ids; its shape `s2`) and
+    /// return the accuracy of both maps expressed on the clean meshes.
+    fn accuracy(
+        &self,
+        pair: &Pair,
+        (s1, s2): (&Arc<Shape>, &Arc<Shape>),
+        target: &Damaged,
+        start: Start,
+    ) -> f64 {
         let options = self.options();
-        let s2 = Arc::new(Shape::new(target.mesh.clone(), &options.shape_options()).unwrap());
         let init = match start {
             Start::Landmarks => InitMethod::landmarks(
                 pair.landmarks
@@ -120,7 +132,7 @@ impl Run {
             ),
             Start::Wks => InitMethod::wks(),
         };
-        let outcome = Matcher::match_shapes(s1, &s2, &init, &options, &mut NoProgress).unwrap();
+        let outcome = Matcher::match_shapes(s1, s2, &init, &options, &mut NoProgress).unwrap();
         let result = &outcome.result;
         assert!(result
             .c_12
@@ -166,13 +178,20 @@ fn undamaged(mesh: &TriMesh) -> Damaged {
 fn check_every_kind(run: &Run, starts: &[Start]) {
     let pair = pair();
     let s1 = Arc::new(Shape::new(pair.src.clone(), &run.options().shape_options()).unwrap());
+    let clean = undamaged(&pair.tgt);
+    let s2 = run.shape(&clean);
+    let clean: Vec<f64> = starts
+        .iter()
+        .map(|&start| run.accuracy(&pair, (&s1, &s2), &clean, start))
+        .collect();
     let mut failures = Vec::new();
-    for &start in starts {
-        let clean = run.accuracy(&pair, &s1, &undamaged(&pair.tgt), start);
-        let bound = (2.0 * clean).max(clean + 3.0);
-        for kind in Damage::catalogue() {
-            let target = damage(&pair.tgt, &kind, 2024).unwrap();
-            let acc = run.accuracy(&pair, &s1, &target, start);
+    // One damaged shape per kind, shared by the starts.
+    for kind in Damage::catalogue() {
+        let target = damage(&pair.tgt, &kind, 2024).unwrap();
+        let s2 = run.shape(&target);
+        for (&start, &clean) in starts.iter().zip(&clean) {
+            let bound = (2.0 * clean).max(clean + 3.0);
+            let acc = run.accuracy(&pair, (&s1, &s2), &target, start);
             let name = match start {
                 Start::Landmarks => "landmarks",
                 Start::Wks => "wks",
@@ -244,7 +263,8 @@ fn laplacian_choice_measurement() {
                     Some(kind) => damage(&pair.tgt, kind, 2024).unwrap(),
                     None => undamaged(&pair.tgt),
                 };
-                let acc = run.accuracy(&pair, &s1, &target, Start::Landmarks);
+                let s2 = run.shape(&target);
+                let acc = run.accuracy(&pair, (&s1, &s2), &target, Start::Landmarks);
                 let entry = sums.entry(dataset.clone()).or_default();
                 entry.0 += acc;
                 entry.1 += 1;

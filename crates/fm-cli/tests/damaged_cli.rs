@@ -136,3 +136,58 @@ fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
         _ => {}
     }
 }
+
+/// A face that uses a vertex twice (`3 0 1 1`, written by real exporters)
+/// is left out at read time: `fm match` gives the full map in the file's
+/// ids and `summary.json` says what was dropped, as `fm info` does.
+#[test]
+fn a_face_using_a_vertex_twice_is_dropped_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = repo("fixtures/pair/creature_a.off");
+    let clean = fm_mesh::io::read_mesh(&repo("fixtures/pair/creature_b.off")).unwrap();
+    let (n, f) = (clean.n_vertices(), clean.n_faces());
+    let mut text = format!("OFF\n{n} {} 0\n", f + 1);
+    for [x, y, z] in clean.vertices() {
+        text.push_str(&format!("{x} {y} {z}\n"));
+    }
+    for [a, b, c] in clean.faces() {
+        text.push_str(&format!("3 {a} {b} {c}\n"));
+    }
+    text.push_str("3 0 1 1\n");
+    let tgt = dir.path().join("repeated.off");
+    std::fs::write(&tgt, text).unwrap();
+
+    let out = fm(&["info".as_ref(), tgt.as_os_str(), "--json".as_ref()]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("use a vertex twice"));
+
+    let out_dir = dir.path().join("out");
+    let config = dir.path().join("fast.toml");
+    std::fs::write(&config, "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 2\n").unwrap();
+    let out = fm(&[
+        "-q".as_ref(),
+        "match".as_ref(),
+        src.as_os_str(),
+        tgt.as_os_str(),
+        "-k".as_ref(),
+        "30".as_ref(),
+        "--config".as_ref(),
+        config.as_os_str(),
+        "-o".as_ref(),
+        out_dir.as_os_str(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let map_21 = std::fs::read_to_string(out_dir.join("tgt_to_src.txt")).unwrap();
+    assert_eq!(map_21.lines().count(), n, "a line per vertex of the file");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    let warnings = summary["warnings"].as_array().unwrap();
+    assert!(
+        warnings.iter().any(|w| {
+            let w = w.as_str().unwrap();
+            w.starts_with("target ") && w.contains("dropped 1 face") && w.contains("vertex twice")
+        }),
+        "{warnings:?}"
+    );
+}

@@ -164,13 +164,19 @@ fn check_cancelled(progress: &dyn Progress) -> Result<(), MatchError> {
 fn start_request(request: &MatchRequest, progress: &mut dyn Progress) -> Result<Start, MatchError> {
     let t = Instant::now();
     progress.stage_started(Stage::Read, None);
-    let read = |source: &MeshSource| -> Result<TriMesh, MatchError> {
+    // The mesh and what its reader left out (faces using a vertex twice).
+    let read = |source: &MeshSource| -> Result<(TriMesh, Vec<String>), MatchError> {
         match source {
-            MeshSource::Path(path) => Ok(fm_mesh::io::read_mesh(path)?),
-            MeshSource::Mesh { mesh, .. } => Ok(mesh.clone()),
+            MeshSource::Path(path) => {
+                let file = fm_mesh::io::read_mesh_file(path)?;
+                let warnings = file.warnings();
+                Ok((file.mesh, warnings))
+            }
+            MeshSource::Mesh { mesh, .. } => Ok((mesh.clone(), Vec::new())),
         }
     };
-    let (mesh_1, mesh_2) = (read(&request.source)?, read(&request.target)?);
+    let (mesh_1, read_1) = read(&request.source)?;
+    let (mesh_2, read_2) = read(&request.target)?;
     let load = t.elapsed().as_secs_f64();
     progress.stage_finished(Stage::Read, load);
     request
@@ -206,6 +212,13 @@ fn start_request(request: &MatchRequest, progress: &mut dyn Progress) -> Result<
         progress,
     )?;
     start.timings.load = load;
+    let read_warnings = [
+        ("source", request.source.name(), read_1),
+        ("target", request.target.name(), read_2),
+    ]
+    .into_iter()
+    .flat_map(|(role, name, ws)| ws.into_iter().map(move |w| format!("{role} {name}: {w}")));
+    start.warnings.splice(0..0, read_warnings);
     Ok(start)
 }
 

@@ -14,8 +14,14 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-fn read_mesh(path: &Path) -> Result<TriMesh, CliError> {
-    Ok(fm_mesh::io::read_mesh(path)?)
+/// The mesh of `path` and the reader's warnings (faces left out), each
+/// prefixed with `role` and the path as the preprocessing's are.
+fn read_mesh(path: &Path, role: &str) -> Result<(TriMesh, Vec<String>), CliError> {
+    let file = fm_mesh::io::read_mesh_file(path)?;
+    let warnings = (file.warnings().into_iter())
+        .map(|w| format!("{role} {}: {w}", path.display()))
+        .collect();
+    Ok((file.mesh, warnings))
 }
 
 /// The `-v` notes on a shape: what preprocessing dropped, stage timings.
@@ -50,7 +56,9 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     }
     // 2. The meshes and every input file, checked against them.
     let t = Instant::now();
-    let (src, tgt) = (read_mesh(&args.src)?, read_mesh(&args.tgt)?);
+    let (src, mut read_warnings) = read_mesh(&args.src, "source")?;
+    let (tgt, tgt_warnings) = read_mesh(&args.tgt, "target")?;
+    read_warnings.extend(tgt_warnings);
     let load_seconds = t.elapsed().as_secs_f64();
     let (n_src, n_tgt) = (src.n_vertices(), tgt.n_vertices());
     let init = inputs::init_method(args, n_src, n_tgt)?;
@@ -83,6 +91,7 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     bar.finish();
     let mut outcome = outcome.map_err(match_error)?;
     outcome.timings.load = load_seconds;
+    outcome.warnings.splice(0..0, read_warnings);
     shape_details("source", &args.src, &outcome.source);
     shape_details("target", &args.tgt, &outcome.target);
     output::detail(&format!(
