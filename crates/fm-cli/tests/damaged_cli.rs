@@ -108,7 +108,9 @@ fn info_and_match_work_on_every_damage_kind() {
         let mut nulls = Vec::new();
         null_paths(&summary, "", &mut nulls);
         assert!(
-            nulls.iter().all(|p| OPTIONAL_KEYS.iter().any(|k| p.ends_with(k))),
+            nulls
+                .iter()
+                .all(|p| OPTIONAL_KEYS.iter().any(|k| p.ends_with(k))),
             "{name}: summary.json has null (a non-finite number?) at {nulls:?}"
         );
     }
@@ -163,7 +165,11 @@ fn a_face_using_a_vertex_twice_is_dropped_and_reported() {
 
     let out_dir = dir.path().join("out");
     let config = dir.path().join("fast.toml");
-    std::fs::write(&config, "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 2\n").unwrap();
+    std::fs::write(
+        &config,
+        "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 2\n",
+    )
+    .unwrap();
     let out = fm(&[
         "-q".as_ref(),
         "match".as_ref(),
@@ -176,7 +182,11 @@ fn a_face_using_a_vertex_twice_is_dropped_and_reported() {
         "-o".as_ref(),
         out_dir.as_os_str(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let map_21 = std::fs::read_to_string(out_dir.join("tgt_to_src.txt")).unwrap();
     assert_eq!(map_21.lines().count(), n, "a line per vertex of the file");
     let summary: serde_json::Value =

@@ -268,5 +268,8 @@ fn a_killed_match_on_an_80k_pair_leaves_no_partial_file() {
         (n_src, n_tgt),
         &[1, 2, 5],
     );
-    assert!(left.iter().any(|&f| f < 5), "every kill came after the run: {left:?}");
+    assert!(
+        left.iter().any(|&f| f < 5),
+        "every kill came after the run: {left:?}"
+    );
 }

@@ -1,10 +1,12 @@
 //! A header declaring billions of elements, followed by a few lines of data,
-//! fails as truncated without reserving memory for the declared count.
+//! fails as truncated without reserving memory for the declared count; an
+//! id of billions (OBJ faces, landmark and map files, which declare no
+//! count) is an error, never an allocation sized by it.
 //!
 //! This test binary counts the largest single allocation request: a reader
 //! trusting the declared 4_000_000_000 would ask for tens of gigabytes.
 
-use fm_mesh::io::{parse_off, parse_ply};
+use fm_mesh::io::{ids, parse_obj, parse_off, parse_ply, IdBase};
 use fm_mesh::MeshError;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
@@ -105,5 +107,21 @@ fn binary_ply_face_list_declaring_four_billion_corners() {
         matches!(err, MeshError::Truncated { line: None, .. }),
         "{err:?}"
     );
+    assert_small_allocations();
+}
+
+#[test]
+fn obj_and_id_files_naming_vertex_four_billion() {
+    let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4000000000\n";
+    let err = parse_obj(text.as_bytes(), Path::new("mesh.obj")).unwrap_err();
+    assert!(err.to_string().contains("4000000000"), "{err}");
+    let path = Path::new("ids.txt");
+    let err = ids::parse_pairs("0 4000000000\n", path, IdBase::Zero, 10, 10).unwrap_err();
+    assert!(matches!(err, MeshError::IdOutOfRange { .. }), "{err:?}");
+    let roles = ("source", "target");
+    let err = ids::parse_map("4000000000\n", path, IdBase::Zero, 1, 10, roles).unwrap_err();
+    assert!(matches!(err, MeshError::IdOutOfRange { .. }), "{err:?}");
+    let err = ids::parse_vts("4000000000\n", path, 10, "source").unwrap_err();
+    assert!(matches!(err, MeshError::IdOutOfRange { .. }), "{err:?}");
     assert_small_allocations();
 }
