@@ -22,17 +22,39 @@ fn fm(args: &[&std::ffi::OsStr]) -> std::process::Output {
         .expect("run fm")
 }
 
+/// A short ZoomOut schedule (k = 10..30), with `-k 40`.
+const FAST_CONFIG: &str = "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 4\n";
+
+/// `fm -q match SRC TGT -k 40 --config CONFIG -o OUT`, which must succeed.
+fn fast_match(src: &Path, tgt: &Path, config: &Path, out_dir: &Path) {
+    let out = fm(&[
+        "-q".as_ref(),
+        "match".as_ref(),
+        src.as_os_str(),
+        tgt.as_os_str(),
+        "-k".as_ref(),
+        "40".as_ref(),
+        "--config".as_ref(),
+        config.as_os_str(),
+        "-o".as_ref(),
+        out_dir.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{} -> {}: {}",
+        src.display(),
+        tgt.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn info_and_match_work_on_every_damage_kind() {
     let dir = tempfile::tempdir().unwrap();
     let src = repo("fixtures/pair/creature_a.off");
     let clean = fm_mesh::io::read_mesh(&repo("fixtures/pair/creature_b.off")).unwrap();
     let config = dir.path().join("fast.toml");
-    std::fs::write(
-        &config,
-        "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 4\n",
-    )
-    .unwrap();
+    std::fs::write(&config, FAST_CONFIG).unwrap();
     let n_src = fm_mesh::io::read_mesh(&src).unwrap().n_vertices();
     for kind in Damage::catalogue() {
         let name = kind.name();
@@ -58,23 +80,7 @@ fn info_and_match_work_on_every_damage_kind() {
         assert_eq!(!will.is_empty(), expect_repair, "{name}: {will:?}");
 
         let out_dir = dir.path().join(format!("out_{name}"));
-        let out = fm(&[
-            "-q".as_ref(),
-            "match".as_ref(),
-            src.as_os_str(),
-            tgt.as_os_str(),
-            "-k".as_ref(),
-            "40".as_ref(),
-            "--config".as_ref(),
-            config.as_os_str(),
-            "-o".as_ref(),
-            out_dir.as_os_str(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        fast_match(&src, &tgt, &config, &out_dir);
         let lines = |file: &str| -> Vec<usize> {
             std::fs::read_to_string(out_dir.join(file))
                 .unwrap()
@@ -165,28 +171,8 @@ fn a_face_using_a_vertex_twice_is_dropped_and_reported() {
 
     let out_dir = dir.path().join("out");
     let config = dir.path().join("fast.toml");
-    std::fs::write(
-        &config,
-        "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 2\n",
-    )
-    .unwrap();
-    let out = fm(&[
-        "-q".as_ref(),
-        "match".as_ref(),
-        src.as_os_str(),
-        tgt.as_os_str(),
-        "-k".as_ref(),
-        "30".as_ref(),
-        "--config".as_ref(),
-        config.as_os_str(),
-        "-o".as_ref(),
-        out_dir.as_os_str(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    std::fs::write(&config, FAST_CONFIG).unwrap();
+    fast_match(&src, &tgt, &config, &out_dir);
     let map_21 = std::fs::read_to_string(out_dir.join("tgt_to_src.txt")).unwrap();
     assert_eq!(map_21.lines().count(), n, "a line per vertex of the file");
     let summary: serde_json::Value =
