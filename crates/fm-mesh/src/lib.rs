@@ -26,7 +26,12 @@
 //! - [`subdivide`]: midpoint subdivision (1 -> 4 triangles, original vertex
 //!   ids first), to build large meshes whose ground truth is the input's;
 //! - [`linalg`]: zero-copy bridges from the interchange types (ndarray, sprs)
-//!   to faer, which computes inside.
+//!   to faer, which computes inside, and the one sparse SPD factorization
+//!   ([`linalg::SpdFactor`]);
+//! - [`vec3`]: 3-vector arithmetic on `[f64; 3]` (`sub`, `dot`, `cross`,
+//!   `norm`, ...), defined once for the workspace;
+//! - [`rng`]: the one seeded random generator (splitmix64) for generated
+//!   data: damage, sampled pairs, test inputs.
 
 pub mod damage;
 mod error;
@@ -40,9 +45,11 @@ mod mesh;
 pub mod preprocess;
 pub mod primitives;
 pub mod report;
+pub mod rng;
 mod spatial;
 pub mod subdivide;
 pub mod topology;
+pub mod vec3;
 pub mod vertex_map;
 
 pub use error::MeshError;

@@ -1,10 +1,10 @@
 //! As-rigid-as-possible (Sorkine & Alexa 2007) with coupling ("Ours w/
-//! ARAP", ALGORITHM.md section 5.3):
+//! ARAP", docs/algorithm.md section 5, energy 3):
 //!
 //! `E(Y) = min_R E_arap(R, Y) + mu ||Y - Pi_21 X_1||^2`, with the rest pose S2
 //! and `E_arap` as in the reference (cotan weights; see the module `rigid`
 //! for its exact normalization). The coupling is unweighted (identity mass),
-//! as in ALGORITHM.md and the reference (`W1 + couple_weight * sparse.eye`).
+//! as in docs/algorithm.md and the reference (`W1 + couple_weight * sparse.eye`).
 //!
 //! One solve = `local_global_iterations` (reference: 1) of: rotations `R`
 //! from the guess (local step), then the global step
@@ -15,14 +15,86 @@
 //! `energy(solve()) <= energy(guess)`.
 
 use super::dirichlet::weighted_sq_distance;
-use super::linear::{csc_triplets, SparseSpd};
+use super::linear::{self, csc_triplets};
+use super::registry::EnergyParams;
 use super::rigid::ArapCore;
 pub use super::rigid::Rotation;
-use super::{check_laplacian, SmoothInput, SmoothnessEnergy};
+use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};
 use crate::check;
 use crate::EnergyError;
+use fm_mesh::linalg::SpdFactor;
 use fm_mesh::{Laplacian, TriMesh};
 use ndarray::{Array2, ArrayView2};
+
+/// ARAP's own parameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ArapParams {
+    /// Local/global iterations per solve (>= 1); the reference does 1
+    /// (`method_params.nit: 1`).
+    pub local_global_iterations: usize,
+    /// Start the local step (rotations) from `y_prev` when the input
+    /// carries one, instead of from `Pi_21 X_1` as the reference does.
+    pub warm_start: bool,
+}
+
+impl Default for ArapParams {
+    fn default() -> Self {
+        ArapParams {
+            local_global_iterations: 1,
+            warm_start: false,
+        }
+    }
+}
+
+impl EnergyParams for ArapParams {
+    const NAME: &'static str = "arap";
+    const SUMMARY: &'static str = "as-rigid-as-possible (Sorkine & Alexa 2007)";
+    const LEGACY_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("local_global_iterations", "local_global_iterations"),
+        ("warm_start", "warm_start"),
+    ];
+
+    /// smoothFM v1 `zoomout_arap.yml`: smooth 1e2, couple 1 (mu = 1e-2), one
+    /// local/global iteration, `gamma` from 0.15 to 1.5.
+    fn reference() -> SmoothParams {
+        SmoothParams {
+            smooth_weight: 1e2,
+            ..SmoothParams::reference_base(ArapParams::default())
+        }
+    }
+
+    /// The seed's section 5: smooth 1, coupling 1e-1, `gamma` from 0.1 to 1.
+    fn paper() -> SmoothParams {
+        SmoothParams {
+            couple_weight: 1e-1,
+            ..SmoothParams::paper_base(ArapParams::default())
+        }
+    }
+
+    fn validate(&self) -> Result<(), EnergyError> {
+        if self.local_global_iterations == 0 {
+            return Err(EnergyError::InvalidParameter(
+                "arap.local_global_iterations = 0: must be >= 1".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn build(
+        &self,
+        params: &SmoothParams,
+        domain: &EnergyDomain<'_>,
+    ) -> Result<Box<dyn SmoothnessEnergy>, EnergyError> {
+        Ok(Box::new(ArapEnergy::new(
+            domain.mesh,
+            domain.laplacian,
+            params.mu()?,
+            self.local_global_iterations,
+            self.warm_start,
+        )?))
+    }
+}
 
 /// ARAP with coupling on S2, `W_2 + mu I` factored once.
 pub struct ArapEnergy {
@@ -31,7 +103,7 @@ pub struct ArapEnergy {
     mu: f64,
     iterations: usize,
     warm_start: bool,
-    system: SparseSpd,
+    system: SpdFactor,
 }
 
 impl ArapEnergy {
@@ -57,7 +129,7 @@ impl ArapEnergy {
             ));
         }
         let triplets = csc_triplets(&laplacian_2.stiffness).chain((0..n).map(|j| (j, j, mu)));
-        let system = SparseSpd::new("ARAP global step W_2 + mu I", n, triplets)?;
+        let system = linear::factor("ARAP global step W_2 + mu I", n, triplets)?;
         Ok(ArapEnergy {
             core: ArapCore::new(mesh_2.vertex_view(), &laplacian_2.stiffness),
             n,
@@ -129,7 +201,7 @@ impl SmoothnessEnergy for ArapEnergy {
             let rotations = self.core.rotations(guess.view());
             let mut rhs = self.core.rhs(&rotations);
             rhs.scaled_add(self.mu, &target);
-            guess = self.system.solve(rhs.view())?;
+            guess = linear::solve(&self.system, rhs.view())?;
         }
         Ok(guess)
     }

@@ -2,6 +2,7 @@
 //! identity of its domain.
 
 use crate::EvalError;
+use fm_mesh::vec3::dot;
 use fm_mesh::vertex_map::check_map;
 use fm_spectral::Shape;
 use sprs::CsMat;
@@ -40,7 +41,7 @@ fn quadratic_trace(stiffness: &CsMat<f64>, y: &[[f64; 3]]) -> f64 {
     let mut total = 0.0;
     for (value, (row, col)) in stiffness.iter() {
         let (a, b) = (y[row], y[col]);
-        total += value * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+        total += value * dot(a, b);
     }
     total
 }

@@ -95,7 +95,8 @@ impl MatchOptions {
 
     /// Everything that can be checked without the meshes: the
     /// configuration's ranges, K >= 1, every k of the schedule (and the
-    /// Shells basis size) within K, a thread count >= 1.
+    /// basis functions the energy reads, Smooth Shells' K) within K, a
+    /// thread count >= 1.
     pub fn validate(&self) -> Result<(), MatchError> {
         let config = &self.config;
         config.validate()?;
@@ -104,23 +105,7 @@ impl MatchOptions {
                 "the basis size K (n_eigen) must be at least 1".into(),
             ));
         }
-        let k_top = config.max_k();
-        if k_top > self.n_eigen {
-            return Err(MatchError::InvalidArgument(format!(
-                "k={k_top} exceeds the basis size K={} (preset {} goes up to k={k_top}); compute \
-                 a larger basis (K = {k_top} or more) or lower nit/step",
-                self.n_eigen, config.preset
-            )));
-        }
-        if let Some(shells_k) = shells_k(config) {
-            if shells_k > self.n_eigen {
-                return Err(MatchError::InvalidArgument(format!(
-                    "smooth.shells_k={shells_k} exceeds the basis size K={}; lower shells_k or \
-                     raise K",
-                    self.n_eigen
-                )));
-            }
-        }
+        check_schedule(config, self.n_eigen)?;
         if self.threads == Some(0) {
             return Err(MatchError::InvalidArgument(
                 "threads must be at least 1 (or unset for the global pool)".into(),
@@ -130,13 +115,30 @@ impl MatchOptions {
     }
 }
 
-/// The basis size of the Smooth Shells energy, when the configuration uses it.
-fn shells_k(config: &SolverConfig) -> Option<usize> {
-    config
-        .smooth
-        .as_ref()
-        .filter(|sm| sm.kind == fm_energies::smooth::SmoothKind::Shells)
-        .map(|sm| sm.shells_k)
+/// Every k of `config`'s schedule, and the basis functions its energy reads
+/// (Smooth Shells' K), within a basis of `n_eigen` functions asked for by
+/// the caller.
+pub(crate) fn check_schedule(config: &SolverConfig, n_eigen: usize) -> Result<(), MatchError> {
+    let k_top = config.max_k();
+    if k_top > n_eigen {
+        return Err(MatchError::InvalidArgument(format!(
+            "k={k_top} exceeds the basis size K={} (preset {} goes up to k={k_top}); compute \
+             a larger basis (K = {k_top} or more) or lower nit/step",
+            n_eigen, config.preset
+        )));
+    }
+    if let Some(sm) = &config.smooth {
+        let energy_k = sm.energy.basis_size();
+        if energy_k > n_eigen {
+            return Err(MatchError::InvalidArgument(format!(
+                "the '{kind}' energy reads {energy_k} basis functions, more than the basis \
+                 size K={}; lower them ([smooth.{kind}]) or raise K",
+                n_eigen,
+                kind = sm.kind()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// A match to run: the meshes, the start and the options.
@@ -154,10 +156,9 @@ pub struct MatchRequest {
 /// The solver configuration from a preset name and/or a TOML file of
 /// overrides (`config_file`, which may name its own `preset`).
 ///
-/// Without a file: the preset (default [`DEFAULT_PRESET`]). With one: its
-/// keys override the preset the caller names, else the file's `preset`,
-/// else the default; naming two different presets is an error. Every error
-/// names the file; the result is validated.
+/// Without a file: the preset (default [`DEFAULT_PRESET`]). With one: as
+/// [`resolve_config_toml`] with the file's text. Every error names the
+/// file; the result is validated.
 pub fn resolve_config(
     preset: Option<&str>,
     config_file: Option<&Path>,
@@ -165,36 +166,50 @@ pub fn resolve_config(
     let config = match config_file {
         None => SolverConfig::preset(preset.unwrap_or(DEFAULT_PRESET))?,
         Some(path) => {
-            let in_file = |e: MatchError| match e {
-                MatchError::Config(m) => MatchError::Config(format!("{}: {m}", path.display())),
-                MatchError::UnknownConfigKey { key, valid } => MatchError::Config(format!(
-                    "{}: unknown configuration key '{key}' (valid keys here: {valid})",
-                    path.display()
-                )),
-                other => other,
-            };
             let text = std::fs::read_to_string(path).map_err(|source| MatchError::Io {
                 path: path.to_path_buf(),
                 source,
             })?;
-            let file_preset = SolverConfig::toml_preset(&text).map_err(in_file)?;
-            if let (Some(given), Some(file)) = (preset, &file_preset) {
-                if given != file {
-                    return Err(MatchError::Config(format!(
-                        "preset {given} conflicts with preset = \"{file}\" in {}; give one of them",
-                        path.display()
-                    )));
-                }
-            }
-            let base = preset
-                .map(str::to_string)
-                .or(file_preset)
-                .unwrap_or_else(|| DEFAULT_PRESET.into());
-            SolverConfig::preset(&base)
-                .and_then(|c| c.with_toml(&text))
-                .map_err(in_file)?
+            return resolve_config_toml(preset, &text, &path.display().to_string());
         }
     };
+    config.validate()?;
+    Ok(config)
+}
+
+/// The solver configuration from a preset name and TOML text of overrides
+/// (a configuration file's text, or the Python package's `config` dict),
+/// which may name its own `preset`: its keys override the preset the
+/// caller names, else the text's `preset`, else [`DEFAULT_PRESET`]; naming
+/// two different presets is an error. `origin` names the text in errors
+/// (a file's path). The result is validated.
+pub fn resolve_config_toml(
+    preset: Option<&str>,
+    text: &str,
+    origin: &str,
+) -> Result<SolverConfig, MatchError> {
+    let in_origin = |e: MatchError| match e {
+        MatchError::Config(m) => MatchError::Config(format!("{origin}: {m}")),
+        MatchError::UnknownConfigKey { key, valid } => MatchError::Config(format!(
+            "{origin}: unknown configuration key '{key}' (valid keys here: {valid})"
+        )),
+        other => other,
+    };
+    let text_preset = SolverConfig::toml_preset(text).map_err(in_origin)?;
+    if let (Some(given), Some(named)) = (preset, &text_preset) {
+        if given != named {
+            return Err(MatchError::Config(format!(
+                "preset {given} conflicts with preset = \"{named}\" in {origin}; give one of them"
+            )));
+        }
+    }
+    let base = preset
+        .map(str::to_string)
+        .or(text_preset)
+        .unwrap_or_else(|| DEFAULT_PRESET.into());
+    let config = SolverConfig::preset(&base)
+        .and_then(|c| c.with_toml(text))
+        .map_err(in_origin)?;
     config.validate()?;
     Ok(config)
 }
@@ -215,11 +230,12 @@ pub fn fit_to_meshes(n_eigen: usize, n_1: usize, n_2: usize) -> (usize, Option<S
     (n, Some(warning))
 }
 
-/// `config` with its schedule and Shells basis within a basis of `k`
-/// functions, and a sentence for each change (none when it fits). The
-/// schedule keeps its form: it runs from `k_init` (lowered if above `k`)
-/// to `k` in the same number of steps, linearly, or geometrically when it
-/// already ended at `k_max` with `log_space`.
+/// `config` with its schedule and the basis functions its energy reads
+/// (Smooth Shells' K) within a basis of `k` functions, and a sentence for
+/// each change (none when it fits). The schedule keeps its form: it runs
+/// from `k_init` (lowered if above `k`) to `k` in the same number of
+/// steps, linearly, or geometrically when it already ended at `k_max` with
+/// `log_space`.
 pub fn fit_config(config: &SolverConfig, k: usize) -> (SolverConfig, Vec<String>) {
     let mut config = config.clone();
     let mut warnings = Vec::new();
@@ -236,13 +252,61 @@ pub fn fit_config(config: &SolverConfig, k: usize) -> (SolverConfig, Vec<String>
         ));
     }
     if let Some(sm) = config.smooth.as_mut() {
-        if sm.kind == fm_energies::smooth::SmoothKind::Shells && sm.shells_k > k {
+        let energy_k = sm.energy.basis_size();
+        if energy_k > k {
             warnings.push(format!(
-                "smooth.shells_k is lowered from {} to K={k}",
-                sm.shells_k
+                "the basis functions read by the '{}' energy are lowered from {energy_k} to K={k}",
+                sm.kind()
             ));
-            sm.shells_k = k;
+            sm.energy = sm.energy.with_basis_size(k);
         }
     }
     (config, warnings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A TOML text and the same text in a file resolve to one
+    /// configuration; presets named twice must agree; errors name the origin.
+    #[test]
+    fn toml_text_resolves_as_its_file() {
+        let text = "nit = 3\nstep = 7\n[smooth]\nsmooth_weight = 0.25\n";
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, text).unwrap();
+        let from_file = resolve_config(Some("dirichlet"), Some(&path)).unwrap();
+        let from_text = resolve_config_toml(Some("dirichlet"), text, "config").unwrap();
+        let json = |c: &SolverConfig| serde_json::to_value(c).unwrap();
+        assert_eq!(json(&from_file), json(&from_text));
+        assert_eq!((from_text.nit, from_text.step), (3, 7));
+        let weight = |c: &SolverConfig| c.smooth.as_ref().map(|s| s.smooth_weight);
+        assert_eq!(weight(&from_text), Some(0.25));
+        assert_ne!(
+            weight(&SolverConfig::preset("dirichlet").unwrap()),
+            Some(0.25)
+        );
+        // The text's own preset, else the default.
+        let named = resolve_config_toml(None, "preset = \"zoomout\"\n", "config").unwrap();
+        assert_eq!(named.preset, "zoomout");
+        assert_eq!(
+            resolve_config_toml(None, "", "config").unwrap().preset,
+            DEFAULT_PRESET
+        );
+        let conflict = resolve_config_toml(Some("rhm"), "preset = \"zoomout\"\n", "my dict")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            conflict.contains("conflicts") && conflict.contains("my dict"),
+            "{conflict}"
+        );
+        let unknown = resolve_config_toml(None, "no_such_key = 1\n", "my dict")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            unknown.starts_with("my dict: unknown configuration key 'no_such_key'"),
+            "{unknown}"
+        );
+    }
 }

@@ -119,6 +119,15 @@ pub fn run(args: &MatchArgs) -> Result<(), CliError> {
     if args.colors || args.render.is_some() {
         outputs.extend(write_pictures(args, &outcome, &views)?);
     }
+    if let Some(html) = &args.view {
+        let pair = fm_viz::ViewerPair {
+            p2p_12: Some(outcome.src_to_tgt.as_slice()),
+            p2p_21: Some(outcome.tgt_to_src.as_slice()),
+            ..fm_viz::ViewerPair::new(outcome.source.original(), outcome.target.original())
+        };
+        crate::cmd::view::write_page(html, &args.src, &args.tgt, pair)?;
+        outputs.push(html.clone());
+    }
     let write_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let metrics = match &ground_truth {
