@@ -27,7 +27,7 @@ pub fn seeds(repo: &Path) -> Vec<Seed> {
     for rel in [
         "fixtures/pair/creature_a.off",
         "fixtures/pair/creature_b.off",
-        "fixtures/mini_dataset/blob_a.off",
+        "fixtures/creatures/creature_turn.off",
         "../shared/data/faust_r/tr_reg_000.off",
         "../shared/data/lion_cat/lion-00.off",
     ] {
