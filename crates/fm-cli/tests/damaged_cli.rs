@@ -22,17 +22,39 @@ fn fm(args: &[&std::ffi::OsStr]) -> std::process::Output {
         .expect("run fm")
 }
 
+/// A short ZoomOut schedule (k = 10..30), with `-k 40`.
+const FAST_CONFIG: &str = "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 4\n";
+
+/// `fm -q match SRC TGT -k 40 --config CONFIG -o OUT`, which must succeed.
+fn fast_match(src: &Path, tgt: &Path, config: &Path, out_dir: &Path) {
+    let out = fm(&[
+        "-q".as_ref(),
+        "match".as_ref(),
+        src.as_os_str(),
+        tgt.as_os_str(),
+        "-k".as_ref(),
+        "40".as_ref(),
+        "--config".as_ref(),
+        config.as_os_str(),
+        "-o".as_ref(),
+        out_dir.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{} -> {}: {}",
+        src.display(),
+        tgt.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn info_and_match_work_on_every_damage_kind() {
     let dir = tempfile::tempdir().unwrap();
     let src = repo("fixtures/pair/creature_a.off");
     let clean = fm_mesh::io::read_mesh(&repo("fixtures/pair/creature_b.off")).unwrap();
     let config = dir.path().join("fast.toml");
-    std::fs::write(
-        &config,
-        "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 4\n",
-    )
-    .unwrap();
+    std::fs::write(&config, FAST_CONFIG).unwrap();
     let n_src = fm_mesh::io::read_mesh(&src).unwrap().n_vertices();
     for kind in Damage::catalogue() {
         let name = kind.name();
@@ -58,23 +80,7 @@ fn info_and_match_work_on_every_damage_kind() {
         assert_eq!(!will.is_empty(), expect_repair, "{name}: {will:?}");
 
         let out_dir = dir.path().join(format!("out_{name}"));
-        let out = fm(&[
-            "-q".as_ref(),
-            "match".as_ref(),
-            src.as_os_str(),
-            tgt.as_os_str(),
-            "-k".as_ref(),
-            "40".as_ref(),
-            "--config".as_ref(),
-            config.as_os_str(),
-            "-o".as_ref(),
-            out_dir.as_os_str(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        fast_match(&src, &tgt, &config, &out_dir);
         let lines = |file: &str| -> Vec<usize> {
             std::fs::read_to_string(out_dir.join(file))
                 .unwrap()
@@ -105,5 +111,79 @@ fn info_and_match_work_on_every_damage_kind() {
                 .unwrap();
         let warnings = summary["warnings"].as_array().unwrap();
         assert_eq!(!warnings.is_empty(), expect_repair, "{name}: {warnings:?}");
+        let mut nulls = Vec::new();
+        null_paths(&summary, "", &mut nulls);
+        assert!(
+            nulls
+                .iter()
+                .all(|p| OPTIONAL_KEYS.iter().any(|k| p.ends_with(k))),
+            "{name}: summary.json has null (a non-finite number?) at {nulls:?}"
+        );
     }
+}
+
+/// The keys of `summary.json` that are null when absent (an option not
+/// set, no metrics without ground truth). serde_json writes a non-finite
+/// f64 as null too, so a null anywhere else is a NaN or an infinity.
+const OPTIONAL_KEYS: [&str; 3] = ["metrics", ".gamma", ".descriptor_k"];
+
+/// The paths (`a.b[].c`) of every null in `value`.
+fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Array(items) => {
+            for item in items {
+                null_paths(item, &format!("{path}[]"), out);
+            }
+        }
+        serde_json::Value::Object(map) => {
+            for (key, item) in map {
+                null_paths(item, &format!("{path}.{key}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// A face that uses a vertex twice (`3 0 1 1`, written by real exporters)
+/// is left out at read time: `fm match` gives the full map in the file's
+/// ids and `summary.json` says what was dropped, as `fm info` does.
+#[test]
+fn a_face_using_a_vertex_twice_is_dropped_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = repo("fixtures/pair/creature_a.off");
+    let clean = fm_mesh::io::read_mesh(&repo("fixtures/pair/creature_b.off")).unwrap();
+    let (n, f) = (clean.n_vertices(), clean.n_faces());
+    let mut text = format!("OFF\n{n} {} 0\n", f + 1);
+    for [x, y, z] in clean.vertices() {
+        text.push_str(&format!("{x} {y} {z}\n"));
+    }
+    for [a, b, c] in clean.faces() {
+        text.push_str(&format!("3 {a} {b} {c}\n"));
+    }
+    text.push_str("3 0 1 1\n");
+    let tgt = dir.path().join("repeated.off");
+    std::fs::write(&tgt, text).unwrap();
+
+    let out = fm(&["info".as_ref(), tgt.as_os_str(), "--json".as_ref()]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("use a vertex twice"));
+
+    let out_dir = dir.path().join("out");
+    let config = dir.path().join("fast.toml");
+    std::fs::write(&config, FAST_CONFIG).unwrap();
+    fast_match(&src, &tgt, &config, &out_dir);
+    let map_21 = std::fs::read_to_string(out_dir.join("tgt_to_src.txt")).unwrap();
+    assert_eq!(map_21.lines().count(), n, "a line per vertex of the file");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    let warnings = summary["warnings"].as_array().unwrap();
+    assert!(
+        warnings.iter().any(|w| {
+            let w = w.as_str().unwrap();
+            w.starts_with("target ") && w.contains("dropped 1 face") && w.contains("vertex twice")
+        }),
+        "{warnings:?}"
+    );
 }
