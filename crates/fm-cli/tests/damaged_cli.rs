@@ -123,9 +123,17 @@ fn info_and_match_work_on_every_damage_kind() {
 }
 
 /// The keys of `summary.json` that are null when absent (an option not
-/// set, no metrics without ground truth). serde_json writes a non-finite
-/// f64 as null too, so a null anywhere else is a NaN or an infinity.
-const OPTIONAL_KEYS: [&str; 3] = ["metrics", ".gamma", ".descriptor_k"];
+/// set, no metrics without ground truth, no guidance without landmarks, no
+/// reduced problems below the large-mesh threshold). serde_json writes a
+/// non-finite f64 as null too, so a null anywhere else is a NaN or an
+/// infinity.
+const OPTIONAL_KEYS: [&str; 5] = [
+    "metrics",
+    ".gamma",
+    ".descriptor_k",
+    ".guidance",
+    ".reduced",
+];
 
 /// The paths (`a.b[].c`) of every null in `value`.
 fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
