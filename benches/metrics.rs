@@ -14,13 +14,8 @@ use fmkit::mesh::geodesic::{HeatGeodesics, HeatOptions};
 use fmkit::mesh::io::{ids, IdBase};
 use fmkit::spectral::{Shape, ShapeOptions};
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/");
-
-fn shared(rel: &str) -> PathBuf {
-    Path::new(SHARED).join(rel)
-}
+use fm_test_support::shared_path as shared;
 
 struct Pair {
     src: Shape,

@@ -16,14 +16,12 @@ use fmkit::viz::{
     push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
 };
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 const SIZES: [(u32, u32); 2] = [(800, 600), (1600, 1200)];
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/pair")
-        .join(name)
+    fm_test_support::fixture_path(&format!("pair/{name}"))
 }
 
 struct Pair {

@@ -5,22 +5,13 @@
 //! the preprocessing's warnings in `summary.json`. Accuracy per kind is
 //! tested through the library in the root `tests/damaged_meshes.rs`.
 
+mod common;
+
+use common::fm;
 use fm_mesh::damage::{damage, Damage};
+use fm_test_support::repo_path as repo;
 use std::path::Path;
 use std::process::Command;
-
-fn repo(rel: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-}
-
-fn fm(args: &[&std::ffi::OsStr]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
 
 #[test]
 fn info_and_match_work_on_every_damage_kind() {

@@ -5,17 +5,12 @@
 //! One test: the demo runs a full solve (about 15 s in the dev profile), so
 //! it runs once and the documented examples reuse its files.
 
+mod common;
+
+use common::fm_in;
 use fm_viz::read_png;
 use std::path::Path;
 use std::process::{Command, Output};
-
-fn fm_in(dir: &Path, args: &[String]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run fm")
-}
 
 /// The `fm ...` commands of the ```sh blocks of docs/cli.md, in order,
 /// continuation lines (trailing `\`) joined, split on whitespace.

@@ -1,38 +1,11 @@
 //! `fm eval` through the real binary: the ground truth scores perfectly,
 //! JSON keys are the documented ones, bad maps exit 1 naming file and line.
 
+mod common;
+
+use common::{fm, json, repo, write_tmp};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn fm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "fm failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
-
-fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
-    let p = dir.path().join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 fn gt_map() -> Vec<usize> {
     std::fs::read_to_string(repo("fixtures/pair/gt_a_to_b.txt"))

@@ -8,22 +8,13 @@
 //! The meshes are generated here (a torus), so the tests do not depend on
 //! the bundled pair.
 
+mod common;
+
+use common::{fm_in, stderr};
 use fm_viz::plot::{error_map_layout, ErrorMapOptions, PALETTE};
 use fm_viz::{read_png, RgbImage};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn fm_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run fm")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// A torus of `nu x nv` vertices (R = 1, r = 0.4), as OFF text.
 fn torus_off(nu: usize, nv: usize) -> String {

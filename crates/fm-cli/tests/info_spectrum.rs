@@ -1,42 +1,11 @@
 //! `fm info` and `fm spectrum` through the real binary: exit codes, JSON keys,
 //! and the spectra against scipy's reference numbers.
 
+mod common;
+
+use common::{fm, json, repo, shared, write_tmp};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn fm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn shared(rel: &str) -> String {
-    repo(&format!("../shared/{rel}"))
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "fm failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
-
-fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
-    let p = dir.path().join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 #[test]
 fn info_reports_a_closed_single_component_mesh() {

@@ -8,16 +8,11 @@
 //! `cargo test --release -p fm-cli --test kill_cli -- --ignored`.
 #![cfg(unix)]
 
+use fm_test_support::repo_path as repo;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Instant;
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-}
 
 fn spawn_match(src: &Path, tgt: &Path, landmarks: &Path, out: &Path, extra: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_fm"))

@@ -2,23 +2,11 @@
 //! an asymmetric pair, and bad input (exit code 1, a message naming the
 //! problem, and no output file at all).
 
+mod common;
+
+use common::{fm, repo};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn fm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);

@@ -2,23 +2,11 @@
 //! summary.json, the coloured meshes parse back, the PNG has the asked size,
 //! and a bad ground-truth file stops the run before anything is written.
 
+mod common;
+
+use common::{fm, repo};
 use std::path::Path;
 use std::process::Command;
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn fm(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
 
 #[test]
 fn match_with_ground_truth_colors_and_render() {

@@ -2,38 +2,12 @@
 //! follow the map, and bad maps that exit 1 naming file and line, writing
 //! nothing.
 
+mod common;
+
+use common::{fm, repo, s, stderr, write_tmp};
 use fm_viz::read_png;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn fm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
-    let p = dir.path().join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// A square of two triangles facing +z, with a bump so vertex colours differ.
 const SQUARE: &str =

@@ -2,39 +2,13 @@
 //! fields exactly, push-forward fills holes as documented, coloured PLYs
 //! read back, bad fields exit 1 naming file and line.
 
+mod common;
+
+use common::{fm, repo, s, stderr, write_tmp};
 use fm_mesh::primitives::{self, Diagonals};
 use fm_viz::colors::{label_colors, pair_colors, source_colors};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn fm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
-    let p = dir.path().join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 fn rows(text: &str) -> Vec<Vec<f64>> {
     text.lines()

@@ -26,15 +26,6 @@ fn bumpy_sphere(levels: usize) -> TriMesh {
     TriMesh::new(v, f).expect("valid generated mesh")
 }
 
-/// A tiny deterministic generator (splitmix64).
-fn next(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 fn mean_distance(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
     let total: f64 = a
         .rows()
@@ -59,12 +50,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Centered, unit area: the scale every weight of the presets assumes.
     let s1 = preprocess(&raw, &PreprocessOptions::default())?.mesh;
     let n = s1.n_vertices();
-    let mut seed = 7u64;
+    let mut rng = fm_mesh::rng::SplitMix64::new(7);
     // S2 = S1 reordered: vertex perm[i] of S2 is vertex i of S1.
-    let mut perm: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        perm.swap(i, (next(&mut seed) % (i as u64 + 1)) as usize);
-    }
+    let perm = rng.permutation(n);
     let mut v2 = vec![[0.0; 3]; n];
     for (old, &new) in perm.iter().enumerate() {
         v2[new] = s1.vertices()[old];
@@ -77,13 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let noisy_21: Vec<usize> = truth_21
         .iter()
-        .map(|&i| {
-            if next(&mut seed).is_multiple_of(10) {
-                (next(&mut seed) % n as u64) as usize
-            } else {
-                i
-            }
-        })
+        .map(|&i| if rng.below(10) == 0 { rng.below(n) } else { i })
         .collect();
 
     let lap_2 = laplacian(&s2, LaplacianKind::Cotan)?;

@@ -32,14 +32,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{path}: {n} vertices; basis of 60 in {:.2} s",
         t.elapsed().as_secs_f64()
     );
-    let mut state = 11u64;
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    };
+    let mut rng = fm_mesh::rng::SplitMix64::new(11);
+    let mut next = move || rng.next_u64();
     let p2p: Vec<usize> = (0..n)
         .map(|j| {
             if next().is_multiple_of(10) {

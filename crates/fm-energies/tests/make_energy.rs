@@ -220,11 +220,7 @@ fn make_energy_rejects_bad_parameters() {
 #[test]
 fn every_kind_decreases_its_energy_on_a_real_mesh() {
     use fm_mesh::preprocess::{preprocess, PreprocessOptions};
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/faust_r/tr_reg_000.off"
-    );
-    let raw = fm_mesh::io::read_mesh(std::path::Path::new(path)).expect("shared FAUST_r data");
+    let raw = fm_test_support::shared_mesh("data/faust_r/tr_reg_000.off");
     let mesh = preprocess(&raw, &PreprocessOptions::default())
         .unwrap()
         .mesh;

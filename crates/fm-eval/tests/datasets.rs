@@ -6,10 +6,8 @@ use fm_eval::datasets::{self, PairGroundTruth};
 use fm_eval::EvalError;
 use std::path::{Path, PathBuf};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/");
-
 fn data(rel: &str) -> PathBuf {
-    Path::new(DATA).join(rel)
+    fm_test_support::shared_path(&format!("data/{rel}"))
 }
 
 fn write(path: &Path, text: &str) {

@@ -13,25 +13,12 @@ use std::path::Path;
 
 /// `mesh` with vertex `i` renumbered `perm[i]`.
 fn permuted(mesh: &TriMesh, perm: &[usize]) -> TriMesh {
-    let mut vertices = vec![[0.0; 3]; mesh.n_vertices()];
-    for (old, &new) in perm.iter().enumerate() {
-        vertices[new] = mesh.vertices()[old];
-    }
-    let faces = mesh.faces().iter().map(|f| f.map(|i| perm[i])).collect();
-    TriMesh::new(vertices, faces).unwrap()
+    fm_test_support::permuted(mesh, &fm_test_support::inverse_permutation(perm))
 }
 
-/// A fixed permutation of 0..n (multiplicative LCG, Fisher-Yates).
+/// A fixed permutation of 0..n.
 fn shuffle(n: usize) -> Vec<usize> {
-    let mut state = 0x2545_f491_4f6c_dd1d_u64;
-    let mut perm: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        perm.swap(i, (state >> 33) as usize % (i + 1));
-    }
-    perm
+    fm_test_support::permutation(n, 0x2545_f491_4f6c_dd1d)
 }
 
 fn write_ids(path: &Path, ids: &[usize]) {

@@ -47,30 +47,10 @@ fn rotate_ids(n_lon: usize, n_lat: usize, steps: usize) -> Vec<usize> {
 /// `mesh` with its vertices renumbered: new vertex `j` is old vertex
 /// `perm[j]`. Returns the new mesh and `old_to_new` (the inverse of `perm`).
 fn permuted(mesh: &TriMesh, perm: &[usize]) -> (TriMesh, Vec<usize>) {
-    let mut old_to_new = vec![0; perm.len()];
-    for (new, &old) in perm.iter().enumerate() {
-        old_to_new[old] = new;
-    }
-    let vertices = perm.iter().map(|&old| mesh.vertices()[old]).collect();
-    let faces = mesh
-        .faces()
-        .iter()
-        .map(|f| f.map(|old| old_to_new[old]))
-        .collect();
-    (TriMesh::new(vertices, faces).unwrap(), old_to_new)
-}
-
-/// A fixed pseudo-random permutation of `0..n` (xorshift, Fisher-Yates).
-fn shuffle(n: usize, seed: u64) -> Vec<usize> {
-    let mut state = seed.max(1);
-    let mut perm: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        perm.swap(i, (state % (i as u64 + 1)) as usize);
-    }
-    perm
+    (
+        fm_test_support::permuted(mesh, perm),
+        fm_test_support::inverse_permutation(perm),
+    )
 }
 
 fn heat() -> GeodesicMethod {
@@ -80,7 +60,7 @@ fn heat() -> GeodesicMethod {
 #[test]
 fn the_ground_truth_of_a_permuted_copy_scores_zero_and_full_coverage() {
     let a = uv_sphere(24, 12, 1.3);
-    let perm = shuffle(a.n_vertices(), 7);
+    let perm = fm_test_support::permutation(a.n_vertices(), 7);
     let (b, old_to_new) = permuted(&a, &perm);
     let (src, tgt) = (
         Shape::new(a.clone(), &ShapeOptions::default()).unwrap(),
@@ -205,11 +185,11 @@ fn a_rotated_sphere_has_the_great_circle_error_at_every_point() {
 #[test]
 fn vts_composition_recovers_a_vertex_permutation() {
     let a = grid(9, 0.1);
-    let perm = shuffle(a.n_vertices(), 11);
+    let perm = fm_test_support::permutation(a.n_vertices(), 11);
     let (b, old_to_new) = permuted(&a, &perm);
     // A template of 60 points on A (repeats allowed); B's file lists the
     // same points in B's numbering.
-    let template: Vec<usize> = shuffle(a.n_vertices(), 5)
+    let template: Vec<usize> = fm_test_support::permutation(a.n_vertices(), 5)
         .into_iter()
         .chain(0..10)
         .take(60)
@@ -315,7 +295,7 @@ fn maps_and_ground_truth_in_original_ids_survive_dropped_vertices() {
     };
     let base = uv_sphere(16, 8, 1.0);
     let a = with_stray(&base, [0.0, 0.0, 1.01]);
-    let perm = shuffle(base.n_vertices(), 3);
+    let perm = fm_test_support::permutation(base.n_vertices(), 3);
     let (b_inner, old_to_new) = permuted(&base, &perm);
     let b = with_stray(&b_inner, [0.0, 0.0, 1.01]);
     let (src, tgt) = (

@@ -18,11 +18,10 @@ use fm_spectral::{Shape, ShapeOptions};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/");
 const METHODS: [&str; 5] = ["init", "zoomout", "bijective_zoomout", "dirichlet", "rhm"];
 
 fn shared(rel: &str) -> PathBuf {
-    Path::new(SHARED).join(rel)
+    fm_test_support::shared_path(rel)
 }
 
 fn cases() -> Vec<Value> {

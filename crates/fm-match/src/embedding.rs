@@ -325,19 +325,7 @@ mod tests {
     use fm_energies::spectral::block_energy;
     use fm_spectral::knn::nearest_neighbors;
 
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        }
-        fn matrix(&mut self, r: usize, c: usize) -> Array2<f64> {
-            Array2::from_shape_fn((r, c), |_| self.next())
-        }
-    }
+    use fm_mesh::rng::SplitMix64 as Rng;
 
     fn terms() -> SpectralTerms {
         SpectralTerms {
@@ -353,7 +341,7 @@ mod tests {
 
     #[test]
     fn coefficients_reproduce_the_real_blocks() {
-        let mut rng = Lcg(3);
+        let mut rng = Rng::new(3);
         let (n_1, n_2, k) = (60, 50, 6);
         let (phi_1, phi_2) = (rng.matrix(n_1, k), rng.matrix(n_2, k));
         let (c_12, c_21) = (rng.matrix(k, k), rng.matrix(k, k));
@@ -397,7 +385,7 @@ mod tests {
 
     #[test]
     fn the_reduced_embedding_has_the_same_nearest_neighbours() {
-        let mut rng = Lcg(42);
+        let mut rng = Rng::new(42);
         let (n_1, n_2, k) = (400, 350, 12);
         let (phi_1, phi_2) = (rng.matrix(n_1, k), rng.matrix(n_2, k));
         let (c_12, c_21) = (rng.matrix(k, k), rng.matrix(k, k));
@@ -450,7 +438,7 @@ mod tests {
 
     #[test]
     fn narrow_spectral_blocks_are_used_as_they_are() {
-        let mut rng = Lcg(7);
+        let mut rng = Rng::new(7);
         let (phi_1, phi_2) = (rng.matrix(50, 5), rng.matrix(40, 5));
         let c = rng.matrix(5, 5);
         let zoomout = SpectralTerms {

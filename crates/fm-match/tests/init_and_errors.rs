@@ -12,14 +12,6 @@ fn creature() -> TriMesh {
     read(&repo("fixtures/pair/creature_a.off"))
 }
 
-fn inverse(perm: &[usize]) -> Vec<usize> {
-    let mut inv = vec![0; perm.len()];
-    for (q, &i) in perm.iter().enumerate() {
-        inv[i] = q;
-    }
-    inv
-}
-
 #[test]
 fn landmark_errors_name_the_pair_and_the_count() {
     let s = shape(creature(), 20);
@@ -85,7 +77,7 @@ fn landmark_errors_name_the_pair_and_the_count() {
 fn the_landmark_fit_is_equivariant_under_vertex_renumbering() {
     let mesh = creature();
     let perm = permutation(mesh.n_vertices(), 3);
-    let inv = inverse(&perm);
+    let inv = inverse_permutation(&perm);
     let s1 = shape(mesh.clone(), 20);
     let s2 = shape(permuted(&mesh, &perm), 20);
     let lm: Vec<(usize, usize)> = [10, 700, 1400, 2100, 2500]
@@ -118,7 +110,7 @@ fn the_wks_init_of_a_shape_with_itself_is_near_the_identity() {
 fn from_map_derives_the_missing_direction_and_checks_its_input() {
     let mesh = creature();
     let perm = permutation(mesh.n_vertices(), 8);
-    let inv = inverse(&perm);
+    let inv = inverse_permutation(&perm);
     let s1 = shape(mesh.clone(), 30);
     let s2 = shape(permuted(&mesh, &perm), 30);
     // p2p_12 = inv (vertex i of S1 is vertex inv[i] of S2); the inverse is perm.
@@ -186,7 +178,7 @@ fn gt_blur_keeps_the_identity_and_blurs_a_real_ground_truth() {
     // loses more of the truth.
     let b = shape(read(&repo("fixtures/pair/creature_b.off")), 30);
     let gt_12 = read_map(&repo("fixtures/pair/gt_a_to_b.txt"));
-    let gt_21 = inverse(&gt_12);
+    let gt_21 = inverse_permutation(&gt_12);
     let fine = init::gt_blur(&s, &b, Some(&gt_12), Some(&gt_21), 30).unwrap();
     let coarse = init::gt_blur(&s, &b, Some(&gt_12), Some(&gt_21), 6).unwrap();
     let (a_fine, a_coarse) = (

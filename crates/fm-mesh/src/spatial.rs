@@ -170,13 +170,6 @@ pub(crate) fn clusters_within(points: &[[f64; 3]], tolerance: f64) -> Vec<usize>
 mod tests {
     use super::*;
 
-    fn xorshift(state: &mut u64) -> f64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        (*state >> 11) as f64 / (1u64 << 53) as f64
-    }
-
     fn brute(points: &[[f64; 3]], q: [f64; 3]) -> usize {
         let mut best = (f64::INFINITY, 0);
         for (i, &p) in points.iter().enumerate() {
@@ -190,18 +183,18 @@ mod tests {
 
     #[test]
     fn kd_tree_agrees_with_brute_force() {
-        let mut s = 0x9e3779b97f4a7c15u64;
+        let mut rng = crate::rng::SplitMix64::new(0x9e37_79b9_7f4a_7c15);
         // A flat, elongated cloud plus duplicated points stress splitting and ties.
         let mut points: Vec<[f64; 3]> = (0..3000)
-            .map(|_| [xorshift(&mut s) * 10.0, xorshift(&mut s), 0.0])
+            .map(|_| [rng.uniform() * 10.0, rng.uniform(), 0.0])
             .collect();
         points.extend_from_within(0..50);
         let tree = KdTree::new(&points);
         for _ in 0..500 {
             let q = [
-                xorshift(&mut s) * 14.0 - 2.0,
-                xorshift(&mut s) * 3.0 - 1.0,
-                xorshift(&mut s) - 0.5,
+                rng.uniform() * 14.0 - 2.0,
+                rng.uniform() * 3.0 - 1.0,
+                rng.uniform() - 0.5,
             ];
             assert_eq!(tree.nearest(q), brute(&points, q));
         }

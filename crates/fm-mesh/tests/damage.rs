@@ -13,11 +13,7 @@ use std::path::Path;
 
 /// A FAUST_r shape (a real scan's remeshing, ~5000 vertices).
 fn faust() -> TriMesh {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/faust_r/tr_reg_000.off"
-    );
-    fm_mesh::io::read_mesh(Path::new(path)).unwrap()
+    fm_test_support::shared_mesh("data/faust_r/tr_reg_000.off")
 }
 
 fn check_correspondence(clean: &TriMesh, d: &Damaged) {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 const CASE: &str = "faust_r_tr_reg_041_tr_reg_051";
 
 fn shared(relative: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")).join(relative)
+    fm_test_support::shared_path(relative)
 }
 
 fn read(path: &Path) -> String {

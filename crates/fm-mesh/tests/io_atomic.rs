@@ -5,14 +5,7 @@ use fm_mesh::io::write_atomic;
 use fm_mesh::MeshError;
 use std::path::Path;
 
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
+use fm_test_support::dir_entries as entries;
 
 #[test]
 fn writes_and_replaces_content() {

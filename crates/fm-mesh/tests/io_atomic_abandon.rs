@@ -6,14 +6,7 @@
 use fm_mesh::io::{abandon_pending_writes, write_atomic};
 use std::sync::mpsc;
 
-fn entries(dir: &std::path::Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
+use fm_test_support::dir_entries as entries;
 
 #[test]
 fn abandoning_removes_the_temporary_file_and_stops_every_rename() {

@@ -5,7 +5,7 @@ mod io_common;
 
 use fm_mesh::io::{parse_obj, parse_off, parse_ply, write_mesh, write_ply, PlyEncoding};
 use fm_mesh::MeshError;
-use io_common::Lcg;
+use io_common::Rng;
 use std::path::Path;
 
 /// The message of the last-resort guard around the PLY decoder: seeing it
@@ -29,7 +29,7 @@ fn names_an_element(message: &str) -> bool {
     })
 }
 
-fn random_bytes(rng: &mut Lcg, len: usize, alphabet: &[u8]) -> Vec<u8> {
+fn random_bytes(rng: &mut Rng, len: usize, alphabet: &[u8]) -> Vec<u8> {
     (0..len)
         .map(|_| {
             let r = rng.next_u64() >> 32;
@@ -44,7 +44,7 @@ fn random_bytes(rng: &mut Lcg, len: usize, alphabet: &[u8]) -> Vec<u8> {
 
 #[test]
 fn random_bytes_and_random_text() {
-    let mut rng = Lcg(2024);
+    let mut rng = Rng::new(2024);
     let text_alphabet = b"0123456789 -.eE\n\n#OFFCNvf/plyx";
     for i in 0..400 {
         let len = (rng.next_u64() % 600) as usize;
@@ -65,7 +65,7 @@ fn random_bytes_and_random_text() {
 
 #[test]
 fn random_ply_headers_over_random_payloads() {
-    let mut rng = Lcg(99);
+    let mut rng = Rng::new(99);
     let types = [
         "char", "uchar", "short", "ushort", "int", "uint", "float", "double", "int8", "float64",
     ];
@@ -91,7 +91,7 @@ fn random_ply_headers_over_random_payloads() {
         // Half the headers describe a readable mesh, so that the payload
         // decoder (not only the header checks) sees the random bytes.
         if rng.next_u64().is_multiple_of(2) {
-            let t = |rng: &mut Lcg| types[(rng.next_u64() % types.len() as u64) as usize];
+            let t = |rng: &mut Rng| types[(rng.next_u64() % types.len() as u64) as usize];
             header += &format!("element vertex {}\n", rng.next_u64() % 8);
             for axis in ["x", "y", "z", "red"] {
                 header += &format!("property {} {axis}\n", t(&mut rng));
@@ -173,7 +173,7 @@ fn corrupted_valid_files() {
         }
         files.push(std::fs::read(&path).unwrap());
     }
-    let mut rng = Lcg(5);
+    let mut rng = Rng::new(5);
     for original in &files {
         for _ in 0..300 {
             let mut bytes = original.clone();
@@ -195,7 +195,7 @@ fn corrupted_valid_files() {
 
 #[test]
 fn corrupted_file_errors_still_name_the_file() {
-    let mut rng = Lcg(11);
+    let mut rng = Rng::new(11);
     let text = b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     for _ in 0..200 {
         let mut bytes = text.to_vec();

@@ -108,17 +108,8 @@ fn max_abs(w: &CsMat<f64>) -> f64 {
 
 /// Deterministic pseudo-random numbers in [-1, 1).
 fn random_vector(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        })
-        .collect()
+    let mut rng = fm_test_support::Rng::new(seed);
+    (0..n).map(|_| rng.symmetric()).collect()
 }
 
 /// Symmetric, rows summing to 0 (constants in the kernel), off-diagonals
@@ -555,8 +546,8 @@ fn smallest_eigenvalues(lap: &Laplacian, k: usize, block: usize, iterations: usi
 
 #[test]
 fn faust_spectrum_matches_robust_laplacian_with_scipy() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
-    let mesh = read_off(&format!("{dir}/data/faust_r/tr_reg_000.off"));
+    let path = fm_test_support::shared_path("data/faust_r/tr_reg_000.off");
+    let mesh = read_off(&path.to_string_lossy());
     // Center and scale to unit area (centering does not change the spectrum).
     let scale = 1.0 / total_area(&mesh).sqrt();
     let n = mesh.n_vertices() as f64;

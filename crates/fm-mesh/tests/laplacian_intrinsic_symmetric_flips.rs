@@ -10,10 +10,7 @@
 use fm_mesh::laplacian::intrinsic::{intrinsic_laplacian, DEFAULT_MOLLIFY_FACTOR};
 use std::path::Path;
 
-const MESH: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/tosca_noniso_r/8_man_01.off"
-);
+const MESH: &str = "data/tosca_noniso_r/8_man_01.off";
 
 /// Vertices whose masses were wrong, as mirror pairs (left, right).
 const MIRROR_PAIRS: [(usize, usize); 4] = [(2240, 2652), (2401, 2575), (2409, 2565), (2421, 2549)];
@@ -52,11 +49,7 @@ const REFERENCE_MASSES: [(f64, [(usize, f64); 8]); 2] = [
 
 #[test]
 fn intrinsic_laplacian_tosca_man_symmetric_flips() {
-    if !Path::new(MESH).exists() {
-        eprintln!("skipping: {MESH} not found (the shared TOSCA data is absent)");
-        return;
-    }
-    let mesh = fm_mesh::io::read_mesh(Path::new(MESH)).unwrap();
+    let mesh = fm_test_support::shared_mesh(MESH);
     assert_eq!(DEFAULT_MOLLIFY_FACTOR, 1e-5);
     for (mollify_factor, reference) in REFERENCE_MASSES {
         let lap = intrinsic_laplacian(&mesh, mollify_factor).unwrap();

@@ -187,11 +187,7 @@ fn centroid_is_the_vertex_area_weighted_mean_and_moves_with_the_mesh() {
 
 #[test]
 fn faust_scan_report_is_self_consistent() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/faust_r/tr_reg_000.off"
-    );
-    let mesh = fm_mesh::io::read_mesh(std::path::Path::new(path)).unwrap();
+    let mesh = fm_test_support::shared_mesh("data/faust_r/tr_reg_000.off");
     let r = MeshReport::of(&mesh);
     assert_eq!(r.n_vertices, 4999);
     assert_eq!(r.n_components, 1);

@@ -10,10 +10,8 @@ use fm_mesh::topology::{
 use fm_mesh::{MeshError, TriMesh};
 use std::path::Path;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/");
-
 fn faust_r() -> TriMesh {
-    read_mesh(&Path::new(DATA).join("faust_r/tr_reg_041.off")).unwrap()
+    fm_test_support::shared_mesh("data/faust_r/tr_reg_041.off")
 }
 
 /// Three triangles on the edge (0, 1) (non-manifold), and a separate one.

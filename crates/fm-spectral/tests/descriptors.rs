@@ -6,22 +6,8 @@ use fm_spectral::descriptors::{
     wks_auto_energies, wks_landmarks, wks_landmarks_auto,
 };
 use fm_spectral::SpectralError;
+use fm_test_support::Rng;
 use ndarray::{s, Array2};
-
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// mass (n), eigenvalues (k, ascending, first 0) and an A-orthonormal basis.
 fn synthetic_basis(rng: &mut Rng, n: usize, k: usize) -> (Vec<f64>, Vec<f64>, Array2<f64>) {
@@ -77,7 +63,7 @@ fn max_rel_diff(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
 
 #[test]
 fn hks_integrates_to_the_heat_trace() {
-    let mut rng = Rng(1);
+    let mut rng = Rng::new(1);
     let (mass, ev, phi) = synthetic_basis(&mut rng, 80, 15);
     let times = [1e-9, 1e-3, 0.05, 0.3, 2.0];
     let d = hks(&ev, phi.view(), &times, false).unwrap();
@@ -104,7 +90,7 @@ fn hks_integrates_to_the_heat_trace() {
 
 #[test]
 fn wks_skips_the_zero_eigenvalue_and_integrates_to_one_when_scaled() {
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     let (mass, ev, phi) = synthetic_basis(&mut rng, 70, 12);
     let (energies, sigma) = wks_auto_energies(&ev, 9).unwrap();
     let d = wks(&ev, phi.view(), &energies, sigma, true).unwrap();
@@ -120,7 +106,7 @@ fn wks_skips_the_zero_eigenvalue_and_integrates_to_one_when_scaled() {
 
 #[test]
 fn descriptors_do_not_depend_on_eigenvector_signs() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let (_, ev, phi) = synthetic_basis(&mut rng, 60, 10);
     let flipped = flip_signs(&mut rng, &phi);
     let landmarks = [3, 17, 42];
@@ -149,7 +135,7 @@ fn descriptors_do_not_depend_on_eigenvector_signs() {
 
 #[test]
 fn landmark_descriptors_follow_the_formula_and_column_order() {
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     let (_, ev, phi) = synthetic_basis(&mut rng, 50, 9);
     let landmarks = [7, 0, 31];
     let times = [0.01, 0.1, 0.5];
@@ -208,7 +194,7 @@ fn automatic_scales_follow_pyfm() {
 
 #[test]
 fn bad_input_is_a_typed_error() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let (_, ev, phi) = synthetic_basis(&mut rng, 20, 5);
     assert!(matches!(
         hks_landmarks(&ev, phi.view(), &[2, 20], &[0.1], true),

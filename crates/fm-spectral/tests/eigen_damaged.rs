@@ -10,16 +10,11 @@ use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::{laplacian, Laplacian, LaplacianKind, TriMesh};
 use fm_spectral::basis::Basis;
 use fm_spectral::eigen::{eigen_basis, EigenOptions};
-use std::path::Path;
 
 const K: usize = 120;
 
 fn faust() -> TriMesh {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/faust_r/tr_reg_000.off"
-    );
-    fm_mesh::io::read_mesh(Path::new(path)).unwrap()
+    fm_test_support::shared_mesh("data/faust_r/tr_reg_000.off")
 }
 
 fn laplacian_of(mesh: &TriMesh, opts: &PreprocessOptions, kind: LaplacianKind) -> Laplacian {

@@ -14,8 +14,9 @@ const FAUST_REG: &str = "data/faust_reg/tr_reg_000.off";
 const FAUST_R: &str = "data/faust_r/tr_reg_000.off";
 
 fn reference_eigenvalues(file: &str, kind: &str) -> Vec<f64> {
-    let path = shared(&format!("reference/{file}"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let path = fm_test_support::shared_path(&format!("reference/{file}"));
+    let text = fm_test_support::read_text(&path);
+    let path = path.display();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     json[kind]["eigenvalues"]
         .as_array()

@@ -5,26 +5,8 @@ use fm_spectral::knn::{
     nearest_neighbors_with_distances, squared_distance, KnnOptions, Precision, Strategy,
 };
 use fm_spectral::SpectralError;
+use fm_test_support::Rng;
 use ndarray::Array2;
-
-/// splitmix64: deterministic test data without a dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-}
 
 fn naive(emb_1: &Array2<f64>, emb_2: &Array2<f64>) -> Vec<usize> {
     emb_2
@@ -79,7 +61,7 @@ fn tie_heavy_data(rng: &mut Rng, n1: usize, n2: usize, d: usize) -> (Array2<f64>
 }
 
 fn check_against_naive(d: usize, n1: usize, n2: usize, seed: u64) {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let (emb_1, emb_2) = tie_heavy_data(&mut rng, n1, n2, d);
     let expected = naive(&emb_1, &emb_2);
     for precision in [Precision::F64, Precision::F32Rerank] {
@@ -154,7 +136,7 @@ fn matches_naive_loop_d180() {
 /// perturbation must still be ranked as in f64.
 #[test]
 fn f32_rerank_separates_what_f32_cannot() {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let (n1, d) = (200, 40);
     let base = Array2::from_shape_fn((1, d), |_| rng.uniform() * 10.0);
     let mut emb_1 = Array2::zeros((n1, d));
@@ -179,7 +161,7 @@ fn f32_rerank_separates_what_f32_cannot() {
 
 #[test]
 fn large_offsets_fall_back_and_stay_exact() {
-    let mut rng = Rng(12);
+    let mut rng = Rng::new(12);
     let emb_1 = Array2::from_shape_fn((120, 9), |_| 1e20 * (rng.uniform() - 0.5));
     let emb_2 = Array2::from_shape_fn((40, 9), |_| 1e20 * (rng.uniform() - 0.5));
     let got = nearest_neighbors(emb_1.view(), emb_2.view()).unwrap();
@@ -204,7 +186,7 @@ fn all_identical_points_give_index_zero() {
 
 #[test]
 fn three_d_api_matches_naive() {
-    let mut rng = Rng(13);
+    let mut rng = Rng::new(13);
     let (emb_1, emb_2) = tie_heavy_data(&mut rng, 400, 300, 3);
     let to_points = |e: &Array2<f64>| -> Vec<[f64; 3]> {
         e.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect()
@@ -215,7 +197,7 @@ fn three_d_api_matches_naive() {
 
 #[test]
 fn non_contiguous_views_are_accepted() {
-    let mut rng = Rng(14);
+    let mut rng = Rng::new(14);
     let big_1 = Array2::from_shape_fn((150, 30), |_| rng.uniform());
     let big_2 = Array2::from_shape_fn((30, 90), |_| rng.uniform());
     let emb_1 = big_1.slice(ndarray::s![.., ..12]);

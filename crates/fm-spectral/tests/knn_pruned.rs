@@ -10,27 +10,9 @@ use fm_spectral::knn::{
     Precision, SearchMemory, Strategy,
 };
 use fm_spectral::SpectralError;
+use fm_test_support::Rng;
 use ndarray::{s, Array2, ArrayView2};
 use std::f64::consts::TAU;
-
-/// splitmix64: deterministic test data without a dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-}
 
 fn options(strategy: Strategy) -> KnnOptions {
     KnnOptions {
@@ -100,7 +82,7 @@ fn random_hint(rng: &mut Rng, n2: usize, n1: usize) -> Vec<usize> {
 }
 
 fn check_uniform(d: usize, n1: usize, n2: usize, seed: u64) {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let emb_1 = uniform(&mut rng, n1, d);
     let emb_2 = uniform(&mut rng, n2, d);
     let hint = random_hint(&mut rng, n2, n1);
@@ -144,7 +126,7 @@ fn torus_embedding(
     seed: u64,
     noise: f64,
 ) -> Array2<f64> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let funcs: Vec<(f64, f64, f64, f64)> = (0..d)
         .map(|k| {
             let m = (rng.below(5) as f64) - 2.0;
@@ -152,7 +134,7 @@ fn torus_embedding(
             (m, l, rng.uniform() * TAU, 1.0 / (1.0 + k as f64 / 8.0))
         })
         .collect();
-    let mut noise_rng = Rng(seed ^ 0xABCD ^ (nu * nv) as u64);
+    let mut noise_rng = Rng::new(seed ^ 0xABCD ^ (nu * nv) as u64);
     Array2::from_shape_fn((nu * nv, d), |(i, k)| {
         let u = TAU * ((i / nv) as f64 + shift) / nu as f64;
         let v = TAU * ((i % nv) as f64 + shift) / nv as f64;
@@ -167,7 +149,7 @@ fn check_manifold(d: usize, grid_1: (usize, usize), grid_2: (usize, usize)) {
     let emb_2 = torus_embedding(grid_2.0, grid_2.1, 0.37, d, 31, 0.02);
     let (n1, n2) = (emb_1.nrows(), emb_2.nrows());
     let (exact, _) = brute(emb_1.view(), emb_2.view());
-    let mut rng = Rng(32);
+    let mut rng = Rng::new(32);
     // A good hint (the answer, perturbed for one query in five), a bad one
     // (shifted by many rows), a random one.
     let good: Vec<usize> = exact
@@ -280,7 +262,7 @@ fn quantized_data_with_ties_keeps_the_smallest_index() {
         let src = emb_1.row((j * 13) % n1).to_owned();
         emb_2.row_mut(j).assign(&src);
     }
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     let hint = random_hint(&mut rng, n2, n1);
     let got = assert_all_strategies_agree(
         emb_1.view(),
@@ -339,7 +321,7 @@ fn large_common_offset_stays_exact() {
 
 #[test]
 fn bad_hints_are_typed_errors() {
-    let mut rng = Rng(71);
+    let mut rng = Rng::new(71);
     let emb_1 = uniform(&mut rng, 50, 6);
     let emb_2 = uniform(&mut rng, 20, 6);
     let short = vec![0usize; 19];
@@ -381,13 +363,10 @@ fn bad_hints_are_typed_errors() {
     );
 }
 
-const FAUST_R: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/faust_r");
-
 /// The K = 60 eigenbasis of a FAUST_r shape (preprocessed, cotan) and its
 /// ground-truth template ids (`corres/NAME.vts`, 0-based).
 fn faust_basis(name: &str, k: usize) -> (Array2<f64>, Vec<usize>) {
-    let path = format!("{FAUST_R}/{name}.off");
-    let mesh = fm_mesh::io::read_mesh(std::path::Path::new(&path)).unwrap();
+    let mesh = fm_test_support::shared_mesh(&format!("data/faust_r/{name}.off"));
     let pre = fm_mesh::preprocess::preprocess(&mesh, &Default::default()).unwrap();
     assert_eq!(
         pre.mesh.n_vertices(),
@@ -396,8 +375,8 @@ fn faust_basis(name: &str, k: usize) -> (Array2<f64>, Vec<usize>) {
     );
     let laplacian = fm_mesh::laplacian::cotan_laplacian(&pre.mesh);
     let basis = fm_spectral::eigen::eigen_basis(&laplacian, k, &Default::default()).unwrap();
-    let vts_path = format!("{FAUST_R}/corres/{name}.vts");
-    let vts = std::fs::read_to_string(&vts_path).unwrap_or_else(|e| panic!("{vts_path}: {e}"));
+    let vts_path = fm_test_support::shared_path(&format!("data/faust_r/corres/{name}.vts"));
+    let vts = fm_test_support::read_text(&vts_path);
     let gt = vts
         .lines()
         .map(|l| l.trim().parse::<usize>().unwrap() - 1)
@@ -428,7 +407,7 @@ fn faust_spectral_embeddings_pruned_equals_brute_force() {
     for width in [30, 60] {
         let emb_1 = phi_1.slice(s![.., ..width]);
         let emb_2 = phi_2.slice(s![.., ..width]);
-        let mut rng = Rng(81 + width as u64);
+        let mut rng = Rng::new(81 + width as u64);
         let random = random_hint(&mut rng, emb_2.nrows(), emb_1.nrows());
         let (exact, _) = brute(emb_1, emb_2);
         let shifted: Vec<usize> = exact.iter().map(|&i| (i + 1) % emb_1.nrows()).collect();

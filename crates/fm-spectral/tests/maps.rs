@@ -5,32 +5,8 @@ use fm_spectral::maps::{
     validate_p2p, PointMap, PrecisePointMap,
 };
 use fm_spectral::SpectralError;
+use fm_test_support::Rng;
 use ndarray::{s, Array2};
-
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    fn permutation(&mut self, n: usize) -> Vec<usize> {
-        let mut p: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            p.swap(i, self.below(i + 1));
-        }
-        p
-    }
-}
 
 /// A random n x k basis, A-orthonormal for the diagonal mass (modified
 /// Gram-Schmidt in the A inner product, twice for accuracy).
@@ -93,7 +69,7 @@ fn max_abs_diff(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
 
 #[test]
 fn identity_map_gives_identity_fmap() {
-    let mut rng = Rng(1);
+    let mut rng = Rng::new(1);
     let mass = random_mass(&mut rng, 60);
     let phi = a_orthonormal_basis(&mut rng, &mass, 12);
     let identity: Vec<usize> = (0..60).collect();
@@ -103,7 +79,7 @@ fn identity_map_gives_identity_fmap() {
 
 #[test]
 fn direction_and_shape_on_an_asymmetric_pair() {
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     let (n1, n2, k1, k2) = (40, 25, 7, 5);
     let mass_2 = random_mass(&mut rng, n2);
     let phi_1 = Array2::from_shape_fn((n1, k1), |_| rng.uniform() - 0.5);
@@ -120,7 +96,7 @@ fn direction_and_shape_on_an_asymmetric_pair() {
 
 #[test]
 fn complete_basis_round_trip_recovers_a_permutation() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let n = 30;
     let p2p_21 = rng.permutation(n);
     let mass_2 = random_mass(&mut rng, n);
@@ -138,7 +114,7 @@ fn complete_basis_round_trip_recovers_a_permutation() {
 
 #[test]
 fn p2p_from_fmap_uses_the_first_columns_and_checks_sizes() {
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     let phi_1 = Array2::from_shape_fn((20, 6), |_| rng.uniform());
     let phi_2 = Array2::from_shape_fn((15, 8), |_| rng.uniform());
     let c_12 = Array2::from_shape_fn((4, 3), |_| rng.uniform());
@@ -156,7 +132,7 @@ fn p2p_from_fmap_uses_the_first_columns_and_checks_sizes() {
 
 #[test]
 fn one_hot_precise_map_equals_vertex_map() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let (n1, n2) = (30, 22);
     let p2p_21: Vec<usize> = (0..n2).map(|_| rng.below(n1)).collect();
     let f_1 = Array2::from_shape_fn((n1, 4), |_| rng.uniform());
@@ -200,7 +176,7 @@ fn one_hot_precise_map_equals_vertex_map() {
 
 #[test]
 fn precise_fmap_matches_dense_sparse_matrix() {
-    let mut rng = Rng(6);
+    let mut rng = Rng::new(6);
     let (n1, n2, k1, k2) = (18, 12, 5, 4);
     let map = PrecisePointMap {
         faces_vertices: (0..n2)
@@ -278,7 +254,7 @@ fn composition_and_validation() {
 /// lengths and weights are errors.
 #[test]
 fn pull_back_and_its_gram_match_the_dense_formulas() {
-    let mut rng = Rng(23);
+    let mut rng = Rng::new(23);
     let (n1, n2, d) = (40, 55, 9);
     let full = Array2::from_shape_fn((n1, d + 3), |_| rng.uniform() - 0.5);
     let f_1 = full.slice(s![.., ..d]);

@@ -9,25 +9,8 @@ use fm_spectral::projection::{
     PreciseOptions,
 };
 use fm_spectral::SpectralError;
+use fm_test_support::Rng;
 use ndarray::Array2;
-
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-}
 
 /// A bumpy height-field grid of (m+1)^2 vertices over [0,1]^2, plus one
 /// unreferenced vertex floating above it.
@@ -95,7 +78,7 @@ fn triangle_projection_is_orthogonal_inside_and_clamps_outside() {
 
 #[test]
 fn triangle_projection_beats_dense_sampling_in_high_dimension() {
-    let mut rng = Rng(1);
+    let mut rng = Rng::new(1);
     for _ in 0..50 {
         let d = 1 + rng.below(9);
         let v: Vec<Vec<f64>> = (0..4)
@@ -122,7 +105,7 @@ fn triangle_projection_beats_dense_sampling_in_high_dimension() {
 
 #[test]
 fn points_on_the_mesh_project_to_themselves() {
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     let mesh = bumpy_grid(&mut rng, 12, false);
     let coords: Vec<Vec<f64>> = mesh.vertices().iter().map(|p| p.to_vec()).collect();
     let mut points = coords.clone();
@@ -158,7 +141,7 @@ fn points_on_the_mesh_project_to_themselves() {
 
 #[test]
 fn random_queries_match_brute_force_over_all_triangles() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let mesh = bumpy_grid(&mut rng, 10, true);
     let coords: Vec<Vec<f64>> = mesh.vertices().iter().map(|p| p.to_vec()).collect();
     let n_q = 400;
@@ -186,7 +169,7 @@ fn random_queries_match_brute_force_over_all_triangles() {
 
 #[test]
 fn embedding_projection_exact_matches_brute_force() {
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     let mesh = bumpy_grid(&mut rng, 8, false);
     let n1 = mesh.n_vertices();
     let mut ring_worse_total = 0;
@@ -244,7 +227,7 @@ fn embedding_projection_exact_matches_brute_force() {
 
 #[test]
 fn embedding_rows_of_the_mesh_map_to_their_vertices() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let mesh = bumpy_grid(&mut rng, 6, false);
     let n1 = mesh.n_vertices();
     let emb_1 = Array2::from_shape_fn((n1, 5), |_| rng.uniform());
@@ -268,7 +251,7 @@ fn embedding_rows_of_the_mesh_map_to_their_vertices() {
 
 #[test]
 fn bad_input_is_a_typed_error() {
-    let mut rng = Rng(6);
+    let mut rng = Rng::new(6);
     let mesh = bumpy_grid(&mut rng, 3, false);
     let wrong = Array2::<f64>::zeros((4, 2));
     assert!(matches!(

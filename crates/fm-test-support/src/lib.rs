@@ -5,7 +5,9 @@
 //! - [`Rng`]: the seeded generator (`fm_mesh::rng::SplitMix64`, re-exported);
 //! - paths: [`repo_path`], [`fixture_path`], [`shared_path`] (the data set
 //!   beside the checkout, `../shared`; a missing file is a failure that says
-//!   what is missing, never a skip) and the meshes read from them;
+//!   what is missing, never a skip), the same as strings ([`repo_arg`],
+//!   [`shared_arg`]) and the meshes read from them;
+//! - [`dir_entries`]: what a folder holds, sorted;
 //! - permutations: [`permutation`], [`inverse_permutation`], [`permuted`]
 //!   (a mesh with its vertices renumbered) and [`agreement`].
 //!
@@ -49,6 +51,16 @@ pub fn shared_path(rel: &str) -> PathBuf {
     path
 }
 
+/// [`repo_path`] as a string (for command lines and `&str` APIs).
+pub fn repo_arg(rel: &str) -> String {
+    repo_path(rel).to_string_lossy().into_owned()
+}
+
+/// [`shared_path`] as a string (for command lines and `&str` APIs).
+pub fn shared_arg(rel: &str) -> String {
+    shared_path(rel).to_string_lossy().into_owned()
+}
+
 /// The mesh at `path`; panics with the path and the reader's error.
 pub fn read_mesh(path: &Path) -> TriMesh {
     fm_mesh::io::read_mesh(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -67,6 +79,17 @@ pub fn fixture_mesh(rel: &str) -> TriMesh {
 /// The text of `path`; panics with the path and the error.
 pub fn read_text(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The names of the entries of the folder `dir`, sorted (to see what a
+/// write left behind).
+pub fn dir_entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
 }
 
 /// A fixed random permutation of `0..n` for `seed`.

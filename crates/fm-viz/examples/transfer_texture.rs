@@ -18,7 +18,7 @@ use fm_viz::transfer::{push_field, Unhit};
 use fm_viz::{field_colors, field_ranges, write_colored_pair};
 use ndarray::{Array2, ArrayView2};
 use std::error::Error;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Squares of the checkerboard along each texture axis.
 const CHECKS: f64 = 8.0;
@@ -34,11 +34,7 @@ fn main() -> Result<(), Box<dyn Error>> {
 /// top of the file), transfer the texture and write the coloured PLY files;
 /// returns their paths (source, target).
 pub fn run(args: &[String]) -> Result<(PathBuf, PathBuf), Box<dyn Error>> {
-    let fixture = |name: &str| {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../fixtures/pair")
-            .join(name)
-    };
+    let fixture = |name: &str| fm_test_support::fixture_path(&format!("pair/{name}"));
     let path =
         |k: usize, default: &str| args.get(k).map_or_else(|| fixture(default), PathBuf::from);
     let out_dir = args.first().map_or_else(

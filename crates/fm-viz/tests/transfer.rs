@@ -3,6 +3,7 @@
 
 use fm_mesh::primitives::{self, Diagonals};
 use fm_mesh::TriMesh;
+use fm_test_support::permutation;
 use fm_viz::transfer::{
     hit_mask, nearest_hit, push_field, push_labels, transfer_field, transfer_field_masked,
     transfer_labels, Unhit,
@@ -15,20 +16,6 @@ use ndarray::{array, Array2};
 fn grid(n: usize) -> TriMesh {
     let side = (n - 1) as f64;
     primitives::grid(n, n, [0.0; 2], [side; 2], Diagonals::Uniform).unwrap()
-}
-
-/// A deterministic permutation of 0..n (a multiplicative LCG shuffle).
-fn permutation(n: usize, seed: u64) -> Vec<usize> {
-    let mut state = seed;
-    let mut perm: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let j = (state >> 33) as usize % (i + 1);
-        perm.swap(i, j);
-    }
-    perm
 }
 
 fn field(n: usize, d: usize) -> Array2<f64> {

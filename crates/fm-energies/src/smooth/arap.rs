@@ -148,13 +148,7 @@ impl ArapEnergy {
     /// The local step: the rotations (one per vertex of S2) minimizing
     /// `E_arap(., y)`, `y` n2 x 3. Errors on a wrong shape.
     pub fn rotations(&self, y: ArrayView2<f64>) -> Result<Vec<Rotation>, EnergyError> {
-        check::shape(
-            "ArapEnergy::rotations: y (n2 x 3)",
-            &y,
-            Some(self.n),
-            Some(3),
-        )?;
-        Ok(self.core.rotations(y))
+        self.core.checked_rotations("ArapEnergy", y)
     }
 
     /// `E_arap(R, y) + mu ||y - Pi_21 X_1||^2` for given rotations (n2 of
@@ -165,18 +159,9 @@ impl ArapEnergy {
         rotations: &[Rotation],
         y_21: ArrayView2<f64>,
     ) -> Result<f64, EnergyError> {
-        input.check_coupling("ArapEnergy::energy_with_rotations", self.n)?;
-        check::shape("ArapEnergy: y_21 (n2 x 3)", &y_21, Some(self.n), Some(3))?;
-        if rotations.len() != self.n {
-            return Err(EnergyError::ShapeMismatch(format!(
-                "ArapEnergy::energy_with_rotations: {} rotations for n2 = {} vertices",
-                rotations.len(),
-                self.n
-            )));
-        }
-        let target = input.coupled_target();
-        Ok(self.core.energy(rotations, y_21)
-            + self.mu * weighted_sq_distance(y_21, target.view(), &vec![1.0; self.n]))
+        let ones = vec![1.0; self.n];
+        self.core
+            .coupled_energy("ArapEnergy", input, (rotations, y_21), self.mu, &ones)
     }
 
     fn try_energy(&self, input: &SmoothInput, y_21: ArrayView2<f64>) -> Result<f64, EnergyError> {

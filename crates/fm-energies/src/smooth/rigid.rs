@@ -17,6 +17,9 @@
 //! `E_arap` (unlike `tr(Y^T W Y)`, W being PSD) can be slightly negative on
 //! real meshes; the local and global steps still minimize it exactly.
 
+use super::dirichlet::weighted_sq_distance;
+use super::SmoothInput;
+use crate::{check, EnergyError};
 use fm_mesh::vec3::{cross, dot, norm, norm_squared, sub};
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
@@ -86,6 +89,47 @@ impl ArapCore {
             }
         }
         b
+    }
+
+    /// [`ArapCore::rotations`] with `y` checked (n x 3); `who` names the
+    /// energy in the error.
+    pub(crate) fn checked_rotations(
+        &self,
+        who: &str,
+        y: ArrayView2<f64>,
+    ) -> Result<Vec<Rotation>, EnergyError> {
+        let n = self.rest.nrows();
+        check::shape(
+            &format!("{who}::rotations: y (n2 x 3)"),
+            &y,
+            Some(n),
+            Some(3),
+        )?;
+        Ok(self.rotations(y))
+    }
+
+    /// `E_arap(R, y_21) + mu sum_j weights[j] ||y_21[j] - (Pi_21 X_1)[j]||^2`
+    /// for given rotations (n of them), the inputs checked; `who` names the
+    /// energy in the errors.
+    pub(crate) fn coupled_energy(
+        &self,
+        who: &str,
+        input: &SmoothInput,
+        (rotations, y_21): (&[Rotation], ArrayView2<f64>),
+        mu: f64,
+        weights: &[f64],
+    ) -> Result<f64, EnergyError> {
+        let n = self.rest.nrows();
+        input.check_coupling(&format!("{who}::energy_with_rotations"), n)?;
+        check::shape(&format!("{who}: y_21 (n2 x 3)"), &y_21, Some(n), Some(3))?;
+        if rotations.len() != n {
+            return Err(EnergyError::ShapeMismatch(format!(
+                "{who}::energy_with_rotations: {} rotations for n2 = {n} vertices",
+                rotations.len()
+            )));
+        }
+        let target = input.coupled_target();
+        Ok(self.energy(rotations, y_21) + mu * weighted_sq_distance(y_21, target.view(), weights))
     }
 
     /// `E_arap(R, y)` for the given rotations; `y`: n x 3.
@@ -211,18 +255,11 @@ fn det3(r: &Rotation) -> f64 {
 mod tests {
     use super::*;
 
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        }
-        fn matrix(&mut self) -> Rotation {
-            std::array::from_fn(|_| std::array::from_fn(|_| self.next()))
-        }
+    use fm_mesh::rng::SplitMix64 as Rng;
+
+    /// A 3 x 3 matrix of entries uniform in [-1, 1).
+    fn random_matrix(rng: &mut Rng) -> Rotation {
+        std::array::from_fn(|_| std::array::from_fn(|_| rng.symmetric()))
     }
 
     fn trace_rs(r: &Rotation, s: &Rotation) -> f64 {
@@ -264,8 +301,13 @@ mod tests {
     }
 
     /// A rotation from a unit quaternion-like random vector.
-    fn random_rotation(rng: &mut Lcg) -> Rotation {
-        let q = [rng.next(), rng.next(), rng.next(), rng.next()];
+    fn random_rotation(rng: &mut Rng) -> Rotation {
+        let q = [
+            rng.symmetric(),
+            rng.symmetric(),
+            rng.symmetric(),
+            rng.symmetric(),
+        ];
         let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
         let [w, x, y, z] = q.map(|v| v / n);
         [
@@ -289,9 +331,9 @@ mod tests {
 
     #[test]
     fn best_rotation_maximizes_the_trace_and_matches_the_general_svd() {
-        let mut rng = Lcg(9);
+        let mut rng = Rng::new(9);
         for case in 0..2000 {
-            let s = rng.matrix();
+            let s = random_matrix(&mut rng);
             let r = best_rotation(&s);
             assert_rotation(&r);
             let best = trace_rs(&r, &s);
@@ -315,7 +357,7 @@ mod tests {
 
     #[test]
     fn best_rotation_recovers_a_rotation_and_handles_degenerate_covariances() {
-        let mut rng = Lcg(17);
+        let mut rng = Rng::new(17);
         // S = sum_j e_j e'_j^T with e'_j = R e_j: the best rotation is R
         // (tr(R S) maximal), also for flat neighbourhoods (rank-2 S).
         for flat in [false, true] {
@@ -323,7 +365,11 @@ mod tests {
                 let rot = random_rotation(&mut rng);
                 let mut s = [[0.0; 3]; 3];
                 for _ in 0..6 {
-                    let e = [rng.next(), rng.next(), if flat { 0.0 } else { rng.next() }];
+                    let e = [
+                        rng.symmetric(),
+                        rng.symmetric(),
+                        if flat { 0.0 } else { rng.symmetric() },
+                    ];
                     let ep = apply(&rot, e);
                     for a in 0..3 {
                         for b in 0..3 {

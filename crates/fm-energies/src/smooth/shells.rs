@@ -227,13 +227,7 @@ impl ShellsEnergy {
 
     /// The local step: rotations (one per vertex of S2) minimizing `E_arap(., y)`, y n2 x 3.
     pub fn rotations(&self, y: ArrayView2<f64>) -> Result<Vec<Rotation>, EnergyError> {
-        check::shape(
-            "ShellsEnergy::rotations: y (n2 x 3)",
-            &y,
-            Some(self.n),
-            Some(3),
-        )?;
-        Ok(self.core.rotations(y))
+        self.core.checked_rotations("ShellsEnergy", y)
     }
 
     /// `E_arap(R, y) + mu ||y - Pi_21 X_1||^2_{A_2}` for given rotations.
@@ -243,18 +237,13 @@ impl ShellsEnergy {
         rotations: &[Rotation],
         y_21: ArrayView2<f64>,
     ) -> Result<f64, EnergyError> {
-        input.check_coupling("ShellsEnergy::energy_with_rotations", self.n)?;
-        check::shape("ShellsEnergy: y_21 (n2 x 3)", &y_21, Some(self.n), Some(3))?;
-        if rotations.len() != self.n {
-            return Err(EnergyError::ShapeMismatch(format!(
-                "ShellsEnergy::energy_with_rotations: {} rotations for n2 = {} vertices",
-                rotations.len(),
-                self.n
-            )));
-        }
-        let target = input.coupled_target();
-        Ok(self.core.energy(rotations, y_21)
-            + self.mu * weighted_sq_distance(y_21, target.view(), &self.mass))
+        self.core.coupled_energy(
+            "ShellsEnergy",
+            input,
+            (rotations, y_21),
+            self.mu,
+            &self.mass,
+        )
     }
 
     /// The point of the deformation space nearest (in the A_2 norm, for an

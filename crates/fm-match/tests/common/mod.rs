@@ -6,15 +6,10 @@ use fm_match::{Shape, ShapeOptions, SolverConfig};
 use fm_mesh::TriMesh;
 use std::path::Path;
 
-/// A path inside the repository.
-pub fn repo(rel: &str) -> String {
-    format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A path inside the shared data folder (a sibling of the repository).
-pub fn shared(rel: &str) -> String {
-    format!("{}/../../../shared/{rel}", env!("CARGO_MANIFEST_DIR"))
-}
+pub use fm_test_support::{inverse_permutation, permutation, permuted};
+/// Paths inside the repository and the shared data set (a missing shared
+/// file fails the test, naming it).
+pub use fm_test_support::{repo_arg as repo, shared_arg as shared};
 
 pub fn read(path: &str) -> TriMesh {
     fm_mesh::io::read_mesh(Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
@@ -41,35 +36,6 @@ pub fn read_landmarks(path: &str) -> Vec<(usize, usize)> {
     let any = usize::MAX;
     fm_mesh::io::ids::read_pairs(Path::new(path), fm_mesh::io::IdBase::Zero, any, any)
         .unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// A fixed pseudo-random permutation of 0..n.
-pub fn permutation(n: usize, seed: u64) -> Vec<usize> {
-    let mut state = seed;
-    let mut p: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let j = ((state >> 33) as usize) % (i + 1);
-        p.swap(i, j);
-    }
-    p
-}
-
-/// The mesh with vertex q of the result being vertex `perm[q]` of `mesh`.
-pub fn permuted(mesh: &TriMesh, perm: &[usize]) -> TriMesh {
-    let mut inverse = vec![0; perm.len()];
-    for (q, &old) in perm.iter().enumerate() {
-        inverse[old] = q;
-    }
-    let vertices = perm.iter().map(|&old| mesh.vertices()[old]).collect();
-    let faces = mesh
-        .faces()
-        .iter()
-        .map(|f| [inverse[f[0]], inverse[f[1]], inverse[f[2]]])
-        .collect();
-    TriMesh::new(vertices, faces).unwrap()
 }
 
 /// A preset with a short schedule (k = 10..30) for small meshes and bases

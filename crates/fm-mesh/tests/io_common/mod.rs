@@ -6,45 +6,28 @@ use fm_mesh::primitives;
 use fm_mesh::TriMesh;
 use std::path::PathBuf;
 
-/// A real mesh of the shared data set (never copied into the repository).
+/// A real mesh of the shared data set (never copied into the repository);
+/// a missing file fails the test, naming it.
 pub fn shared_data(relative: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).join(relative)
+    fm_test_support::shared_path(&format!("data/{relative}"))
 }
 
-/// Deterministic pseudo-random numbers: a 64-bit LCG state with the
-/// splitmix64 output mix (the raw LCG's low bits have tiny periods).
-pub struct Lcg(pub u64);
-
-impl Lcg {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        z ^ (z >> 31)
-    }
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+pub use fm_test_support::Rng;
 
 /// A torus of `n x m` quads split into triangles, its coordinates jittered so
 /// they need all 17 significant digits, plus a few values whose decimal form
 /// is awkward (subnormal, huge, negative zero).
 pub fn torus(n: usize, m: usize) -> TriMesh {
-    let mut rng = Lcg(7);
+    let mut rng = Rng::new(7);
     let (mut vertices, faces) = primitives::torus(n, m, 1.0, 0.3).unwrap().into_parts();
     for (k, p) in vertices.iter_mut().enumerate() {
         // Jitter the tube radius (along the ring direction) and the height.
         let u = (k / m) as f64 / n as f64 * std::f64::consts::TAU;
-        let radial = 1e-3 * rng.next_f64();
+        let radial = 1e-3 * rng.uniform();
         *p = [
             p[0] + radial * u.cos(),
             p[1] + radial * u.sin(),
-            p[2] + 1e-3 * rng.next_f64(),
+            p[2] + 1e-3 * rng.uniform(),
         ];
     }
     vertices[0][2] = -0.0;

@@ -114,13 +114,5 @@ pub fn normalize(mesh: &TriMesh) -> TriMesh {
 
 /// A shared-data mesh, centered and scaled to unit area.
 pub fn shared_mesh(rel: &str) -> TriMesh {
-    let path = shared(rel);
-    let mesh = fm_mesh::io::read_mesh(std::path::Path::new(&path))
-        .unwrap_or_else(|e| panic!("{path}: {e}"));
-    normalize(&mesh)
-}
-
-/// Path of a file of the shared data folder.
-pub fn shared(rel: &str) -> String {
-    format!("{}/../../../shared/{rel}", env!("CARGO_MANIFEST_DIR"))
+    normalize(&fm_test_support::shared_mesh(rel))
 }
