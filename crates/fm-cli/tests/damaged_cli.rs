@@ -10,8 +10,6 @@ mod common;
 use common::fm;
 use fm_mesh::damage::{damage, Damage};
 use fm_test_support::repo_path as repo;
-use std::path::Path;
-use std::process::Command;
 
 #[test]
 fn info_and_match_work_on_every_damage_kind() {

@@ -10,7 +10,6 @@ mod common;
 use common::fm_in;
 use fm_viz::read_png;
 use std::path::Path;
-use std::process::{Command, Output};
 
 /// The `fm ...` commands of the ```sh blocks of docs/cli.md, in order,
 /// continuation lines (trailing `\`) joined, split on whitespace.
@@ -192,7 +191,7 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
 #[test]
 fn demo_help_has_an_example() {
     let dir = tempfile::tempdir().unwrap();
-    let out = fm_in(dir.path(), &["demo".into(), "--help".into()]);
+    let out = fm_in(dir.path(), &["demo", "--help"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -201,13 +200,7 @@ fn demo_help_has_an_example() {
     );
     let bad = fm_in(
         dir.path(),
-        &[
-            "demo".into(),
-            "--preset".into(),
-            "nope".into(),
-            "--out".into(),
-            "x".into(),
-        ],
+        &["demo", "--preset", "nope", "--out", "x"],
     );
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("nope"));

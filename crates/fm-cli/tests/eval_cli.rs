@@ -4,8 +4,8 @@
 mod common;
 
 use common::{fm, json, repo, write_tmp};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
 fn gt_map() -> Vec<usize> {
     std::fs::read_to_string(repo("fixtures/pair/gt_a_to_b.txt"))

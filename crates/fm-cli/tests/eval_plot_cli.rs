@@ -14,7 +14,7 @@ use common::{fm_in, stderr};
 use fm_viz::plot::{error_map_layout, ErrorMapOptions, PALETTE};
 use fm_viz::{read_png, RgbImage};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// A torus of `nu x nv` vertices (R = 1, r = 0.4), as OFF text.
 fn torus_off(nu: usize, nv: usize) -> String {

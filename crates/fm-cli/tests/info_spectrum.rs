@@ -4,8 +4,6 @@
 mod common;
 
 use common::{fm, json, repo, shared, write_tmp};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 #[test]
 fn info_reports_a_closed_single_component_mesh() {

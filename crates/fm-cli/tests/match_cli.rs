@@ -6,7 +6,6 @@ mod common;
 
 use common::{fm, repo};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);

@@ -5,8 +5,6 @@
 mod common;
 
 use common::{fm, repo};
-use std::path::Path;
-use std::process::Command;
 
 #[test]
 fn match_with_ground_truth_colors_and_render() {

@@ -6,8 +6,6 @@ mod common;
 
 use common::{fm, repo, s, stderr, write_tmp};
 use fm_viz::read_png;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 /// A square of two triangles facing +z, with a bump so vertex colours differ.
 const SQUARE: &str =

@@ -7,8 +7,7 @@ mod common;
 use common::{fm, repo, s, stderr, write_tmp};
 use fm_mesh::primitives::{self, Diagonals};
 use fm_viz::colors::{label_colors, pair_colors, source_colors};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 fn rows(text: &str) -> Vec<Vec<f64>> {
     text.lines()

@@ -16,7 +16,7 @@ use fm_eval::{GeodesicMethod, GroundTruth};
 use fm_mesh::io::{ids, IdBase};
 use fm_spectral::{Shape, ShapeOptions};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 const METHODS: [&str; 5] = ["init", "zoomout", "bijective_zoomout", "dirichlet", "rhm"];
 

@@ -9,7 +9,6 @@ use fm_mesh::preprocess::{preprocess, PreprocessOptions, Step};
 use fm_mesh::report::MeshReport;
 use fm_mesh::topology::{connected_components, mean_edge_length};
 use fm_mesh::TriMesh;
-use std::path::Path;
 
 /// A FAUST_r shape (a real scan's remeshing, ~5000 vertices).
 fn faust() -> TriMesh {

@@ -565,8 +565,9 @@ fn faust_spectrum_matches_robust_laplacian_with_scipy() {
     check_intrinsic_properties(&lap, mesh.n_vertices(), 1.0, 1e-4);
     let ours = smallest_eigenvalues(&lap, 11, 20, 12);
 
-    let json = std::fs::read_to_string(format!("{dir}/reference/spectrum_faust_r_tr_reg_000.json"))
-        .unwrap();
+    let json = fm_test_support::read_text(&fm_test_support::shared_path(
+        "reference/spectrum_faust_r_tr_reg_000.json",
+    ));
     let reference = reference_eigenvalues(&json, "intrinsic");
     let cotan_reference = reference_eigenvalues(&json, "cotan");
     assert!(ours[0].abs() < 1e-8, "first eigenvalue {}", ours[0]);

@@ -8,7 +8,6 @@
 //! diagonals. The cover now numbers its edges as geometry-central does.
 
 use fm_mesh::laplacian::intrinsic::{intrinsic_laplacian, DEFAULT_MOLLIFY_FACTOR};
-use std::path::Path;
 
 const MESH: &str = "data/tosca_noniso_r/8_man_01.off";
 

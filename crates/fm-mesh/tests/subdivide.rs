@@ -1,14 +1,12 @@
 //! Midpoint subdivision: counts, topology, geometry and the original ids.
 
 use fm_mesh::geometry::{face_areas, face_normals, total_area};
-use fm_mesh::io::read_mesh;
 use fm_mesh::primitives::{grid, icosphere, torus, Diagonals};
 use fm_mesh::subdivide::midpoint_subdivide;
 use fm_mesh::topology::{
     boundary_loops, connected_components, edges, euler_characteristic, n_edges, non_manifold_edges,
 };
 use fm_mesh::{MeshError, TriMesh};
-use std::path::Path;
 
 fn faust_r() -> TriMesh {
     fm_test_support::shared_mesh("data/faust_r/tr_reg_041.off")

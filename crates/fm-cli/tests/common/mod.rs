@@ -1,6 +1,6 @@
 //! Helpers of the fm-cli integration tests: running the `fm` binary built
 //! for them, paths inside the repository, reading its outputs.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};

@@ -14,7 +14,6 @@
 //! increase `E` (local and global steps are exact minimizations), so
 //! `energy(solve()) <= energy(guess)`.
 
-use super::dirichlet::weighted_sq_distance;
 use super::linear::{self, csc_triplets};
 use super::registry::EnergyParams;
 use super::rigid::ArapCore;

@@ -22,7 +22,6 @@
 //! `y_prev` with `warm_start`), so that the guess is a feasible point and the
 //! energy cannot increase from it.
 
-use super::dirichlet::weighted_sq_distance;
 use super::registry::EnergyParams;
 use super::rigid::{ArapCore, Rotation};
 use super::{check_laplacian, EnergyDomain, SmoothInput, SmoothParams, SmoothnessEnergy};

@@ -1,6 +1,6 @@
 //! Shared test fixtures: generated meshes, a seeded random generator,
 //! random A-orthonormal bases and dense references.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use fm_mesh::primitives::icosphere_flat_subdivided;
 use fm_mesh::{laplacian, Laplacian, LaplacianKind, TriMesh};

@@ -1,5 +1,5 @@
 //! Shared helpers of the fm-match integration tests.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use fm_energies::smooth::ShellsParams;
 use fm_match::{Shape, ShapeOptions, SolverConfig};

@@ -1,6 +1,6 @@
 //! Shared helpers of the io_* tests: a generated mesh with awkward numbers,
 //! bitwise mesh comparison, paths to the shared data.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use fm_mesh::primitives;
 use fm_mesh::TriMesh;
