@@ -10,7 +10,7 @@ use fm_energies::EnergyError;
 use ndarray::{Array2, ArrayView2};
 
 fn mass(rng: &mut Rng, n: usize) -> Vec<f64> {
-    (0..n).map(|_| 0.02 * (1.5 + rng.symmetric())).collect()
+    (0..n).map(|_| 0.02 * (1.5 + rng.uniform())).collect()
 }
 
 /// `sum_j a_j ||a[j] - b[j]||^2`.
@@ -315,9 +315,9 @@ fn random_precise_map(
             rng.below(n_target),
         ]);
         let raw = [
-            rng.symmetric() + 1.0,
-            rng.symmetric() + 1.0,
-            rng.symmetric() + 1.0,
+            rng.uniform() + 1.0,
+            rng.uniform() + 1.0,
+            rng.uniform() + 1.0,
         ];
         let s: f64 = raw.iter().sum();
         weights.push(raw.map(|v| v / s));

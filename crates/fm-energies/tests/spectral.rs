@@ -121,9 +121,7 @@ fn stack_blocks_rejects_inconsistent_blocks() {
 fn spectral_blocks_vanish_at_the_true_map_and_nn_recovers_it() {
     let mut rng = Rng::new(3);
     let n = 30;
-    let mass_2: Vec<f64> = (0..n)
-        .map(|_| 0.5 + 0.5 * (rng.symmetric() + 1.0))
-        .collect();
+    let mass_2: Vec<f64> = (0..n).map(|_| 0.5 + 0.5 * (rng.uniform() + 1.0)).collect();
     let perm = rng.permutation(n); // vertex j of S2 is vertex perm[j] of S1
     let p2p_21 = perm.clone();
     let mut p2p_12 = vec![0; n];
@@ -273,7 +271,7 @@ fn primal_block_weight_is_couple_times_gamma_squared_over_the_area_norm() {
     let (n1, n2) = (15, 11);
     let x_1 = rng.matrix(n1, 3);
     let y_21 = rng.matrix(n2, 3);
-    let mass_2: Vec<f64> = (0..n2).map(|_| 0.1 + 0.05 * rng.symmetric()).collect();
+    let mass_2: Vec<f64> = (0..n2).map(|_| 0.1 + 0.05 * rng.uniform()).collect();
     let p2p = rng.map(n2, n1);
     let (couple, gamma) = (0.7, 0.3);
     let area_norm: f64 = (0..n2)

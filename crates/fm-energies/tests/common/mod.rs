@@ -1,14 +1,48 @@
 //! Shared test fixtures: generated meshes, a seeded random generator,
 //! random A-orthonormal bases and dense references.
-#![allow(dead_code, unused_imports)]
+#![allow(dead_code)]
 
 use fm_mesh::primitives::icosphere_flat_subdivided;
 use fm_mesh::{laplacian, Laplacian, LaplacianKind, TriMesh};
 use ndarray::Array2;
 
-/// The workspace's seeded generator (`symmetric()` is uniform in [-1, 1),
-/// `matrix` has such entries).
-pub use fm_test_support::Rng;
+/// splitmix64: deterministic, dependency-free.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Rng(seed)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [-1, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    pub fn matrix(&mut self, rows: usize, cols: usize) -> Array2<f64> {
+        Array2::from_shape_fn((rows, cols), |_| self.uniform())
+    }
+    pub fn map(&mut self, len: usize, n_target: usize) -> Vec<usize> {
+        (0..len).map(|_| self.below(n_target)).collect()
+    }
+    /// A random permutation of 0..n (Fisher-Yates).
+    pub fn permutation(&mut self, n: usize) -> Vec<usize> {
+        let mut p: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            let j = self.below(i + 1);
+            p.swap(i, j);
+        }
+        p
+    }
+}
 
 /// Icosahedron subdivided `levels` times, projected on the unit sphere
 /// (12, 42, 162, 642 vertices), then radially deformed by `bump`
