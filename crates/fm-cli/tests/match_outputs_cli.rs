@@ -2,23 +2,9 @@
 //! summary.json, the coloured meshes parse back, the PNG has the asked size,
 //! and a bad ground-truth file stops the run before anything is written.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn fm(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
+use common::{fm, repo};
 
 #[test]
 fn match_with_ground_truth_colors_and_render() {

@@ -16,13 +16,12 @@ use fm_eval::{GeodesicMethod, GroundTruth};
 use fm_mesh::io::{ids, IdBase};
 use fm_spectral::{Shape, ShapeOptions};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/");
 const METHODS: [&str; 5] = ["init", "zoomout", "bijective_zoomout", "dirichlet", "rhm"];
 
 fn shared(rel: &str) -> PathBuf {
-    Path::new(SHARED).join(rel)
+    fm_test_support::shared_path(rel)
 }
 
 fn cases() -> Vec<Value> {

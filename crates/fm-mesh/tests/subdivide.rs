@@ -1,19 +1,15 @@
 //! Midpoint subdivision: counts, topology, geometry and the original ids.
 
 use fm_mesh::geometry::{face_areas, face_normals, total_area};
-use fm_mesh::io::read_mesh;
 use fm_mesh::primitives::{grid, icosphere, torus, Diagonals};
 use fm_mesh::subdivide::midpoint_subdivide;
 use fm_mesh::topology::{
     boundary_loops, connected_components, edges, euler_characteristic, n_edges, non_manifold_edges,
 };
 use fm_mesh::{MeshError, TriMesh};
-use std::path::Path;
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/");
 
 fn faust_r() -> TriMesh {
-    read_mesh(&Path::new(DATA).join("faust_r/tr_reg_041.off")).unwrap()
+    fm_test_support::shared_mesh("data/faust_r/tr_reg_041.off")
 }
 
 /// Three triangles on the edge (0, 1) (non-manifold), and a separate one.
