@@ -10,6 +10,7 @@ mod common;
 use common::fm;
 use fm_mesh::damage::{damage, Damage};
 use fm_test_support::repo_path as repo;
+use std::path::Path;
 
 /// A short ZoomOut schedule (k = 10..30), with `-k 40`.
 const FAST_CONFIG: &str = "preset = 'zoomout'\nk_init = 10\nstep = 5\nnit = 4\n";

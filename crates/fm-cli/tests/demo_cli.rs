@@ -198,10 +198,7 @@ fn demo_help_has_an_example() {
         text.contains("Example") && text.contains("fm demo"),
         "{text}"
     );
-    let bad = fm_in(
-        dir.path(),
-        &["demo", "--preset", "nope", "--out", "x"],
-    );
+    let bad = fm_in(dir.path(), &["demo", "--preset", "nope", "--out", "x"]);
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("nope"));
     assert!(
