@@ -271,6 +271,12 @@ impl SolverConfig {
             orientation: OrientationConfig::default(),
             landmarks: LandmarkConfig::default(),
         };
+        if let Some((_, base)) = ORIENTED_PRESETS
+            .iter()
+            .find(|(oriented, _)| *oriented == name)
+        {
+            return Ok(oriented(SolverConfig::preset(base)?, name));
+        }
         let config = match name {
             // docs/algorithm.md's `zoomout` row (the reference's Discrete-Optimization
             // preset): coupling plus orthogonal coupling. It reproduces the
@@ -291,13 +297,6 @@ impl SolverConfig {
                 spectral_terms(1.0, 1.0, 1.0, false, 1.0),
                 bijective_fmap.clone(),
             ),
-            other if ORIENTED_PRESETS.iter().any(|(name, _)| *name == other) => {
-                let (_, base) = ORIENTED_PRESETS
-                    .iter()
-                    .find(|(name, _)| *name == other)
-                    .expect("just found");
-                oriented(SolverConfig::preset(base)?, other)
-            }
             other => match registry::find(other) {
                 // Each energy's preset: its reference weights, and the
                 // orthogonal coupling the reference pairs it with.
