@@ -46,16 +46,7 @@ impl LandmarkPairs {
         let mut partner_1 = std::collections::HashMap::new();
         let mut partner_2 = std::collections::HashMap::new();
         for (pair, &(v1, v2)) in pairs.iter().enumerate() {
-            for (shape, vertex, n_vertices) in [("source", v1, n1), ("target", v2, n2)] {
-                if vertex >= n_vertices {
-                    return Err(MatchError::LandmarkOutOfRange {
-                        pair,
-                        shape,
-                        vertex,
-                        n_vertices,
-                    });
-                }
-            }
+            crate::init::check_landmark_pair(pair, (v1, v2), n1, n2)?;
             if kept.contains(&(v1, v2)) {
                 continue;
             }

@@ -204,6 +204,27 @@ pub fn from_landmarks(
     maps_from_fmaps(shape_1, shape_2, &c_12?, &c_21?)
 }
 
+/// Check landmark pair number `pair`, `(S1 vertex, S2 vertex)`, against
+/// shapes of `n_1` and `n_2` vertices (an id out of range names the pair).
+pub(crate) fn check_landmark_pair(
+    pair: usize,
+    (v1, v2): (usize, usize),
+    n_1: usize,
+    n_2: usize,
+) -> Result<(), MatchError> {
+    for (shape, vertex, n_vertices) in [("source", v1, n_1), ("target", v2, n_2)] {
+        if vertex >= n_vertices {
+            return Err(MatchError::LandmarkOutOfRange {
+                pair,
+                shape,
+                vertex,
+                n_vertices,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Check landmark pairs `(S1 vertex, S2 vertex)` against shapes of `n_1`
 /// and `n_2` vertices (an id out of range names the pair), and that at
 /// least `min_landmarks` (and 1) of them are distinct.
@@ -213,17 +234,8 @@ pub fn check_landmarks(
     n_2: usize,
     min_landmarks: usize,
 ) -> Result<(), MatchError> {
-    for (pair, &(v1, v2)) in landmarks.iter().enumerate() {
-        for (shape, vertex, n_vertices) in [("source", v1, n_1), ("target", v2, n_2)] {
-            if vertex >= n_vertices {
-                return Err(MatchError::LandmarkOutOfRange {
-                    pair,
-                    shape,
-                    vertex,
-                    n_vertices,
-                });
-            }
-        }
+    for (pair, &landmark) in landmarks.iter().enumerate() {
+        check_landmark_pair(pair, landmark, n_1, n_2)?;
     }
     let mut distinct = landmarks.to_vec();
     distinct.sort_unstable();
