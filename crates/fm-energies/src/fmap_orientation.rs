@@ -261,21 +261,18 @@ pub type FmapPair = (Array2<f64>, Array2<f64>);
 /// bijective energy plus the penalty (for `C_21` with the roles of the
 /// operators swapped, [`OrientationPenalty::swapped`]), and the
 /// conjugate-gradient iterations of both. Arguments as
-/// `fmap_bijective_pair`; `penalty` as S1 -> S2.
-#[allow(clippy::too_many_arguments)]
+/// `fmap_bijective_pair`: `maps` = `(p2p_12, p2p_21)`, `bases` =
+/// `(phi_1, phi_2)`, `masses` = `(mass_1, mass_2)`; `penalty` as S1 -> S2.
 pub fn fmap_bijective_pair_oriented(
-    p2p_21: &[usize],
-    p2p_12: &[usize],
-    phi_1: ArrayView2<'_, f64>,
-    phi_2: ArrayView2<'_, f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    maps: (&[usize], &[usize]),
+    bases: (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
+    masses: (&[f64], &[f64]),
     w: f64,
     penalty: &OrientationPenalty<'_>,
 ) -> Result<(FmapPair, usize), EnergyError> {
-    crate::fmap_update::check_bijective_inputs(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w)?;
+    crate::fmap_update::check_bijective_inputs(maps, bases, masses, w)?;
     let [(s_12, rhs_12), (s_21, rhs_21)] =
-        crate::fmap_update::bijective_pair_systems(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w);
+        crate::fmap_update::bijective_pair_systems(maps, bases, masses, w);
     let swapped = penalty.swapped();
     let (res_12, res_21) = rayon::join(
         || penalized_solve(Some(s_12.view()), rhs_12.view(), penalty),
@@ -289,14 +286,9 @@ pub fn fmap_bijective_pair_oriented(
 mod tests {
     use super::*;
 
+    /// Entries uniform in `[-0.5, 0.5)`, fixed by `seed`.
     fn random(rows: usize, cols: usize, seed: u64) -> Array2<f64> {
-        let mut state = seed;
-        Array2::from_shape_fn((rows, cols), |_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        })
+        fm_test_support::Rng::new(seed).matrix(rows, cols) * 0.5
     }
 
     fn antisymmetric(k: usize, seed: u64) -> Array2<f64> {

@@ -56,49 +56,31 @@ pub fn fmap_single(
 /// `||Phi_2 C - Pi_21 Phi_1||^2_{A_2} + w ||Pi_12 Phi_2 C - Phi_1||^2_{A_1}`
 /// (using `Phi_2^T A_2 Phi_2 = I`), a k2 x k2 SPD solve (dense Cholesky).
 ///
-/// - `p2p_21`: n2 entries (vertex of S1 for each vertex of S2);
 /// - `p2p_12`: n1 entries (vertex of S2 for each vertex of S1);
+/// - `p2p_21`: n2 entries (vertex of S1 for each vertex of S2);
 /// - `phi_1`: n1 x k1, `phi_2`: n2 x k2; `mass_1`: n1, `mass_2`: n2;
 /// - `w = bij_weight / couple_weight` >= 0 (0 gives [`fmap_single`]).
-#[allow(clippy::too_many_arguments)]
 pub fn fmap_bijective(
-    p2p_21: &[usize],
-    p2p_12: &[usize],
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    (p2p_12, p2p_21): (&[usize], &[usize]),
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
     w: f64,
 ) -> Result<Array2<f64>, EnergyError> {
-    check_basis("fmap_bijective: phi_1 / mass_1", &phi_1, mass_1)?;
-    check_basis("fmap_bijective: phi_2 / mass_2", &phi_2, mass_2)?;
-    check::map(
-        "fmap_bijective: p2p_21",
-        p2p_21,
-        phi_2.nrows(),
-        phi_1.nrows(),
-    )?;
-    check::map(
-        "fmap_bijective: p2p_12",
-        p2p_12,
-        phi_1.nrows(),
-        phi_2.nrows(),
-    )?;
-    check::weight("fmap_bijective: w (bij_weight / couple_weight)", w)?;
+    let what = "fmap_bijective";
+    check_bijective(what, (phi_1, phi_2), (mass_1, mass_2), w, || {
+        check_vertex_maps(what, (p2p_12, p2p_21), (phi_1.nrows(), phi_2.nrows()))
+    })?;
     let pulled_1 = check::gather_rows(phi_1, p2p_21);
     let pulled_2 = check::gather_rows(phi_2, p2p_12);
-    bijective_from_pullbacks(pulled_1, pulled_2, phi_1, phi_2, mass_1, mass_2, w)
+    bijective_from_pullbacks((pulled_1, pulled_2), (phi_1, phi_2), (mass_1, mass_2), w)
 }
 
 /// The weighted bijective update from the pulled-back bases
 /// `Phi_1^pb = Pi_21 Phi_1` (n2 x k1) and `Phi_2^pb = Pi_12 Phi_2` (n1 x k2).
 fn bijective_from_pullbacks(
-    pulled_1: Array2<f64>,
-    pulled_2: Array2<f64>,
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    (pulled_1, pulled_2): (Array2<f64>, Array2<f64>),
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
     w: f64,
 ) -> Result<Array2<f64>, EnergyError> {
     // Right-hand side, k2 x k1.
@@ -125,19 +107,15 @@ fn bijective_from_pullbacks(
 /// the `H` terms.
 ///
 /// Arguments as [`fmap_bijective`].
-#[allow(clippy::too_many_arguments)]
 pub fn fmap_bijective_pair(
-    p2p_21: &[usize],
-    p2p_12: &[usize],
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    (p2p_12, p2p_21): (&[usize], &[usize]),
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
     w: f64,
 ) -> Result<(Array2<f64>, Array2<f64>), EnergyError> {
-    check_bijective_inputs(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w)?;
-    let [(s_12, rhs_12), (s_21, rhs_21)] =
-        bijective_pair_systems(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w);
+    let (maps, bases, masses) = ((p2p_12, p2p_21), (phi_1, phi_2), (mass_1, mass_2));
+    check_bijective_inputs(maps, bases, masses, w)?;
+    let [(s_12, rhs_12), (s_21, rhs_21)] = bijective_pair_systems(maps, bases, masses, w);
     let c_12 = cholesky_solve(s_12, rhs_12)?;
     check::finite("fmap_bijective_pair: C_12", &c_12.view())?;
     let c_21 = cholesky_solve(s_21, rhs_21)?;
@@ -147,29 +125,42 @@ pub fn fmap_bijective_pair(
 
 /// The checks of [`fmap_bijective_pair`]'s inputs.
 pub(crate) fn check_bijective_inputs(
-    p2p_21: &[usize],
-    p2p_12: &[usize],
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    (p2p_12, p2p_21): (&[usize], &[usize]),
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
     w: f64,
 ) -> Result<(), EnergyError> {
-    check_basis("fmap_bijective_pair: phi_1 / mass_1", &phi_1, mass_1)?;
-    check_basis("fmap_bijective_pair: phi_2 / mass_2", &phi_2, mass_2)?;
-    check::map(
-        "fmap_bijective_pair: p2p_21",
-        p2p_21,
-        phi_2.nrows(),
-        phi_1.nrows(),
-    )?;
-    check::map(
-        "fmap_bijective_pair: p2p_12",
-        p2p_12,
-        phi_1.nrows(),
-        phi_2.nrows(),
-    )?;
-    check::weight("fmap_bijective_pair: w (bij_weight / couple_weight)", w)
+    let what = "fmap_bijective_pair";
+    check_bijective(what, (phi_1, phi_2), (mass_1, mass_2), w, || {
+        check_vertex_maps(what, (p2p_12, p2p_21), (phi_1.nrows(), phi_2.nrows()))
+    })
+}
+
+/// The checks every weighted bijective update makes, in this order: each
+/// basis against its mass, then the two maps (`check_maps`, which knows their
+/// form), then the weight `w`. `what` names the caller in the messages.
+fn check_bijective(
+    what: &str,
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
+    w: f64,
+    check_maps: impl FnOnce() -> Result<(), EnergyError>,
+) -> Result<(), EnergyError> {
+    check_basis(&format!("{what}: phi_1 / mass_1"), &phi_1, mass_1)?;
+    check_basis(&format!("{what}: phi_2 / mass_2"), &phi_2, mass_2)?;
+    check_maps()?;
+    check::weight(&format!("{what}: w (bij_weight / couple_weight)"), w)
+}
+
+/// `p2p_12` (n1 entries into S2) and `p2p_21` (n2 entries into S1) for
+/// shapes of `(n1, n2)` vertices (`p2p_21` checked first).
+fn check_vertex_maps(
+    what: &str,
+    (p2p_12, p2p_21): (&[usize], &[usize]),
+    (n1, n2): (usize, usize),
+) -> Result<(), EnergyError> {
+    check::map(&format!("{what}: p2p_21"), p2p_21, n2, n1)?;
+    check::map(&format!("{what}: p2p_12"), p2p_12, n1, n2)
 }
 
 /// The normal equations `S C = R` of both weighted bijective updates,
@@ -177,12 +168,9 @@ pub(crate) fn check_bijective_inputs(
 /// `S_12 = I + w Phi_2^T H_2 Phi_2` (k2 x k2), `R_12 = X + w Y` (k2 x k1),
 /// and symmetrically for `C_21`. The caller has checked the inputs.
 pub(crate) fn bijective_pair_systems(
-    p2p_21: &[usize],
-    p2p_12: &[usize],
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    (p2p_12, p2p_21): (&[usize], &[usize]),
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
     w: f64,
 ) -> [(Array2<f64>, Array2<f64>); 2] {
     let ((x, h_gram_2), (y, h_gram_1)) = rayon::join(
@@ -260,29 +248,22 @@ pub fn fmap_single_point_map(
     Ok(check::matmul_tn(phi_2, pulled.view()))
 }
 
-/// [`fmap_bijective`] for either form of the maps: `map_21` (n2 rows into
-/// S1, `Pi_21`) and `map_12` (n1 rows into S2, `Pi_12`). Returns `C_12` (k2 x k1).
-#[allow(clippy::too_many_arguments)]
+/// [`fmap_bijective`] for either form of the maps: `map_12` (n1 rows into
+/// S2, `Pi_12`) and `map_21` (n2 rows into S1, `Pi_21`). Returns `C_12` (k2 x k1).
 pub fn fmap_bijective_point_maps(
-    map_21: &PointMap,
-    map_12: &PointMap,
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    (map_12, map_21): (&PointMap, &PointMap),
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (mass_1, mass_2): (&[f64], &[f64]),
     w: f64,
 ) -> Result<Array2<f64>, EnergyError> {
-    check_basis("fmap_bijective_point_maps: phi_1 / mass_1", &phi_1, mass_1)?;
-    check_basis("fmap_bijective_point_maps: phi_2 / mass_2", &phi_2, mass_2)?;
-    check_rows("fmap_bijective_point_maps: map_21", map_21, phi_2.nrows())?;
-    check_rows("fmap_bijective_point_maps: map_12", map_12, phi_1.nrows())?;
-    check::weight(
-        "fmap_bijective_point_maps: w (bij_weight / couple_weight)",
-        w,
-    )?;
+    let what = "fmap_bijective_point_maps";
+    check_bijective(what, (phi_1, phi_2), (mass_1, mass_2), w, || {
+        check_rows(&format!("{what}: map_21"), map_21, phi_2.nrows())?;
+        check_rows(&format!("{what}: map_12"), map_12, phi_1.nrows())
+    })?;
     let pulled_1 = map_21.pull_back(phi_1)?;
     let pulled_2 = map_12.pull_back(phi_2)?;
-    bijective_from_pullbacks(pulled_1, pulled_2, phi_1, phi_2, mass_1, mass_2, w)
+    bijective_from_pullbacks((pulled_1, pulled_2), (phi_1, phi_2), (mass_1, mass_2), w)
 }
 
 fn check_rows(what: &str, map: &PointMap, n: usize) -> Result<(), EnergyError> {

@@ -143,12 +143,9 @@ fn update_fmaps(
             (c_12?, c_21?)
         }
         FmapUpdateKind::Bijective => fmap_bijective_pair(
-            p2p_21,
-            p2p_12,
-            phi_1,
-            phi_2,
-            mass_1,
-            mass_2,
+            (p2p_12, p2p_21),
+            (phi_1, phi_2),
+            (mass_1, mass_2),
             fmap.bijective_w(),
         )?,
     };
@@ -199,12 +196,9 @@ fn update_fmaps_oriented(
         }
         FmapUpdateKind::Bijective => {
             fmap_bijective_pair_oriented(
-                p2p_21,
-                p2p_12,
-                phi_1,
-                phi_2,
-                mass_1,
-                mass_2,
+                (p2p_12, p2p_21),
+                (phi_1, phi_2),
+                (mass_1, mass_2),
                 fmap.bijective_w(),
                 penalty,
             )?

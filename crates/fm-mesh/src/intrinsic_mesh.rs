@@ -105,17 +105,9 @@ mod tests {
 
     #[test]
     fn from_mesh_laplacian_equals_the_extrinsic_cotan_laplacian() {
-        // An irregular tetrahedron surface.
-        let mesh = TriMesh::new(
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.1, 0.0],
-                [0.2, 1.3, 0.1],
-                [0.3, 0.4, 0.9],
-            ],
-            vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
-        )
-        .unwrap();
+        // Triangles of many shapes: thin ones at the poles, wider ones at
+        // the equator, so the cotangent weights all differ.
+        let mesh = crate::primitives::uv_sphere(5, 4).unwrap();
         let a = cotan_laplacian(&mesh);
         let b = IntrinsicMesh::from_mesh(&mesh).cotan_laplacian(LaplacianKind::Cotan);
         let (da, db) = (a.stiffness.to_dense(), b.stiffness.to_dense());

@@ -375,6 +375,17 @@ pub fn triangular_lattice(
     TriMesh::new(vertices, faces)
 }
 
+/// The unit right triangle: vertices `(0, 0, 0)`, `(1, 0, 0)`, `(0, 1, 0)`
+/// (legs 1, hypotenuse sqrt(2)), the one face `[0, 1, 2]` with normal +z:
+/// the smallest open surface, one boundary loop.
+pub fn right_triangle() -> TriMesh {
+    TriMesh::new(
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        vec![[0, 1, 2]],
+    )
+    .expect("the triangle's constant vertices and face are valid")
+}
+
 /// The corner tetrahedron with vertices `(0, 0, 0)`, `(1, 0, 0)`, `(0, 1, 0)`,
 /// `(0, 0, 1)` (in that order): the smallest closed surface, 4 faces, normals
 /// outward.

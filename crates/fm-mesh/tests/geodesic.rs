@@ -333,11 +333,7 @@ fn invalid_ids_are_errors_naming_the_vertex() {
 #[test]
 fn time_step_is_the_squared_mean_edge_length() {
     // A right isosceles triangle: legs 1, hypotenuse sqrt(2).
-    let mesh = TriMesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-        vec![[0, 1, 2]],
-    )
-    .unwrap();
+    let mesh = fm_mesh::primitives::right_triangle();
     let h = (2.0 + 2f64.sqrt()) / 3.0;
     let opts = HeatOptions {
         t_coef: 2.0,

@@ -123,19 +123,19 @@ fn edge_lengths_of_the_unit_cube() {
 
 #[test]
 fn single_triangle_has_one_loop_of_its_three_vertices_in_face_order() {
-    let mesh = TriMesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-        vec![[0, 2, 1]],
-    )
-    .unwrap();
-    let loops = boundary_loops(&mesh);
-    assert_eq!(loops.len(), 1);
-    let lp = &loops[0];
-    assert_eq!(lp.len(), 3);
-    // Some rotation of the face's own cycle (0, 2, 1).
-    let start = lp.iter().position(|&v| v == 0).unwrap();
-    let rotated: Vec<usize> = (0..3).map(|k| lp[(start + k) % 3]).collect();
-    assert_eq!(rotated, vec![0, 2, 1]);
+    // The face [0, 1, 2], and the same triangle with the face turned over.
+    let mesh = fm_mesh::primitives::right_triangle();
+    let flipped = TriMesh::new(mesh.vertices().to_vec(), vec![[0, 2, 1]]).unwrap();
+    for (mesh, cycle) in [(&mesh, [0, 1, 2]), (&flipped, [0, 2, 1])] {
+        let loops = boundary_loops(mesh);
+        assert_eq!(loops.len(), 1);
+        let lp = &loops[0];
+        assert_eq!(lp.len(), 3);
+        // Some rotation of the face's own cycle.
+        let start = lp.iter().position(|&v| v == 0).unwrap();
+        let rotated: Vec<usize> = (0..3).map(|k| lp[(start + k) % 3]).collect();
+        assert_eq!(rotated, cycle);
+    }
     assert_eq!(euler_characteristic(&mesh), 1);
 }
 

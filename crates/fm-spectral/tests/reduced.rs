@@ -2,7 +2,6 @@
 //! matrices, the reduced basis against the mesh's own eigenpairs, and the
 //! dense map lifted from a reduced one.
 
-use fm_mesh::io::read_mesh;
 use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::primitives::icosphere;
 use fm_mesh::{laplacian, LaplacianKind, TriMesh};
@@ -10,13 +9,10 @@ use fm_spectral::eigen::{eigen_basis, EigenOptions};
 use fm_spectral::reduced::{lift_map, LiftOptions, ReducedOptions, ReducedSpace};
 use fm_spectral::SpectralError;
 use ndarray::{Array1, Array2};
-use std::path::Path;
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/");
 
 /// FAUST_r 041, centered and scaled to unit area.
 fn faust() -> TriMesh {
-    let mesh = read_mesh(&Path::new(DATA).join("faust_r/tr_reg_041.off")).unwrap();
+    let mesh = fm_test_support::shared_mesh("data/faust_r/tr_reg_041.off");
     preprocess(&mesh, &PreprocessOptions::default())
         .unwrap()
         .mesh
@@ -175,22 +171,6 @@ fn a_orthonormal(x: &Array2<f64>, mass: &[f64]) -> Array2<f64> {
     q
 }
 
-/// The same surface with its vertices renumbered by `perm` (new vertex i
-/// is old vertex perm[i]).
-fn renumbered(mesh: &TriMesh, perm: &[usize]) -> TriMesh {
-    let mut new_of_old = vec![0; perm.len()];
-    for (new, &old) in perm.iter().enumerate() {
-        new_of_old[old] = new;
-    }
-    let v = perm.iter().map(|&o| mesh.vertices()[o]).collect();
-    let f = mesh
-        .faces()
-        .iter()
-        .map(|t| t.map(|o| new_of_old[o]))
-        .collect();
-    TriMesh::new(v, f).unwrap()
-}
-
 #[test]
 fn a_renumbered_copy_is_matched_exactly_through_its_samples() {
     let a = icosphere(4).unwrap();
@@ -200,7 +180,8 @@ fn a_renumbered_copy_is_matched_exactly_through_its_samples() {
     let mut seen = vec![false; n];
     perm.iter().for_each(|&p| seen[p] = true);
     assert!(seen.iter().all(|&s| s), "not a permutation");
-    let b = renumbered(&a, &perm);
+    // New vertex i is old vertex perm[i].
+    let b = fm_test_support::permuted(&a, &perm);
     let (_, space_a) = space(&a, 150);
     let (_, space_b) = space(&b, 150);
     // The reduced map: each sample of a to the sample of b nearest in 3-D.

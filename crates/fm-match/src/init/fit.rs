@@ -416,14 +416,9 @@ fn fit_problem(
 mod tests {
     use super::*;
 
+    /// Entries uniform in `[-0.5, 0.5)`, fixed by `seed`.
     fn random_matrix(rows: usize, cols: usize, seed: u64) -> Array2<f64> {
-        let mut state = seed;
-        Array2::from_shape_fn((rows, cols), |_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        })
+        fm_test_support::Rng::new(seed).matrix(rows, cols) * 0.5
     }
 
     fn random_sym(k: usize, seed: u64) -> Array2<f64> {

@@ -635,11 +635,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_options_and_bad_intrinsic_meshes() {
-        let mesh = TriMesh::new(
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-            vec![[0, 1, 2]],
-        )
-        .unwrap();
+        let mesh = crate::primitives::right_triangle();
         let opts = HeatOptions {
             t_coef: -1.0,
             robust: false,
