@@ -7,40 +7,8 @@
 
 mod common;
 
-use common::fm_in;
+use common::{assert_help_mentions, documented_commands, fm_in};
 use fm_viz::read_png;
-use std::path::Path;
-
-/// The `fm ...` commands of the ```sh blocks of docs/cli.md, in order,
-/// continuation lines (trailing `\`) joined, split on whitespace.
-fn documented_commands() -> Vec<Vec<String>> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cli.md");
-    let text = std::fs::read_to_string(&path).expect("docs/cli.md exists");
-    let mut commands = Vec::new();
-    let mut in_sh = false;
-    let mut pending = String::new();
-    for line in text.lines() {
-        let trimmed = line.trim();
-        if trimmed.starts_with("```") {
-            in_sh = trimmed == "```sh";
-            continue;
-        }
-        if !in_sh {
-            continue;
-        }
-        pending.push_str(trimmed.trim_end_matches('\\'));
-        pending.push(' ');
-        if trimmed.ends_with('\\') {
-            continue;
-        }
-        let words: Vec<String> = pending.split_whitespace().map(String::from).collect();
-        pending.clear();
-        if words.first().map(String::as_str) == Some("fm") {
-            commands.push(words[1..].to_vec());
-        }
-    }
-    commands
-}
 
 #[test]
 fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
@@ -190,14 +158,8 @@ fn demo_works_in_an_empty_folder_and_every_documented_example_runs() {
 
 #[test]
 fn demo_help_has_an_example() {
+    assert_help_mentions(&["demo"], &["Example", "fm demo"]);
     let dir = tempfile::tempdir().unwrap();
-    let out = fm_in(dir.path(), &["demo", "--help"]);
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        text.contains("Example") && text.contains("fm demo"),
-        "{text}"
-    );
     let bad = fm_in(dir.path(), &["demo", "--preset", "nope", "--out", "x"]);
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("nope"));

@@ -3,46 +3,46 @@
 
 mod common;
 
-use common::{fm, json, repo, write_tmp};
+use common::{
+    assert_fails_naming, assert_help_mentions, fm, inverse_permutation, json, lines, read_ids,
+    repo, write_tmp,
+};
 use std::path::Path;
-use std::process::Command;
+use std::process::Output;
 
 fn gt_map() -> Vec<usize> {
-    std::fs::read_to_string(repo("fixtures/pair/gt_a_to_b.txt"))
-        .unwrap()
-        .lines()
-        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
-        .map(|l| l.trim().parse().unwrap())
-        .collect()
+    read_ids(repo("fixtures/pair/gt_a_to_b.txt"))
 }
 
-fn lines(ids: &[usize]) -> String {
-    ids.iter().map(|i| format!("{i}\n")).collect()
+/// Run `fm eval` on the bundled pair with the map file `map`, then `extra`.
+fn eval_bundled(map: &str, extra: &[&str]) -> Output {
+    let (a, b) = (
+        repo("fixtures/pair/creature_a.off"),
+        repo("fixtures/pair/creature_b.off"),
+    );
+    let mut args = vec!["eval", &a, &b, "--map", map];
+    args.extend(extra);
+    fm(&args)
 }
 
 #[test]
 fn the_ground_truth_and_its_inverse_score_perfectly() {
     let dir = tempfile::tempdir().unwrap();
     let gt = gt_map();
-    let mut inverse = vec![0; gt.len()];
-    for (a, &b) in gt.iter().enumerate() {
-        inverse[b] = a;
-    }
-    let back = write_tmp(&dir, "tgt_to_src.txt", &lines(&inverse));
-    let out = fm(&[
-        "eval",
-        &repo("fixtures/pair/creature_a.off"),
-        &repo("fixtures/pair/creature_b.off"),
-        "--map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--map-back",
-        back.to_str().unwrap(),
-        "--gt-map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--geodesics",
-        "dijkstra",
-        "--json",
-    ]);
+    let back = write_tmp(&dir, "tgt_to_src.txt", &lines(&inverse_permutation(&gt)));
+    let gt_file = repo("fixtures/pair/gt_a_to_b.txt");
+    let out = eval_bundled(
+        &gt_file,
+        &[
+            "--map-back",
+            back.to_str().unwrap(),
+            "--gt-map",
+            &gt_file,
+            "--geodesics",
+            "dijkstra",
+            "--json",
+        ],
+    );
     let v = json(&out);
     for key in [
         "accuracy",
@@ -67,31 +67,11 @@ fn the_ground_truth_and_its_inverse_score_perfectly() {
 
 #[test]
 fn without_map_back_there_is_no_bijectivity_and_text_output_works() {
-    let out = fm(&[
-        "eval",
-        &repo("fixtures/pair/creature_a.off"),
-        &repo("fixtures/pair/creature_b.off"),
-        "--map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--gt-map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--geodesics",
-        "dijkstra",
-        "--json",
-    ]);
-    let v = json(&out);
+    let gt_file = repo("fixtures/pair/gt_a_to_b.txt");
+    let truth = ["--gt-map", &gt_file, "--geodesics", "dijkstra"];
+    let v = json(&eval_bundled(&gt_file, &[&truth[..], &["--json"]].concat()));
     assert!(v.get("bijectivity").is_none(), "{v}");
-    let out = fm(&[
-        "eval",
-        &repo("fixtures/pair/creature_a.off"),
-        &repo("fixtures/pair/creature_b.off"),
-        "--map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--gt-map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--geodesics",
-        "dijkstra",
-    ]);
+    let out = eval_bundled(&gt_file, &truth);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -105,16 +85,7 @@ fn a_map_of_the_wrong_length_or_with_bad_ids_exits_1_naming_file_and_line() {
     let dir = tempfile::tempdir().unwrap();
     let gt = gt_map();
     let short = write_tmp(&dir, "short.txt", &lines(&gt[..gt.len() - 1]));
-    let run = |map: &Path| {
-        fm(&[
-            "eval",
-            &repo("fixtures/pair/creature_a.off"),
-            &repo("fixtures/pair/creature_b.off"),
-            "--map",
-            map.to_str().unwrap(),
-            "--gt-identity",
-        ])
-    };
+    let run = |map: &Path| eval_bundled(map.to_str().unwrap(), &["--gt-identity"]);
     let out = run(&short);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -146,56 +117,30 @@ fn one_based_ground_truth_files_are_read_with_gt_one_based() {
     let gt = gt_map();
     let one_based: Vec<usize> = gt.iter().map(|i| i + 1).collect();
     let path = write_tmp(&dir, "gt1.txt", &lines(&one_based));
+    let gt_file = repo("fixtures/pair/gt_a_to_b.txt");
     let run = |extra: &[&str]| {
-        let mut args = vec![
-            "eval".to_string(),
-            repo("fixtures/pair/creature_a.off"),
-            repo("fixtures/pair/creature_b.off"),
-            "--map".into(),
-            repo("fixtures/pair/gt_a_to_b.txt"),
-            "--gt-map".into(),
-            path.to_str().unwrap().into(),
-            "--geodesics".into(),
-            "dijkstra".into(),
-            "--json".into(),
+        let truth = [
+            "--gt-map",
+            path.to_str().unwrap(),
+            "--geodesics",
+            "dijkstra",
         ];
-        args.extend(extra.iter().map(|s| s.to_string()));
-        Command::new(env!("CARGO_BIN_EXE_fm"))
-            .args(&args)
-            .output()
-            .unwrap()
+        eval_bundled(&gt_file, &[&truth[..], &["--json"], extra].concat())
     };
     let v = json(&run(&["--gt-one-based"]));
     assert_eq!(v["accuracy"].as_f64().unwrap(), 0.0);
     // Read as 0-based, the last vertex's id equals the vertex count.
     let out = run(&[]);
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("gt1.txt") && err.contains("--gt-one-based"),
-        "{err}"
-    );
+    assert_fails_naming(&out, 1, "0-based", &["gt1.txt", "--gt-one-based"]);
 }
 
 #[test]
 fn ground_truth_is_required_and_exclusive_and_help_has_an_example() {
-    let args = [
-        "eval",
-        &repo("fixtures/pair/creature_a.off"),
-        &repo("fixtures/pair/creature_b.off"),
-        "--map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-    ];
-    let out = fm(&args);
+    let gt_file = repo("fixtures/pair/gt_a_to_b.txt");
+    let out = eval_bundled(&gt_file, &[]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--gt-identity"));
-    let mut both = args.to_vec();
-    both.extend(["--gt-identity", "--gt-map", "x.txt"]);
-    assert_eq!(fm(&both).status.code(), Some(2));
-    let help = fm(&["eval", "--help"]);
-    let text = String::from_utf8_lossy(&help.stdout);
-    assert!(
-        text.contains("Example") && text.contains("--gt-vts"),
-        "{text}"
-    );
+    let both = eval_bundled(&gt_file, &["--gt-identity", "--gt-map", "x.txt"]);
+    assert_eq!(both.status.code(), Some(2));
+    assert_help_mentions(&["eval"], &["Example", "--gt-vts"]);
 }

@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{fm_in, stderr};
+use common::{assert_help_mentions, documented_commands, fm_in, stderr};
 use fm_viz::plot::{error_map_layout, ErrorMapOptions, PALETTE};
 use fm_viz::{read_png, RgbImage};
 use std::path::{Path, PathBuf};
@@ -324,57 +324,26 @@ fn quiet_runs_print_nothing_on_stderr_and_verbose_runs_print_more() {
 
 #[test]
 fn eval_help_documents_the_pictures() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = fm_in(dir.path(), &["eval", "--help"]);
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
-    for needle in [
-        "--plot ",
-        "--plot-mesh",
-        "SOURCE",
-        "d_TGT(T(x), gt(x))",
-        "--color-max",
-        "Example",
-    ] {
-        assert!(text.contains(needle), "eval --help lacks {needle}:\n{text}");
-    }
-    let top = fm_in(dir.path(), &["--help"]);
-    let text = String::from_utf8_lossy(&top.stdout);
-    assert!(text.contains("--quiet") && text.contains("--verbose") && text.contains("Exit codes"));
-}
-
-/// The `fm eval` commands of the ```sh blocks of docs/cli.md.
-fn documented_eval_commands() -> Vec<Vec<String>> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cli.md");
-    let text = std::fs::read_to_string(path).expect("docs/cli.md exists");
-    let mut commands = Vec::new();
-    let (mut in_sh, mut pending) = (false, String::new());
-    for line in text.lines() {
-        let trimmed = line.trim();
-        if trimmed.starts_with("```") {
-            in_sh = trimmed == "```sh";
-            continue;
-        }
-        if !in_sh {
-            continue;
-        }
-        pending.push_str(trimmed.trim_end_matches('\\'));
-        pending.push(' ');
-        if trimmed.ends_with('\\') {
-            continue;
-        }
-        let words: Vec<String> = pending.split_whitespace().map(String::from).collect();
-        pending.clear();
-        if words.len() > 1 && words[0] == "fm" && words[1] == "eval" {
-            commands.push(words[1..].to_vec());
-        }
-    }
-    commands
+    assert_help_mentions(
+        &["eval"],
+        &[
+            "--plot ",
+            "--plot-mesh",
+            "SOURCE",
+            "d_TGT(T(x), gt(x))",
+            "--color-max",
+            "Example",
+        ],
+    );
+    assert_help_mentions(&[], &["--quiet", "--verbose", "Exit codes"]);
 }
 
 #[test]
 fn the_documented_eval_examples_run() {
-    let commands = documented_eval_commands();
+    let commands: Vec<Vec<String>> = documented_commands()
+        .into_iter()
+        .filter(|c| c.first().map(String::as_str) == Some("eval"))
+        .collect();
     assert!(
         commands.iter().any(|c| c.iter().any(|a| a == "--plot")),
         "docs/cli.md shows --plot"

@@ -55,6 +55,29 @@ fn send(child: &Child, signal: &str) {
     unsafe { kill(pid, number) };
 }
 
+/// Wait for a signalled `child`, check its folder `out` (see
+/// [`check_folder`]) and its exit: killed by the signal (its default
+/// action, re-raised after the clean-up), or it had finished and wrote all
+/// 5 result files. Returns the result files left and the exit status.
+fn wait_and_check(
+    mut child: Child,
+    out: &Path,
+    n: (usize, usize),
+    moment: &str,
+) -> (usize, std::process::ExitStatus) {
+    use std::os::unix::process::ExitStatusExt;
+    let status = child.wait().unwrap();
+    let files = check_folder(out, n.0, n.1);
+    assert!(
+        status.success() || status.signal().is_some(),
+        "{moment}: {status:?}"
+    );
+    if status.success() {
+        assert_eq!(files, 5, "{moment}: a run that finished wrote everything");
+    }
+    (files, status)
+}
+
 fn line_count(path: &Path) -> usize {
     std::fs::read_to_string(path).unwrap().lines().count()
 }
@@ -118,21 +141,10 @@ fn kill_at_many_moments(
     for (i, f) in fractions.iter().enumerate() {
         let signal = if i % 2 == 0 { "-TERM" } else { "-INT" };
         let out = base.path().join(format!("run{i}"));
-        let mut child = spawn_match(src, tgt, landmarks, &out, extra);
+        let child = spawn_match(src, tgt, landmarks, &out, extra);
         std::thread::sleep(total.mul_f64(*f));
         send(&child, signal);
-        let status = child.wait().unwrap();
-        let files = check_folder(&out, n.0, n.1);
-        // Killed by the signal (its default action, re-raised after the
-        // clean-up), or it had finished and wrote everything.
-        use std::os::unix::process::ExitStatusExt;
-        assert!(
-            status.success() || status.signal().is_some(),
-            "kill at {f:.2} T: {status:?}"
-        );
-        if status.success() {
-            assert_eq!(files, 5);
-        }
+        let (files, _) = wait_and_check(child, &out, n, &format!("kill at {f:.2} T"));
         *outcomes.entry(files).or_default() += 1;
     }
     eprintln!("result files left after each kill (count -> runs): {outcomes:?}, T = {total:?}");
@@ -173,16 +185,7 @@ fn kill_during_writes(
             }
             std::thread::sleep(std::time::Duration::from_micros(500));
         };
-        let status = child.wait().unwrap();
-        let files = check_folder(&out, n.0, n.1);
-        use std::os::unix::process::ExitStatusExt;
-        assert!(
-            status.success() || status.signal().is_some(),
-            "kill at entry {m}: {status:?}"
-        );
-        if status.success() {
-            assert_eq!(files, 5, "a run that finished wrote everything");
-        }
+        let (files, status) = wait_and_check(child, &out, n, &format!("kill at entry {m}"));
         eprintln!(
             "signal {signal} at folder entry {m} (sent: {seen}, after {:?}): {files} result files, {status:?}",
             started.elapsed()

@@ -4,21 +4,13 @@
 
 mod common;
 
-use common::{fm, repo};
+use common::{assert_help_mentions, fm, read_ids, repo};
 use std::path::{Path, PathBuf};
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p.to_string_lossy().into_owned()
-}
-
-fn lines(path: &Path) -> Vec<usize> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.trim().parse().unwrap())
-        .collect()
 }
 
 /// A short dirichlet run (k = 10..20) for the bundled meshes.
@@ -114,8 +106,8 @@ fn writes_maps_in_original_ids_for_an_asymmetric_pair() {
             .unwrap();
     assert_eq!(on_disk["vertices"], summary["vertices"]);
 
-    let src_to_tgt = lines(&out_dir.join("src_to_tgt.txt"));
-    let tgt_to_src = lines(&out_dir.join("tgt_to_src.txt"));
+    let src_to_tgt = read_ids(out_dir.join("src_to_tgt.txt"));
+    let tgt_to_src = read_ids(out_dir.join("tgt_to_src.txt"));
     assert_eq!(src_to_tgt.len(), 2636);
     assert!(
         src_to_tgt.iter().all(|&j| j < 2636),
@@ -176,8 +168,8 @@ fn an_initial_map_in_one_direction_is_accepted_and_refined() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let gt = lines(Path::new(&repo("fixtures/pair/gt_a_to_b.txt")));
-    let src_to_tgt = lines(&out_dir.join("src_to_tgt.txt"));
+    let gt = read_ids(repo("fixtures/pair/gt_a_to_b.txt"));
+    let src_to_tgt = read_ids(out_dir.join("src_to_tgt.txt"));
     assert_eq!(src_to_tgt.len(), gt.len());
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
@@ -211,56 +203,38 @@ fn bad_inputs_fail_with_a_message_and_write_nothing() {
         assert_fails_without_output(&args, &out_dir, needle);
     };
 
+    // Most cases run with the fast configuration at K = 30.
+    let run_fast = |extra: &[&str], needle: &str| {
+        run(&[extra, &["--config", &fast, "-k", "30"]].concat(), needle)
+    };
+
     // Landmarks: out of range (the message names the file line), too few, malformed.
     let lm_range = write(d, "lm_range.txt", "# pairs\n0 0\n1 1\n\n99999 2\n3 3\n");
-    run(
-        &["--landmarks", &lm_range, "--config", &fast, "-k", "30"],
-        "lm_range.txt:5",
-    );
-    run(
-        &["--landmarks", &lm_range, "--config", &fast, "-k", "30"],
-        "out of range",
-    );
+    run_fast(&["--landmarks", &lm_range], "lm_range.txt:5");
+    run_fast(&["--landmarks", &lm_range], "out of range");
     let lm_target = write(d, "lm_target.txt", "0 0\n1 1\n2 2636\n");
-    run(
-        &["--landmarks", &lm_target, "--config", &fast, "-k", "30"],
+    run_fast(
+        &["--landmarks", &lm_target],
         "lm_target.txt:3: target vertex 2636",
     );
     let lm_few = write(d, "lm_few.txt", "0 0\n1 1\n0 0\n");
-    run(
-        &["--landmarks", &lm_few, "--config", &fast, "-k", "30"],
-        "at least 3",
-    );
+    run_fast(&["--landmarks", &lm_few], "at least 3");
     let lm_bad = write(d, "lm_bad.txt", "0 0\n1 x\n");
-    run(
-        &["--landmarks", &lm_bad, "--config", &fast, "-k", "30"],
-        "lm_bad.txt:2",
-    );
+    run_fast(&["--landmarks", &lm_bad], "lm_bad.txt:2");
     let lm_zero = write(d, "lm_zero.txt", "1 1\n2 2\n0 3\n");
-    run(
-        &[
-            "--landmarks",
-            &lm_zero,
-            "--one-based",
-            "--config",
-            &fast,
-            "-k",
-            "30",
-        ],
-        "lm_zero.txt:3",
-    );
+    run_fast(&["--landmarks", &lm_zero, "--one-based"], "lm_zero.txt:3");
 
     // Initial maps: wrong length, bad id.
     let short_map = write(d, "short.txt", &"0\n".repeat(100));
-    run(
-        &["--init-map", &short_map, "--config", &fast, "-k", "30"],
+    run_fast(
+        &["--init-map", &short_map],
         "100 ids but the source mesh has 2636",
     );
     let mut ids = vec!["0"; 2636];
     ids[7] = "7000";
     let bad_map = write(d, "bad_id.txt", &(ids.join("\n") + "\n"));
-    run(
-        &["--init-map", &bad_map, "--config", &fast, "-k", "30"],
+    run_fast(
+        &["--init-map", &bad_map],
         "bad_id.txt:8: target vertex 7000",
     );
     let good_lm = repo("fixtures/pair/landmarks.txt");
@@ -275,35 +249,18 @@ fn bad_inputs_fail_with_a_message_and_write_nothing() {
     let typo = write(d, "typo.toml", "preset = 'dirichlet'\nnitt = 3\n");
     run(&["--landmarks", &good_lm, "--config", &typo], "nitt");
     run(&["--landmarks", &good_lm, "--preset", "zoomin"], "zoomin");
-    run(
-        &[
-            "--landmarks",
-            &good_lm,
-            "--preset",
-            "rhm",
-            "--config",
-            &fast,
-        ],
-        "conflicts",
-    );
-    // Inconsistent initialization options.
-    run(
-        &["--init", "map", "--config", &fast, "-k", "30"],
-        "--init-map",
-    );
-    run(
-        &[
-            "--init",
-            "wks",
-            "--landmarks",
-            &good_lm,
-            "--config",
-            &fast,
-            "-k",
-            "30",
-        ],
+    let rhm_and_config = [
         "--landmarks",
-    );
+        &good_lm,
+        "--preset",
+        "rhm",
+        "--config",
+        &fast,
+    ];
+    run(&rhm_and_config, "conflicts");
+    // Inconsistent initialization options.
+    run_fast(&["--init", "map"], "--init-map");
+    run_fast(&["--init", "wks", "--landmarks", &good_lm], "--landmarks");
     // A mesh that does not exist.
     assert_fails_without_output(
         &[
@@ -365,23 +322,21 @@ fn a_small_mesh_lowers_the_basis_size_and_says_so() {
     assert_eq!(warnings.len(), 2, "{warnings:?}");
     // The identity of a shape onto itself survives the match.
     assert_eq!(
-        lines(&out_dir.join("src_to_tgt.txt")),
+        read_ids(out_dir.join("src_to_tgt.txt")),
         (0..66).collect::<Vec<_>>()
     );
 }
 
 #[test]
 fn help_has_an_example() {
-    let out = fm(&["match", "--help"]);
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        text.contains("Examples:") && text.contains("fm match"),
-        "{text}"
-    );
-    assert!(
-        text.contains("--landmarks")
-            && text.contains("--init-map-back")
-            && text.contains("--n-eigen")
+    assert_help_mentions(
+        &["match"],
+        &[
+            "Examples:",
+            "fm match",
+            "--landmarks",
+            "--init-map-back",
+            "--n-eigen",
+        ],
     );
 }

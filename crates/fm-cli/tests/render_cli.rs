@@ -4,8 +4,16 @@
 
 mod common;
 
-use common::{fm, repo, s, stderr, write_tmp};
+use common::{assert_fails_naming, assert_help_mentions, fm, repo, s, stderr, write_tmp};
 use fm_viz::read_png;
+use std::process::Output;
+
+/// Run `fm render SRC TGT --map MAP -o PNG` followed by `extra`.
+fn render(src: &str, tgt: &str, map: &str, png: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["render", src, tgt, "--map", map, "-o", png];
+    args.extend(extra);
+    fm(&args)
+}
 
 /// A square of two triangles facing +z, with a bump so vertex colours differ.
 const SQUARE: &str =
@@ -18,17 +26,8 @@ fn the_identity_map_draws_two_identical_halves_and_a_wrong_map_does_not() {
     let identity = write_tmp(&dir, "id.txt", "0\n1\n2\n3\n4\n");
     let swapped = write_tmp(&dir, "swap.txt", "2\n3\n0\n1\n4\n");
     let png = dir.path().join("id.png");
-    let out = fm(&[
-        "render",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&identity),
-        "-o",
-        s(&png),
-        "--size",
-        "200x100",
-    ]);
+    let size = ["--size", "200x100"];
+    let out = render(s(&mesh), s(&mesh), s(&identity), s(&png), &size);
     assert!(out.status.success(), "{}", stderr(&out));
     let image = read_png(&png).unwrap();
     assert_eq!((image.width(), image.height()), (200, 100));
@@ -51,17 +50,7 @@ fn the_identity_map_draws_two_identical_halves_and_a_wrong_map_does_not() {
     );
 
     let png_swapped = dir.path().join("swap.png");
-    let out = fm(&[
-        "render",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&swapped),
-        "-o",
-        s(&png_swapped),
-        "--size",
-        "200x100",
-    ]);
+    let out = render(s(&mesh), s(&mesh), s(&swapped), s(&png_swapped), &size);
     assert!(out.status.success(), "{}", stderr(&out));
     let image = read_png(&png_swapped).unwrap();
     let differing = (0..100)
@@ -81,18 +70,8 @@ fn unreached_target_vertices_are_counted_and_grey() {
     // Everything goes to vertex 0: targets 1..=4 are reached by nothing.
     let collapse = write_tmp(&dir, "collapse.txt", "0\n0\n0\n0\n0\n");
     let png = dir.path().join("c.png");
-    let out = fm(&[
-        "render",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&collapse),
-        "-o",
-        s(&png),
-        "--json",
-        "--size",
-        "120x60",
-    ]);
+    let small = ["--json", "--size", "120x60"];
+    let out = render(s(&mesh), s(&mesh), s(&collapse), s(&png), &small);
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["tgt_unreached"], 4);
@@ -112,18 +91,8 @@ fn unreached_target_vertices_are_counted_and_grey() {
     assert!(src[0] != src[2], "{src:?}");
     // With a map back that is the identity, nothing is unreached.
     let identity = write_tmp(&dir, "id.txt", "0\n1\n2\n3\n4\n");
-    let out = fm(&[
-        "render",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&collapse),
-        "--map-back",
-        s(&identity),
-        "-o",
-        s(&png),
-        "--json",
-    ]);
+    let back = ["--map-back", s(&identity), "--json"];
+    let out = render(s(&mesh), s(&mesh), s(&collapse), s(&png), &back);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["tgt_unreached"], 0);
 }
@@ -132,19 +101,13 @@ fn unreached_target_vertices_are_counted_and_grey() {
 fn views_and_size_set_the_grid() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("grid.png");
-    let out = fm(&[
-        "render",
+    let out = render(
         &repo("fixtures/pair/creature_a.off"),
         &repo("fixtures/pair/creature_b.off"),
-        "--map",
         &repo("fixtures/pair/gt_a_to_b.txt"),
-        "-o",
         s(&png),
-        "--views",
-        "front,back,30:45",
-        "--size",
-        "300x450",
-    ]);
+        &["--views", "front,back,30:45", "--size", "300x450"],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let image = read_png(&png).unwrap();
     assert_eq!((image.width(), image.height()), (300, 450));
@@ -182,41 +145,16 @@ fn bad_maps_exit_1_naming_file_and_line_and_write_nothing() {
     ];
     for (name, text, needles) in cases {
         let map = write_tmp(&dir, name, text);
-        let out = fm(&[
-            "render",
-            s(&mesh),
-            s(&mesh),
-            "--map",
-            s(&map),
-            "-o",
-            s(&png),
-        ]);
-        assert_eq!(out.status.code(), Some(1), "{name}: {}", stderr(&out));
-        for needle in needles {
-            assert!(
-                stderr(&out).contains(needle),
-                "{name}: '{needle}' not in {}",
-                stderr(&out)
-            );
-        }
+        let out = render(s(&mesh), s(&mesh), s(&map), s(&png), &[]);
+        assert_fails_naming(&out, 1, name, &needles);
         assert!(!png.exists(), "{name}: nothing is written");
     }
     // A bad map back is checked too.
     let good = write_tmp(&dir, "good.txt", "0\n1\n2\n3\n4\n");
     let bad_back = write_tmp(&dir, "back.txt", "0\n1\n2\n3\n9\n");
-    let out = fm(&[
-        "render",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&good),
-        "--map-back",
-        s(&bad_back),
-        "-o",
-        s(&png),
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("back.txt:5"), "{}", stderr(&out));
+    let back = ["--map-back", s(&bad_back)];
+    let out = render(s(&mesh), s(&mesh), s(&good), s(&png), &back);
+    assert_fails_naming(&out, 1, "bad map back", &["back.txt:5"]);
     assert!(!png.exists());
 }
 
@@ -231,17 +169,7 @@ fn usage_errors_exit_2_and_help_has_an_example() {
         ["--size", "0x10"],
         ["--size", "big"],
     ] {
-        let mut args = vec![
-            "render",
-            s(&mesh),
-            s(&mesh),
-            "--map",
-            s(&map),
-            "-o",
-            s(&png),
-        ];
-        args.extend(extra);
-        let out = fm(&args);
+        let out = render(s(&mesh), s(&mesh), s(&map), s(&png), &extra);
         assert_eq!(out.status.code(), Some(2), "{extra:?}: {}", stderr(&out));
     }
     assert_eq!(
@@ -251,8 +179,5 @@ fn usage_errors_exit_2_and_help_has_an_example() {
         Some(2)
     );
     assert!(!png.exists());
-    let help = fm(&["render", "--help"]);
-    assert!(help.status.success());
-    let text = String::from_utf8_lossy(&help.stdout);
-    assert!(text.contains("Example") && text.contains("fm render") && text.contains("grey"));
+    assert_help_mentions(&["render"], &["Example", "fm render", "grey"]);
 }

@@ -4,19 +4,26 @@
 
 mod common;
 
-use common::{fm, repo, s, stderr, write_tmp};
+use common::{
+    assert_fails_naming, assert_help_mentions, fm, inverse_permutation, lines, read_ids, repo, s,
+    stderr, write_tmp,
+};
 use fm_mesh::primitives::{self, Diagonals};
 use fm_viz::colors::{label_colors, pair_colors, source_colors};
 use std::path::Path;
+use std::process::Output;
+
+/// Run `fm transfer SRC TGT --map MAP --field FIELD` followed by `extra`.
+fn transfer(src: &str, tgt: &str, map: &str, field: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["transfer", src, tgt, "--map", map, "--field", field];
+    args.extend(extra);
+    fm(&args)
+}
 
 fn rows(text: &str) -> Vec<Vec<f64>> {
     text.lines()
         .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
         .collect()
-}
-
-fn lines<T: std::fmt::Display>(values: &[T]) -> String {
-    values.iter().map(|v| format!("{v}\n")).collect()
 }
 
 /// A 4 x 4 grid (16 vertices) and, for the target, the same grid with its
@@ -62,19 +69,12 @@ fn identity_map_returns_the_field_exactly() {
     let identity = write_tmp(&dir, "id.txt", &lines(&(0..16).collect::<Vec<_>>()));
     let field = write_tmp(&dir, "f.txt", &field_text());
     for with_back in [false, true] {
-        let mut args = vec![
-            "transfer",
-            s(&mesh),
-            s(&mesh),
-            "--map",
-            s(&identity),
-            "--field",
-            s(&field),
-        ];
-        if with_back {
-            args.extend(["--map-back", s(&identity)]);
-        }
-        let out = fm(&args);
+        let back: &[&str] = if with_back {
+            &["--map-back", s(&identity)]
+        } else {
+            &[]
+        };
+        let out = transfer(s(&mesh), s(&mesh), s(&identity), s(&field), back);
         assert!(out.status.success(), "{}", stderr(&out));
         assert_eq!(
             rows(&String::from_utf8_lossy(&out.stdout)),
@@ -90,10 +90,7 @@ fn permutation_map_permutes_fields_and_labels() {
     let src = write_tmp(&dir, "src.off", &grid_off(None));
     let tgt = write_tmp(&dir, "tgt.off", &grid_off(Some(&PERM)));
     let map = write_tmp(&dir, "map.txt", &lines(&PERM));
-    let mut inverse = [0; 16];
-    for (i, &j) in PERM.iter().enumerate() {
-        inverse[j] = i;
-    }
+    let inverse = inverse_permutation(&PERM);
     let back = write_tmp(&dir, "back.txt", &lines(&inverse));
     let field = write_tmp(&dir, "f.txt", &field_text());
     let expected_field: Vec<Vec<f64>> = {
@@ -107,39 +104,20 @@ fn permutation_map_permutes_fields_and_labels() {
         .collect();
     for with_back in [false, true] {
         let out_path = dir.path().join(format!("out_{with_back}.txt"));
-        let mut args = vec![
-            "transfer",
-            s(&src),
-            s(&tgt),
-            "--map",
-            s(&map),
-            "--field",
-            s(&field),
-            "-o",
-            s(&out_path),
-        ];
-        if with_back {
-            args.extend(["--map-back", s(&back)]);
-        }
-        let out = fm(&args);
+        let back: &[&str] = if with_back {
+            &["--map-back", s(&back)]
+        } else {
+            &[]
+        };
+        let mut to_file = vec!["-o", s(&out_path)];
+        to_file.extend(back);
+        let out = transfer(s(&src), s(&tgt), s(&map), s(&field), &to_file);
         assert!(out.status.success(), "{}", stderr(&out));
         assert_eq!(
             rows(&std::fs::read_to_string(&out_path).unwrap()),
             expected_field
         );
-        let mut args = vec![
-            "transfer",
-            s(&src),
-            s(&tgt),
-            "--map",
-            s(&map),
-            "--field",
-            s(&label_file),
-        ];
-        if with_back {
-            args.extend(["--map-back", s(&back)]);
-        }
-        let out = fm(&args);
+        let out = transfer(s(&src), s(&tgt), s(&map), s(&label_file), back);
         assert!(out.status.success(), "{}", stderr(&out));
         assert_eq!(
             String::from_utf8_lossy(&out.stdout),
@@ -159,22 +137,10 @@ fn push_forward_averages_and_fills_unreached_vertices() {
     let values: Vec<f64> = (0..16).map(|i| i as f64).collect();
     let field = write_tmp(&dir, "f.txt", &lines(&values));
     let out_path = dir.path().join("nan.txt");
-    let out = fm(&[
-        "transfer",
-        "--kind",
-        "continuous",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&map),
-        "--field",
-        s(&field),
-        "--unhit",
-        "nan",
-        "-o",
-        s(&out_path),
-        "--json",
-    ]);
+    let continuous = ["--kind", "continuous"];
+    let mut nan_to_file = vec!["--unhit", "nan", "-o", s(&out_path), "--json"];
+    nan_to_file.extend(continuous);
+    let out = transfer(s(&mesh), s(&mesh), s(&map), s(&field), &nan_to_file);
     assert!(out.status.success(), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["tgt_unreached"], 14);
@@ -187,17 +153,7 @@ fn push_forward_averages_and_fills_unreached_vertices() {
     assert!(got[1..15].iter().all(|r| r[0].is_nan()));
     // Nearest reached vertex along the edges: the grid's corner 0 is (0, 0),
     // corner 15 is (3, 3); vertex 1 = (1, 0) is nearer 0, vertex 14 nearer 15.
-    let out = fm(&[
-        "transfer",
-        "--kind",
-        "continuous",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&map),
-        "--field",
-        s(&field),
-    ]);
+    let out = transfer(s(&mesh), s(&mesh), s(&map), s(&field), &continuous);
     assert!(out.status.success(), "{}", stderr(&out));
     let got = rows(&String::from_utf8_lossy(&out.stdout));
     assert!(got.iter().all(|r| r[0] == 3.5 || r[0] == 11.5));
@@ -224,25 +180,15 @@ fn colour_files_read_back_with_the_expected_colours() {
     let field = write_tmp(&dir, "labels.txt", &lines(&labels));
     let out_path = dir.path().join("labels_b.txt");
     let colors = dir.path().join("coords");
-    let out = fm(&[
-        "transfer",
+    let out = transfer(
         &a,
         &b,
-        "--map",
         &gt,
-        "--field",
         s(&field),
-        "-o",
-        s(&out_path),
-        "--colors",
-        s(&colors),
-    ]);
+        &["-o", s(&out_path), "--colors", s(&colors)],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
-    let gt_map: Vec<usize> = std::fs::read_to_string(&gt)
-        .unwrap()
-        .lines()
-        .map(|l| l.trim().parse().unwrap())
-        .collect();
+    let gt_map = read_ids(&gt);
     let (src_expected, tgt_expected) = pair_colors(&mesh_a, &mesh_b, &gt_map, None).unwrap();
     assert_eq!(src_expected, source_colors(&mesh_a));
     for (name, mesh, expected) in [
@@ -256,21 +202,20 @@ fn colour_files_read_back_with_the_expected_colours() {
     }
     // Coloured by the field: each vertex shows the colour of its label.
     let by_field = dir.path().join("field");
-    let out = fm(&[
-        "transfer",
+    let out = transfer(
         &a,
         &b,
-        "--map",
         &gt,
-        "--field",
         s(&field),
-        "-o",
-        s(&out_path),
-        "--colors",
-        s(&by_field),
-        "--color-by",
-        "field",
-    ]);
+        &[
+            "-o",
+            s(&out_path),
+            "--colors",
+            s(&by_field),
+            "--color-by",
+            "field",
+        ],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let labels_b: Vec<Option<i64>> = std::fs::read_to_string(&out_path)
         .unwrap()
@@ -294,24 +239,20 @@ fn bad_fields_exit_1_naming_file_and_line_and_write_nothing() {
     let out_path = dir.path().join("never.txt");
     let colors = dir.path().join("never_colors");
     let fifteen: String = (0..15).map(|i| format!("{i}\n")).collect();
-    let ragged: String = (0..16)
-        .map(|i| {
-            if i == 6 {
-                "1 2\n".into()
-            } else {
-                format!("{i}\n")
-            }
-        })
-        .collect();
-    let word: String = (0..16)
-        .map(|i| {
-            if i == 9 {
-                "ten\n".into()
-            } else {
-                format!("{i}\n")
-            }
-        })
-        .collect();
+    // The values 0..16 one a line, line `bad + 1` replaced by `text`.
+    let with_bad_line = |bad: usize, text: &str| -> String {
+        (0..16)
+            .map(|i| {
+                if i == bad {
+                    format!("{text}\n")
+                } else {
+                    format!("{i}\n")
+                }
+            })
+            .collect()
+    };
+    let ragged = with_bad_line(6, "1 2");
+    let word = with_bad_line(9, "ten");
     let cases = [
         ("fifteen.txt", fifteen, vec!["fifteen.txt", "15 rows", "16"]),
         ("ragged.txt", ragged, vec!["ragged.txt:7"]),
@@ -319,27 +260,9 @@ fn bad_fields_exit_1_naming_file_and_line_and_write_nothing() {
     ];
     for (name, text, needles) in cases {
         let field = write_tmp(&dir, name, &text);
-        let out = fm(&[
-            "transfer",
-            s(&mesh),
-            s(&mesh),
-            "--map",
-            s(&identity),
-            "--field",
-            s(&field),
-            "-o",
-            s(&out_path),
-            "--colors",
-            s(&colors),
-        ]);
-        assert_eq!(out.status.code(), Some(1), "{name}: {}", stderr(&out));
-        for needle in needles {
-            assert!(
-                stderr(&out).contains(needle),
-                "{name}: '{needle}' not in {}",
-                stderr(&out)
-            );
-        }
+        let to_files = ["-o", s(&out_path), "--colors", s(&colors)];
+        let out = transfer(s(&mesh), s(&mesh), s(&identity), s(&field), &to_files);
+        assert_fails_naming(&out, 1, name, &needles);
         assert!(
             !out_path.exists() && !colors.exists(),
             "{name}: nothing is written"
@@ -350,34 +273,14 @@ fn bad_fields_exit_1_naming_file_and_line_and_write_nothing() {
         "floats.txt",
         &lines(&(0..16).map(|i| i as f64 + 0.5).collect::<Vec<_>>()),
     );
-    let out = fm(&[
-        "transfer",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&identity),
-        "--field",
-        s(&floats),
-        "--kind",
-        "labels",
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("floats.txt:1"), "{}", stderr(&out));
+    let labels = ["--kind", "labels"];
+    let out = transfer(s(&mesh), s(&mesh), s(&identity), s(&floats), &labels);
+    assert_fails_naming(&out, 1, "floats.txt", &["floats.txt:1"]);
     // --json needs -o (usage error), and help has an example.
     let field = write_tmp(&dir, "ok.txt", &fifteen_plus_one());
-    let out = fm(&[
-        "transfer",
-        s(&mesh),
-        s(&mesh),
-        "--map",
-        s(&identity),
-        "--field",
-        s(&field),
-        "--json",
-    ]);
+    let out = transfer(s(&mesh), s(&mesh), s(&identity), s(&field), &["--json"]);
     assert_eq!(out.status.code(), Some(2));
-    let help = fm(&["transfer", "--help"]);
-    assert!(String::from_utf8_lossy(&help.stdout).contains("Example"));
+    assert_help_mentions(&["transfer"], &["Example"]);
 }
 
 fn fifteen_plus_one() -> String {

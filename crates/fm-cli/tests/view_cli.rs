@@ -3,37 +3,16 @@
 //! back from its data), stays within 3x the OFF files, scores the ground
 //! truth at 0, and bad inputs exit 1 (2 for usage) writing nothing.
 
+mod common;
+
+use common::{fm, inverse_permutation, lines, read_ids, repo, s, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn fm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fm"))
-        .args(args)
-        .output()
-        .expect("run fm")
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// Run `fm ARGS --json`, which must succeed; its JSON.
 fn fm_json(args: &[&str]) -> serde_json::Value {
     let out = fm(&[args, &["--json"]].concat());
     assert!(out.status.success(), "{args:?}: {}", stderr(&out));
     serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// The JSON data of a viewer page.
@@ -82,27 +61,13 @@ fn f32s(value: &serde_json::Value) -> Vec<f32> {
         .collect()
 }
 
-fn read_ids(path: &str) -> Vec<usize> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
-        .map(|l| l.trim().parse().unwrap())
-        .collect()
-}
-
 /// The bundled pair, its ground truth as p2p_12 and that map inverted as
 /// p2p_21 (written to `dir`).
 fn bundled(dir: &Path) -> (String, String, String, PathBuf) {
     let gt = repo("fixtures/pair/gt_a_to_b.txt");
-    let p2p_12 = read_ids(&gt);
-    let mut p2p_21 = vec![0; p2p_12.len()];
-    for (i, &j) in p2p_12.iter().enumerate() {
-        p2p_21[j] = i;
-    }
+    let p2p_21 = inverse_permutation(&read_ids(&gt));
     let back = dir.join("back.txt");
-    let text: String = p2p_21.iter().map(|i| format!("{i}\n")).collect();
-    std::fs::write(&back, text).unwrap();
+    std::fs::write(&back, lines(&p2p_21)).unwrap();
     (
         repo("fixtures/pair/creature_a.off"),
         repo("fixtures/pair/creature_b.off"),
