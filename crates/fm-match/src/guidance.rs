@@ -386,7 +386,27 @@ impl Guidance {
             || geodesic_distances(shape_1, &landmarks.source()),
             || geodesic_distances(shape_2, &landmarks.target()),
         );
-        let (d_1, d_2) = (d_1?, d_2?);
+        Guidance::from_landmark_distances(
+            shape_1,
+            shape_2,
+            landmarks,
+            (d_1?, d_2?),
+            k_orientation,
+            max_orientation,
+        )
+    }
+
+    /// [`Guidance::from_landmarks`] with the distances to the landmarks
+    /// given (n1 x L and n2 x L, column l the distances to pair l's vertex,
+    /// e.g. computed on finer meshes than the shapes').
+    pub fn from_landmark_distances(
+        shape_1: &Shape,
+        shape_2: &Shape,
+        landmarks: LandmarkPairs,
+        (d_1, d_2): (Array2<f64>, Array2<f64>),
+        k_orientation: usize,
+        max_orientation: usize,
+    ) -> Result<Guidance, MatchError> {
         let orientation = if k_orientation > 0 && max_orientation > 0 {
             let keep = spread_subset(d_1.view(), max_orientation);
             Some(OrientationOps::new(

@@ -1,7 +1,9 @@
 //! The large-mesh path of the pipeline (`MatchOptions::large`): a
 //! self-match on it gives the identity, a subdivided FAUST_r pair on it
 //! scores within 10% of the full match of the originals, the stages
-//! include the lift, and below the threshold nothing changes.
+//! include the lift, below the threshold nothing changes, and the oriented
+//! presets' guidance (geodesic start, pinned landmarks, orientation
+//! penalty, the wrong-handed check) works on it.
 
 mod common;
 
@@ -182,4 +184,82 @@ fn below_the_threshold_nothing_changes_and_the_lift_is_a_stage() {
     assert_eq!(auto_stages.0, ["read", "shapes", "init", "solve"]);
     assert_eq!(auto_stages.0, never_stages.0);
     assert_eq!(always_stages.0, ["read", "shapes", "init", "solve", "lift"]);
+}
+
+/// The default preset's guidance on the reduced path: the geodesic start
+/// and the orientation operators are built on the samples, and the dense
+/// maps send every landmark exactly to its partner.
+#[test]
+fn the_oriented_preset_is_guided_and_pinned_on_the_reduced_path() {
+    let oriented = |mode| MatchOptions {
+        config: SolverConfig::preset("rhm_oriented").unwrap(),
+        ..options(mode)
+    };
+    let pairs = landmarks();
+    let outcome = run(
+        "creature_a.off",
+        "creature_b.off",
+        InitMethod::landmarks(pairs.clone()),
+        oriented(ReducedMode::Always),
+    );
+    for &(a, b) in &pairs {
+        assert_eq!(outcome.src_to_tgt.as_slice()[a], b, "landmark {a} -> {b}");
+        assert_eq!(outcome.tgt_to_src.as_slice()[b], a, "landmark {b} -> {a}");
+    }
+    assert_eq!(outcome.guidance["landmarks"], pairs.len());
+    assert!(outcome.guidance["orientation_operators"].as_u64().unwrap() > 0);
+    assert!(outcome.guidance["on"].is_string());
+    assert!(outcome.warnings.iter().all(|w| !w.contains("wrong-handed")));
+    // The guided reduced map is as good as the guided full one (the
+    // landmark pairs themselves are ground truth only at the landmarks, so
+    // compare the orientation scores of the dense maps).
+    let full = run(
+        "creature_a.off",
+        "creature_b.off",
+        InitMethod::landmarks(pairs),
+        oriented(ReducedMode::Never),
+    );
+    assert!(
+        outcome.confidence.orientation_score > 0.8 * full.confidence.orientation_score,
+        "reduced {} full {}",
+        outcome.confidence.orientation_score,
+        full.confidence.orientation_score
+    );
+}
+
+/// A shape matched to its mirror image with the identity's landmarks: the
+/// landmarks are wrong-handed, and the reduced path says so as the full
+/// path does (the distances to them are computed on the full meshes).
+#[test]
+fn wrong_handed_landmarks_are_flagged_on_the_reduced_path() {
+    let mesh = read(&repo("fixtures/pair/creature_a.off"));
+    let mirrored: Vec<[f64; 3]> = mesh
+        .vertices()
+        .iter()
+        .map(|p| [-p[0], p[1], p[2]])
+        .collect();
+    let mirror = TriMesh::new(mirrored, mesh.faces().to_vec()).unwrap();
+    let pairs: Vec<(usize, usize)> = landmarks().iter().map(|&(a, _)| (a, a)).collect();
+    let request = MatchRequest {
+        source: MeshSource::Mesh {
+            mesh,
+            name: "creature_a".into(),
+        },
+        target: MeshSource::Mesh {
+            mesh: mirror,
+            name: "mirror".into(),
+        },
+        init: InitMethod::landmarks(pairs),
+        options: MatchOptions {
+            config: SolverConfig::preset("rhm_oriented").unwrap(),
+            ..options(ReducedMode::Always)
+        },
+    };
+    let outcome = Matcher::run(&request, &mut NoProgress).unwrap();
+    assert!(
+        outcome.guidance["landmark_handedness"].as_f64().unwrap() < 0.0,
+        "{}",
+        outcome.guidance
+    );
+    assert!(outcome.warnings.iter().any(|w| w.contains("wrong-handed")));
 }

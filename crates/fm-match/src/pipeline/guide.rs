@@ -10,6 +10,7 @@ use crate::guidance::{descriptor_initial_maps, Guidance, LandmarkPairs};
 use crate::init::InitialMaps;
 use crate::MatchError;
 use fm_spectral::Shape;
+use ndarray::Array2;
 use serde_json::{json, Value};
 
 /// The guidance of a refinement with `config` between the processed
@@ -26,6 +27,10 @@ use serde_json::{json, Value};
 /// landmarks makes that map a mirror image (score below 0), and the
 /// refinement, bound to the landmarks, cannot repair it.
 ///
+/// `distances`: the landmarks' distance fields (n1 x L, n2 x L, column l
+/// pair l's) when the caller has them (the large-mesh path computes them on
+/// the full meshes); `None`: heat geodesics on the shapes.
+///
 /// Errors: landmark pairs that cannot be pinned (a vertex paired with two
 /// partners, naming them), geodesic or basis failures.
 pub(crate) fn guidance_for(
@@ -33,6 +38,7 @@ pub(crate) fn guidance_for(
     shape_2: &Shape,
     landmarks: Option<&[(usize, usize)]>,
     config: &SolverConfig,
+    distances: Option<(Array2<f64>, Array2<f64>)>,
 ) -> Result<Guided, MatchError> {
     let uses_landmarks = config.landmarks.is_used() || config.orientation.is_on();
     let Some(pairs) = landmarks.filter(|_| uses_landmarks) else {
@@ -47,8 +53,17 @@ pub(crate) fn guidance_for(
     } else {
         (0, 0)
     };
-    let guidance =
-        Guidance::from_landmarks(shape_1, shape_2, pairs, k_orientation, max_orientation)?;
+    let guidance = match distances {
+        None => Guidance::from_landmarks(shape_1, shape_2, pairs, k_orientation, max_orientation)?,
+        Some(distances) => Guidance::from_landmark_distances(
+            shape_1,
+            shape_2,
+            pairs,
+            distances,
+            k_orientation,
+            max_orientation,
+        )?,
+    };
     let geodesic = descriptor_initial_maps(&guidance, n1, n2)?;
     let (handedness, _) = orientation_score(shape_1, shape_2, &geodesic.p2p_12)?;
     let warning = (handedness < MIRRORED_BELOW).then(|| {

@@ -6,26 +6,38 @@
 //! 1. each shape's reduced problem ([`fm_spectral::reduced`]): m samples,
 //!    compact local functions, the Galerkin Laplacian and a K-function
 //!    reduced basis, as a [`Shape`] on the samples;
+//!    the landmarks are the first samples, so they are vertices of it;
 //! 2. the initialization in sample ids: landmarks and given maps go to the
 //!    cells they fall in ([`reduced_init`]), WKS runs on the reduced basis;
 //! 3. the solver, unchanged, on the two reduced shapes (every preset: the
 //!    Dirichlet and RHM systems are the reduced Laplacian's, the energies
-//!    that need edges use the mesh on the samples);
+//!    that need edges use the mesh on the samples), guided as on full
+//!    meshes ([`refine_reduced`]: the geodesic start, the pinned pairs and
+//!    the orientation operators of the oriented presets, all built on the
+//!    samples' mesh with the reduced basis);
 //! 4. the dense maps ([`lift_result`]): for each vertex, the nearest vertex
 //!    in the final spectral embedding (`Phi_1 C_12^T` against `Phi_2`,
 //!    the reduced basis lifted to the vertices), searched only where the
 //!    reduced map points. Memory O(n K).
 
+use super::{check_cancelled, guide};
+use crate::config::SolverConfig;
+use crate::guidance::LandmarkPairs;
 use crate::init::InitialMaps;
 use crate::pipeline::InitMethod;
-use crate::solver::MatchResult;
+use crate::progress::{Progress, Stage};
+use crate::solver::{solve_guided, MatchResult};
 use crate::MatchError;
+use fm_mesh::geodesic::dijkstra;
 use fm_mesh::VertexMap;
 use fm_spectral::eigen::EigenOptions;
 use fm_spectral::reduced::{lift_map, LiftOptions, ReducedOptions, ReducedSpace};
 use fm_spectral::{Shape, SpectralError};
 use ndarray::Array2;
+use rayon::prelude::*;
+use serde_json::Value;
 use std::sync::Arc;
+use std::time::Instant;
 
 /// Meshes with at least this many processed vertices (either shape) take
 /// the large-mesh path by default: below it the full problem costs seconds
@@ -92,14 +104,16 @@ pub struct Reduced {
     pub lift: LiftOptions,
 }
 
-/// The reduced problem of `shape` with a basis of `k` functions.
+/// The reduced problem of `shape` with a basis of `k` functions, its first
+/// samples `seeds` (processed ids: the landmarks).
 pub(crate) fn reduce(
     shape: &Shape,
     k: usize,
     opts: &LargeMeshOptions,
     eigen: &EigenOptions,
+    seeds: &[usize],
 ) -> Result<(Shape, ReducedSpace), SpectralError> {
-    let space = ReducedSpace::new(shape.mesh(), shape.laplacian()?, &opts.reduced)?;
+    let space = ReducedSpace::with_seeds(shape.mesh(), shape.laplacian()?, &opts.reduced, seeds)?;
     let reduced = space.shape(shape.mesh(), k, eigen)?;
     Ok((reduced, space))
 }
@@ -246,4 +260,120 @@ pub(crate) fn lift_result(
         precise_21: None,
         ..result
     })
+}
+
+/// What [`refine_reduced`] gives the outcome.
+pub(crate) struct Refined {
+    /// The dense result (processed ids of the full shapes).
+    pub result: MatchResult,
+    /// The initial maps the solver started from, spread to the full shapes.
+    pub initial: InitialMaps,
+    pub lift_seconds: f64,
+    /// The summary's `guidance` (`null` when nothing is guided).
+    pub guidance: Value,
+    pub warnings: Vec<String>,
+}
+
+/// Step 4 of the pipeline on the reduced problems: the guidance of
+/// `config` from `landmarks` (processed ids of the full shapes; they are
+/// samples, see [`reduce`]) built on the reduced shapes exactly as on full
+/// ones (geodesic distances on the samples' mesh, orientation operators of
+/// those distance fields in the reduced basis), the guided solve from
+/// `maps` (sample ids) or the geodesic start, the dense lift, and the
+/// landmark pairs pinned again in both dense maps when `config` pins them.
+/// Opens and closes [`Stage::Solve`] and [`Stage::Lift`].
+pub(crate) fn refine_reduced(
+    reduced: &Reduced,
+    full: [&Shape; 2],
+    maps: &InitialMaps,
+    landmarks: Option<&[(usize, usize)]>,
+    config: &SolverConfig,
+    progress: &mut dyn Progress,
+) -> Result<Refined, MatchError> {
+    let [r_1, r_2] = &reduced.shapes;
+    let [space_1, space_2] = &reduced.spaces;
+    let t = Instant::now();
+    let on_samples: Option<Vec<(usize, usize)>> = landmarks.map(|pairs| {
+        pairs
+            .iter()
+            .map(|&(a, b)| (space_1.cells[a], space_2.cells[b]))
+            .collect()
+    });
+    let guided_by_landmarks = config.landmarks.is_used() || config.orientation.is_on();
+    let distances = match landmarks {
+        Some(pairs) if guided_by_landmarks => Some(sample_distances(reduced, full, pairs)?),
+        _ => None,
+    };
+    let guided = guide::guidance_for(r_1, r_2, on_samples.as_deref(), config, distances)?;
+    let initial = guided.start.unwrap_or_else(|| maps.clone());
+    let mut result = solve_guided(r_1, r_2, &initial, config, &guided.guidance, progress)?;
+    result.seconds = t.elapsed().as_secs_f64();
+    progress.stage_finished(Stage::Solve, result.seconds);
+    check_cancelled(progress)?;
+    let t = Instant::now();
+    progress.stage_started(Stage::Lift, None);
+    let mut dense = lift_result(result, reduced)?;
+    if let (Some(pairs), true) = (landmarks, config.landmarks.pin) {
+        LandmarkPairs::new(pairs, dense.p2p_12.len(), dense.p2p_21.len(), 1)?
+            .pin(&mut dense.p2p_12, &mut dense.p2p_21);
+    }
+    let lift_seconds = t.elapsed().as_secs_f64();
+    progress.stage_finished(Stage::Lift, lift_seconds);
+    let mut guidance = guided.info;
+    if let Value::Object(fields) = &mut guidance {
+        fields.insert(
+            "on".into(),
+            Value::from("the reduced problems (samples' mesh, reduced basis)"),
+        );
+    }
+    Ok(Refined {
+        result: dense,
+        initial: spread_maps(&initial, reduced),
+        lift_seconds,
+        guidance,
+        warnings: guided.warning.into_iter().collect(),
+    })
+}
+
+/// The distances from each landmark to every sample (m x L per shape,
+/// column l pair l's): edge-graph Dijkstra on the full meshes, read at the
+/// samples. On the samples' own mesh (a rough dual of the cells) the heat
+/// method's distances are too coarse to tell left from right reliably
+/// (`docs/large_meshes.md`, measured); a Dijkstra sweep of the full mesh
+/// costs O(n log n) per landmark and O(n) memory at a time.
+fn sample_distances(
+    reduced: &Reduced,
+    full: [&Shape; 2],
+    pairs: &[(usize, usize)],
+) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
+    let on = |side: usize| -> Result<Array2<f64>, MatchError> {
+        let space = &reduced.spaces[side];
+        let mesh = full[side].mesh();
+        let sources: Vec<usize> = pairs
+            .iter()
+            .map(|p| if side == 0 { p.0 } else { p.1 })
+            .collect();
+        let columns: Vec<Vec<f64>> = sources
+            .par_iter()
+            .map(|&s| {
+                let field = dijkstra(mesh, &[s])?;
+                Ok(space.samples.iter().map(|&v| field[v]).collect())
+            })
+            .collect::<Result<_, fm_mesh::MeshError>>()?;
+        let m = space.n_samples();
+        let mut out = Array2::<f64>::zeros((m, columns.len()));
+        for (l, column) in columns.iter().enumerate() {
+            let finite_max = column
+                .iter()
+                .copied()
+                .filter(|d| d.is_finite())
+                .fold(0.0f64, f64::max);
+            for (j, &d) in column.iter().enumerate() {
+                out[[j, l]] = if d.is_finite() { d } else { finite_max };
+            }
+        }
+        Ok(out)
+    };
+    let (d_1, d_2) = rayon::join(|| on(0), || on(1));
+    Ok((d_1?, d_2?))
 }

@@ -50,7 +50,7 @@ use crate::confidence::assess;
 use crate::config::SolverConfig;
 use crate::init::InitialMaps;
 use crate::progress::{Progress, Stage};
-use crate::solver::{solve, solve_guided};
+use crate::solver::solve_guided;
 use crate::MatchError;
 use fm_mesh::TriMesh;
 use fm_spectral::{Shape, SpectralError};
@@ -321,13 +321,19 @@ fn start_prepared(
     }
     let (k, warning) = fit_to_meshes(options.n_eigen, shape_1.n_vertices(), shape_2.n_vertices());
     warnings.extend(warning);
+    let landmarks = init.processed_landmarks(&shape_1, &shape_2)?;
     let reduced = if options
         .large
         .applies(shape_1.n_vertices(), shape_2.n_vertices())
     {
+        // The landmarks are the first samples (exact on the reduced problems).
+        let seeds = |side: fn(&(usize, usize)) -> usize| -> Vec<usize> {
+            landmarks.iter().flatten().map(side).collect()
+        };
+        let (seeds_1, seeds_2) = (seeds(|p| p.0), seeds(|p| p.1));
         let (r_1, r_2) = rayon::join(
-            || large::reduce(&shape_1, k, &options.large, &options.eigen),
-            || large::reduce(&shape_2, k, &options.large, &options.eigen),
+            || large::reduce(&shape_1, k, &options.large, &options.eigen, &seeds_1),
+            || large::reduce(&shape_2, k, &options.large, &options.eigen, &seeds_2),
         );
         let ((r_1, space_1), (r_2, space_2)) = (
             r_1.map_err(|e| named.error(e, 0))?,
@@ -360,16 +366,11 @@ fn start_prepared(
     progress.stage_started(Stage::Init, None);
     let mut init = init.clone();
     warnings.extend(init.fit_basis_size(k));
-    let (maps, info, landmarks) = match &reduced {
-        None => {
-            let (maps, info) = init.initialize(&shape_1, &shape_2)?;
-            let landmarks = init.processed_landmarks(&shape_1, &shape_2)?;
-            (maps, info, landmarks)
-        }
+    let (maps, info) = match &reduced {
+        None => init.initialize(&shape_1, &shape_2)?,
         Some(r) => {
             let on_samples = large::reduced_init(&init, [&shape_1, &shape_2], &r.spaces)?;
-            let (maps, info) = on_samples.initialize(&r.shapes[0], &r.shapes[1])?;
-            (maps, info, init.processed_landmarks(&shape_1, &shape_2)?)
+            on_samples.initialize(&r.shapes[0], &r.shapes[1])?
         }
     };
     let init_seconds = t.elapsed().as_secs_f64();
@@ -417,7 +418,7 @@ fn refine_start(
     let (result, initial, lift_seconds, guidance_info) = match &start.reduced {
         None => {
             let guided =
-                guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
+                guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config, None)?;
             let initial = guided.start.unwrap_or_else(|| start.maps.clone());
             let mut result = solve_guided(
                 shape_1,
@@ -442,31 +443,20 @@ fn refine_start(
                 );
                 config.precise_final = false;
             }
-            if config.landmarks.is_used() || config.orientation.is_on() {
-                // The guidance (geodesic start, pinned pairs, orientation
-                // penalty) is built on full meshes; on the reduced problems
-                // the preset runs as its paper preset.
-                warnings.push(format!(
-                    "the landmark guidance and orientation penalty of preset {} are not yet \
-                     available on the large-mesh path: the reduced problems are refined without \
-                     them (--reduce never keeps them, at the full problem's cost)",
-                    config.preset
-                ));
-            }
-            let [r_1, r_2] = &reduced.shapes;
-            let result = solve(r_1, r_2, &start.maps, &config, progress)?;
-            progress.stage_finished(Stage::Solve, result.seconds);
-            check_cancelled(progress)?;
-            let t = Instant::now();
-            progress.stage_started(Stage::Lift, None);
-            let dense = large::lift_result(result, reduced)?;
-            let seconds = t.elapsed().as_secs_f64();
-            progress.stage_finished(Stage::Lift, seconds);
+            let refined = large::refine_reduced(
+                reduced,
+                [shape_1, shape_2],
+                &start.maps,
+                start.landmarks.as_deref(),
+                &config,
+                progress,
+            )?;
+            warnings.extend(refined.warnings);
             (
-                dense,
-                large::spread_maps(&start.maps, reduced),
-                seconds,
-                Value::Null,
+                refined.result,
+                refined.initial,
+                refined.lift_seconds,
+                refined.guidance,
             )
         }
     };

@@ -106,6 +106,20 @@ impl ReducedSpace {
         laplacian: &Laplacian,
         opts: &ReducedOptions,
     ) -> Result<ReducedSpace, SpectralError> {
+        ReducedSpace::with_seeds(mesh, laplacian, opts, &[])
+    }
+
+    /// [`ReducedSpace::new`] with `seeds` (vertex ids, e.g. landmarks)
+    /// taken as the first samples, in their order (repeats once), before
+    /// the farthest points: sample j is then exactly `seeds[j]` and each
+    /// seed is its own cell, so landmarks pinned on the reduced problem
+    /// are the user's vertices. Errors: as `new`, and a seed out of range.
+    pub fn with_seeds(
+        mesh: &TriMesh,
+        laplacian: &Laplacian,
+        opts: &ReducedOptions,
+        seeds: &[usize],
+    ) -> Result<ReducedSpace, SpectralError> {
         let n = mesh.n_vertices();
         if laplacian.mass.len() != n || laplacian.stiffness.rows() != n {
             return Err(SpectralError::ShapeMismatch(format!(
@@ -127,7 +141,7 @@ impl ReducedSpace {
                 opts.support_factor
             )));
         }
-        let fps = farthest_point_sampling(mesh, opts.n_samples, &[])?;
+        let fps = farthest_point_sampling(mesh, opts.n_samples, seeds)?;
         if let Some(v) = fps.nearest.iter().position(|&c| c == usize::MAX) {
             return Err(SpectralError::InvalidSize(format!(
                 "ReducedSpace::new: vertex {v} is in a connected component without a sample: \
