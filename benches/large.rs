@@ -2,14 +2,20 @@
 //! subdivided twice (80K vertices) matched end to end by the pipeline's
 //! large-mesh path (default preset, the reference's 5 landmarks), the
 //! reduced problem and basis of one 80K shape, and the exact K = 200
-//! eigenbasis at 20K and 80K (subdivided once and twice). Heavy: minutes.
-//! `RAYON_NUM_THREADS=1 cargo bench --bench large`.
+//! eigenbasis at 20K and 80K (subdivided once and twice); and classic
+//! one-way ZoomOut (k 20 -> 100) on the 6890-vertex FAUST pair 000 -> 024
+//! on every vertex and on 1000 samples (docs/performance.md). Heavy:
+//! minutes. `RAYON_NUM_THREADS=1 cargo bench --bench large`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fmkit::matching::{InitMethod, MatchOptions, MatchRequest, Matcher, MeshSource, NoProgress};
+use fmkit::matching::zoomout_sampled::{zoomout_sampled, SampledZoomOut};
+use fmkit::matching::{
+    solve, Directions, InitMethod, InitialMaps, MatchOptions, MatchRequest, Matcher, MeshSource,
+    NoProgress, SolverConfig,
+};
 use fmkit::mesh::io::{ids, IdBase};
 use fmkit::mesh::subdivide::midpoint_subdivide;
-use fmkit::mesh::TriMesh;
+use fmkit::mesh::{LaplacianKind, TriMesh};
 use fmkit::spectral::eigen::{eigen_basis, EigenOptions};
 use fmkit::spectral::reduced::{ReducedOptions, ReducedSpace};
 use fmkit::spectral::{Shape, ShapeOptions};
@@ -77,5 +83,49 @@ fn bench_large(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_large);
+/// Classic one-way ZoomOut k 20 -> 100 on FAUST 000 -> 024 (cotan
+/// Laplacian, K = 200 computed before), from the ground truth (the
+/// identity) blurred through a 10 x 10 functional map as pyFM's
+/// "gt-blur-10": on every vertex (the `zoomout` preset without coupling,
+/// target to source) and on 1000 farthest-point samples.
+fn bench_zoomout(c: &mut Criterion) {
+    let mut group = c.benchmark_group("zoomout_faust_6890");
+    group.sample_size(10);
+    let options = ShapeOptions {
+        laplacian: LaplacianKind::Cotan,
+        ..ShapeOptions::default()
+    };
+    let shape = |name: &str| {
+        let path = shared(&format!("data/faust_reg/{name}.off"));
+        let mesh = fmkit::mesh::io::read_mesh(&path).unwrap_or_else(|e| panic!("{e}"));
+        let shape = Shape::new(mesh, &options).unwrap();
+        shape.basis(200).unwrap();
+        shape
+    };
+    let (s1, s2) = (shape("tr_reg_000"), shape("tr_reg_024"));
+    let identity: Vec<usize> = (0..s2.n_vertices()).collect();
+    let blur = SampledZoomOut {
+        k_init: 10,
+        nit: 0,
+        ..SampledZoomOut::default()
+    };
+    let start = zoomout_sampled(&s1, &s2, &identity, &blur).unwrap().p2p_21;
+    let mut config = SolverConfig::preset("zoomout").unwrap();
+    config.spectral.couple = 0.0;
+    config.directions = Directions::TargetToSource;
+    let initial = InitialMaps {
+        p2p_12: vec![0; s1.n_vertices()],
+        p2p_21: start.clone(),
+    };
+    group.bench_function("classic_every_vertex", |b| {
+        b.iter(|| black_box(solve(&s1, &s2, &initial, &config, &mut NoProgress).unwrap()))
+    });
+    let sampled = SampledZoomOut::default();
+    group.bench_function("sampled_1000", |b| {
+        b.iter(|| black_box(zoomout_sampled(&s1, &s2, &start, &sampled).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_large, bench_zoomout);
 criterion_main!(benches);

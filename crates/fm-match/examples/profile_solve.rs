@@ -14,6 +14,7 @@ use fm_match::init::DeriveMissing;
 use fm_match::{InitMethod, MatchOptions, Matcher, NoProgress, Shape, SolverConfig};
 use fm_mesh::io::{ids, read_mesh, IdBase};
 use fm_mesh::{LaplacianKind, VertexMap};
+use fm_test_support::cpu_seconds;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -29,25 +30,6 @@ fn read_map(suffix: &str, n_from: usize, n_to: usize) -> Result<VertexMap, fm_me
         n_to,
         ("source", "target"),
     )
-}
-
-/// CPU seconds (user + system, all threads) of this process so far, from
-/// `/proc/self/stat` (Linux; NaN elsewhere): on a shared machine CPU time
-/// is a steadier measure than wall time.
-fn cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return f64::NAN;
-    };
-    // Fields after the parenthesized command name; utime and stime are the
-    // 14th and 15th fields of the whole line, in clock ticks (100 per second
-    // on Linux).
-    let after = stat.rsplit(')').next().unwrap_or("");
-    let fields: Vec<&str> = after.split_whitespace().collect();
-    let ticks = |i: usize| fields.get(i).and_then(|v| v.parse::<f64>().ok());
-    match (ticks(11), ticks(12)) {
-        (Some(u), Some(s)) => (u + s) / 100.0,
-        _ => f64::NAN,
-    }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

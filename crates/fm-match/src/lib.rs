@@ -25,7 +25,11 @@
 //! - [`lbfgs`]: L-BFGS with L-BFGS-B's steps and stopping rules (the
 //!   reference fits its initial functional maps with it);
 //! - [`solver`]: one configurable solver for ZoomOut, Discrete Optimization
-//!   and the smooth method.
+//!   and the smooth method;
+//! - [`zoomout_sampled`]: classic one-way ZoomOut iterated on
+//!   farthest-point samples, the dense map computed once at the end (the
+//!   ZoomOut paper's fast variant; not a preset: it does not reproduce the
+//!   reference maps).
 //!
 //! Shapes are [`fm_spectral::Shape`] (re-exported as [`Shape`]): one type
 //! for matching and evaluation, computing its Laplacian and basis on first
@@ -62,6 +66,7 @@ pub mod lbfgs;
 pub mod pipeline;
 pub mod progress;
 pub mod solver;
+pub mod zoomout_sampled;
 
 pub use config::{preset_names, Directions, SolverConfig};
 pub use error::MatchError;

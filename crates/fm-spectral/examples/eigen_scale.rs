@@ -11,25 +11,8 @@ use fm_mesh::preprocess::{preprocess, PreprocessOptions};
 use fm_mesh::{laplacian, LaplacianKind};
 use fm_spectral::eigen::{eigen_basis, EigenOptions};
 use fm_spectral::reduced::{lift_map, LiftOptions, ReducedOptions, ReducedSpace};
+use fm_test_support::cpu_seconds;
 use std::path::Path;
-
-/// User + system CPU seconds of this process (`/proc/self/stat`).
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let tick = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
-    (tick(11) + tick(12)) / 100.0
-}
 
 /// Peak resident memory in MB (`VmHWM`).
 fn peak_mb() -> f64 {

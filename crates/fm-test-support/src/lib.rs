@@ -9,7 +9,9 @@
 //!   [`shared_arg`]) and the meshes read from them;
 //! - [`dir_entries`]: what a folder holds, sorted;
 //! - permutations: [`permutation`], [`inverse_permutation`], [`permuted`]
-//!   (a mesh with its vertices renumbered) and [`agreement`].
+//!   (a mesh with its vertices renumbered) and [`agreement`];
+//! - [`cpu_seconds`]: this process's CPU time, for examples that print
+//!   their own timings.
 //!
 //! Generated shapes with known geometry are public API of
 //! `fm_mesh::primitives`; the bundled pair is [`fixture_mesh`]`("pair/creature_a.off")`.
@@ -125,6 +127,26 @@ pub fn permuted(mesh: &TriMesh, old_of_new: &[usize]) -> TriMesh {
 pub fn agreement(a: &[usize], b: &[usize]) -> f64 {
     assert_eq!(a.len(), b.len(), "the maps must have the same length");
     a.iter().zip(b).filter(|(x, y)| x == y).count() as f64 / a.len().max(1) as f64
+}
+
+/// CPU seconds (user + system, all threads) of this process so far, from
+/// `/proc/self/stat` (Linux; NaN elsewhere): on a shared machine CPU time
+/// is a steadier measure than wall time (examples and benches that print
+/// their own timings).
+pub fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // Fields after the parenthesized command name; utime and stime are the
+    // 14th and 15th fields of the whole line, in clock ticks (100 per second
+    // on Linux).
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|v| v.parse::<f64>().ok());
+    match (ticks(11), ticks(12)) {
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => f64::NAN,
+    }
 }
 
 #[cfg(test)]
