@@ -5,9 +5,10 @@
 //!
 //! Pair: FAUST_r tr_reg_000 -> tr_reg_010 (two people), the target damaged,
 //! from 5 ground-truth landmarks (the `--landmarks` path) and from WKS (the
-//! plain `fm match A B` path). The CI variant uses K = 60 and ZoomOut up to
-//! k = 40; the heavy variant (default K = 200 and the default preset) runs
-//! with `cargo test --release --test damaged_meshes -- --ignored`.
+//! plain `fm match A B` path), with K = 60 and ZoomOut up to k = 40 (fast
+//! enough for CI). The default options (K = 200, the default preset)
+//! through the real binary, with the cost of each run, are
+//! `crates/fm-cli/tests/damaged_default.rs` (ignored, heavy).
 
 use fmkit::eval::landmarks::farthest_point_landmarks;
 use fmkit::eval::{evaluate, GroundTruth, MetricOptions};
@@ -85,14 +86,6 @@ impl Run {
         Run {
             n_eigen: 60,
             config,
-            laplacian: LaplacianKind::default(),
-        }
-    }
-
-    fn heavy() -> Run {
-        Run {
-            n_eigen: MatchOptions::default().n_eigen,
-            config: SolverConfig::preset("dirichlet").unwrap(),
             laplacian: LaplacianKind::default(),
         }
     }
@@ -214,12 +207,6 @@ fn check_every_kind(run: &Run, starts: &[Start]) {
 #[test]
 fn every_damage_kind_matches_nearly_as_well_as_the_clean_mesh() {
     check_every_kind(&Run::light(), &[Start::Landmarks, Start::Wks]);
-}
-
-#[test]
-#[ignore = "heavy: K = 200 and the default preset on every damage kind (minutes in release)"]
-fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
-    check_every_kind(&Run::heavy(), &[Start::Landmarks, Start::Wks]);
 }
 
 /// The numbers behind the default Laplacian (docs/robustness.md): mean

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::fm;
+use common::{checked_match_outputs, fm};
 use fm_mesh::damage::{damage, Damage};
 use fm_test_support::repo_path as repo;
 use std::path::Path;
@@ -71,75 +71,9 @@ fn info_and_match_work_on_every_damage_kind() {
 
         let out_dir = dir.path().join(format!("out_{name}"));
         fast_match(&src, &tgt, &config, &out_dir);
-        let lines = |file: &str| -> Vec<usize> {
-            std::fs::read_to_string(out_dir.join(file))
-                .unwrap()
-                .lines()
-                .map(|l| l.parse().unwrap())
-                .collect()
-        };
-        let (map_12, map_21) = (lines("src_to_tgt.txt"), lines("tgt_to_src.txt"));
-        assert_eq!(map_12.len(), n_src, "{name}");
-        assert_eq!(map_21.len(), d.mesh.n_vertices(), "{name}");
-        assert!(map_12.iter().all(|&j| j < d.mesh.n_vertices()), "{name}");
-        assert!(map_21.iter().all(|&i| i < n_src), "{name}");
-        for fmap in ["fmap_12.txt", "fmap_21.txt"] {
-            let text = std::fs::read_to_string(out_dir.join(fmap)).unwrap();
-            for value in text
-                .lines()
-                .filter(|l| !l.starts_with('#'))
-                .flat_map(str::split_whitespace)
-            {
-                assert!(
-                    value.parse::<f64>().unwrap().is_finite(),
-                    "{name} {fmap}: {value}"
-                );
-            }
-        }
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
-                .unwrap();
+        let (_, _, summary) = checked_match_outputs(&out_dir, n_src, d.mesh.n_vertices(), name);
         let warnings = summary["warnings"].as_array().unwrap();
         assert_eq!(!warnings.is_empty(), expect_repair, "{name}: {warnings:?}");
-        let mut nulls = Vec::new();
-        null_paths(&summary, "", &mut nulls);
-        assert!(
-            nulls
-                .iter()
-                .all(|p| OPTIONAL_KEYS.iter().any(|k| p.ends_with(k))),
-            "{name}: summary.json has null (a non-finite number?) at {nulls:?}"
-        );
-    }
-}
-
-/// The keys of `summary.json` that are null when absent (an option not
-/// set, no metrics without ground truth, no guidance without landmarks, no
-/// reduced problems below the large-mesh threshold). serde_json writes a
-/// non-finite f64 as null too, so a null anywhere else is a NaN or an
-/// infinity.
-const OPTIONAL_KEYS: [&str; 5] = [
-    "metrics",
-    ".gamma",
-    ".descriptor_k",
-    ".guidance",
-    ".reduced",
-];
-
-/// The paths (`a.b[].c`) of every null in `value`.
-fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
-    match value {
-        serde_json::Value::Null => out.push(path.to_string()),
-        serde_json::Value::Array(items) => {
-            for item in items {
-                null_paths(item, &format!("{path}[]"), out);
-            }
-        }
-        serde_json::Value::Object(map) => {
-            for (key, item) in map {
-                null_paths(item, &format!("{path}.{key}"), out);
-            }
-        }
-        _ => {}
     }
 }
 

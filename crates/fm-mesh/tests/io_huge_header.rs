@@ -125,3 +125,53 @@ fn obj_and_id_files_naming_vertex_four_billion() {
     assert!(matches!(err, MeshError::IdOutOfRange { .. }), "{err:?}");
     assert_small_allocations();
 }
+
+/// 10^12 and u64::MAX elements (more than any address space holds), and a
+/// count beyond u64: truncated or a parse error naming the line, never an
+/// allocation sized by the count, in every format.
+#[test]
+fn headers_declaring_a_trillion_elements_or_more() {
+    for count in ["1000000000000", "18446744073709551615"] {
+        let text = format!("OFF\n{count} 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+        assert!(
+            matches!(err, MeshError::Truncated { .. } | MeshError::Parse { .. }),
+            "OFF {count}: {err:?}"
+        );
+        let text = format!("OFF\n3 {count} 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+        assert!(
+            matches!(err, MeshError::Truncated { .. } | MeshError::Parse { .. }),
+            "OFF faces {count}: {err:?}"
+        );
+        for format in ["ascii", "binary_little_endian", "binary_big_endian"] {
+            for element in ["vertex", "face"] {
+                let (n_vertex, n_face) = match element {
+                    "vertex" => (count, "1"),
+                    _ => ("3", count),
+                };
+                let mut bytes = format!(
+                    "ply\nformat {format} 1.0\nelement vertex {n_vertex}\nproperty float x\n\
+                     property float y\nproperty float z\nelement face {n_face}\n\
+                     property list uchar int vertex_indices\nend_header\n"
+                )
+                .into_bytes();
+                bytes.extend(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+                let err = parse_ply(&bytes, Path::new("mesh.ply")).unwrap_err();
+                assert!(
+                    matches!(
+                        err,
+                        MeshError::Truncated { .. }
+                            | MeshError::Parse { .. }
+                            | MeshError::Format { .. }
+                    ),
+                    "PLY {format} {element} {count}: {err:?}"
+                );
+            }
+        }
+    }
+    let text = "OFF\n100000000000000000000000000000 1 0\n0 0 0\n";
+    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    assert!(matches!(err, MeshError::Parse { line: 2, .. }), "{err:?}");
+    assert_small_allocations();
+}
