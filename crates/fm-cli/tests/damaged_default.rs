@@ -1,39 +1,43 @@
-//! The default options on every kind of damage, through the real binary as
-//! a user runs it: `fm match A B --landmarks L` and plain `fm match A B`,
-//! nothing else on the command line.
+//! The default preset on every kind of damage, through the real binary as
+//! a user runs it: `fm match A B --landmarks L` and plain `fm match A B`.
 //!
-//! Pair: FAUST_r tr_reg_000 -> tr_reg_010 (two people), the target damaged
-//! by each kind of `Damage::catalogue()` and written to a file; 5
-//! ground-truth landmarks chosen by farthest points, moved to the damaged
-//! file's ids. Per kind and per command: exit 0, a map line for every
-//! vertex of each file, ids in range, finite functional maps and summary;
-//! with landmarks, the accuracy through the clean mesh's ground truth
-//! within 2x of the clean target's, or +3, and the peak RSS at most twice
-//! the clean run's. Without landmarks the accuracy is printed, not bounded
-//! (a landmark-free start may flip the body).
+//! Per kind of `Damage::catalogue()` (the target damaged and written to a
+//! file, the landmarks moved to its ids) and per command: exit 0, a map
+//! line for every vertex of each file, ids in range, finite functional
+//! maps and summary; with landmarks, the accuracy through the clean mesh's
+//! ground truth within 2x of the clean target's, or +3, and the peak RSS at
+//! most twice the clean run's. Without landmarks the accuracy is printed,
+//! not bounded (a landmark-free start may flip the body).
 //!
-//! Heavy (K = 200, the default preset, 26 runs of `fm match`), so ignored:
+//! - CI: the bundled creature pair (2.6K vertices, its 5 landmarks and
+//!   ground truth), the default preset with `-k 40` and a short schedule.
+//! - Heavy, ignored: FAUST_r tr_reg_000 -> tr_reg_010 (two people, 5
+//!   ground-truth landmarks by farthest points), nothing but the files on
+//!   the command line (K = 200, the default schedule), 26 runs:
 //!
 //! ```sh
 //! RAYON_NUM_THREADS=1 cargo test --release -p fm-cli --test damaged_default -- --ignored --nocapture
 //! ```
 //!
-//! It prints the table of `docs/robustness.md` (user CPU seconds and peak
-//! RSS of each `fm match`, from `/usr/bin/time -v` when it exists).
-//! `FM_DAMAGE_KINDS=holes,noise` runs those kinds only (the clean pair
-//! always runs: it sets the bounds); `FM_MATCH_ARGS="--preset dirichlet"`
-//! adds those options to every `fm match` (the same table for another
-//! preset).
+//! Both print the table of `docs/robustness.md` (with the user CPU seconds
+//! and peak RSS of each `fm match`, from `/usr/bin/time -v` when it
+//! exists). `FM_DAMAGE_KINDS=holes,noise` runs those kinds only (the clean
+//! pair always runs: it sets the bounds); `FM_MATCH_ARGS="--preset
+//! dirichlet"` adds those options to every `fm match` (the same table for
+//! another preset); `FM_DAMAGE_OUT=DIR` keeps the damaged files, the
+//! landmark files and every output folder in DIR; `FM_DAMAGE_SEED=N` draws
+//! the damage from seed N (2024 by default).
 
 mod common;
 
 use fm_eval::landmarks::farthest_point_landmarks;
+use fm_eval::IdBase;
 use fm_eval::{evaluate, GroundTruth, MetricOptions};
 use fm_match::MatchOptions;
 use fm_mesh::damage::{damage, Damage, Damaged};
 use fm_mesh::TriMesh;
 use fm_spectral::Shape;
-use fm_test_support::{shared_mesh, shared_path};
+use fm_test_support::{repo_path, shared_mesh, shared_path};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -126,10 +130,48 @@ fn faust_pair() -> Pair {
     }
 }
 
+/// The bundled creature pair with its 5 landmarks and full ground truth.
+fn creature_pair() -> Pair {
+    let src_path = repo_path("fixtures/pair/creature_a.off");
+    let src = fm_test_support::read_mesh(&src_path);
+    let tgt = fm_test_support::fixture_mesh("pair/creature_b.off");
+    let (n_src, n_tgt) = (src.n_vertices(), tgt.n_vertices());
+    let gt = GroundTruth::read_map(
+        &repo_path("fixtures/pair/gt_a_to_b.txt"),
+        IdBase::Zero,
+        n_src,
+        n_tgt,
+    )
+    .unwrap();
+    let landmarks = fm_mesh::io::ids::read_pairs(
+        &repo_path("fixtures/pair/landmarks.txt"),
+        IdBase::Zero,
+        n_src,
+        n_tgt,
+    )
+    .unwrap();
+    let options = MatchOptions::default().shape_options();
+    let eval = [
+        Shape::new(src, &options).unwrap(),
+        Shape::new(tgt.clone(), &options).unwrap(),
+    ];
+    Pair {
+        src_path,
+        n_src,
+        tgt,
+        gt,
+        landmarks,
+        eval,
+    }
+}
+
 /// One `fm match` on a (damaged) target: its accuracy through the clean
 /// ground truth and what it cost.
 struct Row {
     accuracy: f64,
+    /// `summary.json`'s orientation score of the source-to-target map
+    /// (+1 kept, -1 a mirror image): tells a flipped map from a damaged one.
+    orientation: f64,
     usage: Option<Usage>,
 }
 
@@ -141,12 +183,11 @@ fn run(
     target: &Damaged,
     name: &str,
     with_landmarks: bool,
+    extra: &[String],
     dir: &Path,
 ) -> Result<Row, String> {
     let tgt_path = dir.join(format!("{name}.off"));
-    if !tgt_path.exists() {
-        fm_mesh::io::write_mesh(&tgt_path, &target.mesh, None).unwrap();
-    }
+    fm_mesh::io::write_mesh(&tgt_path, &target.mesh, None).unwrap();
     let start = if with_landmarks { "landmarks" } else { "plain" };
     let out_dir = dir.join(format!("out_{name}_{start}"));
     let mut args = vec![
@@ -157,8 +198,7 @@ fn run(
         "-o".as_ref(),
         out_dir.as_os_str(),
     ];
-    let extra = std::env::var("FM_MATCH_ARGS").unwrap_or_default();
-    args.extend(extra.split_whitespace().map(std::ffi::OsStr::new));
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
     let landmarks_path = dir.join(format!("{name}_landmarks.txt"));
     if with_landmarks {
         let text: String = pair
@@ -178,7 +218,7 @@ fn run(
         ));
     }
     let what = format!("{name} {start}");
-    let (map_12, map_21, _) =
+    let (map_12, map_21, summary) =
         common::checked_match_outputs(&out_dir, pair.n_src, target.mesh.n_vertices(), &what);
     let clean_12 = target.image_to_clean(&map_12);
     let clean_21 = target.domain_to_clean(&map_21);
@@ -189,8 +229,12 @@ fn run(
     let [s1, s2] = &pair.eval;
     let m = evaluate(s1, s2, &clean_12, Some(&clean_21), &pair.gt, &options).unwrap();
     assert!(m.accuracy.is_finite(), "{what}");
+    let orientation = summary["confidence"]["orientation_score"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: no confidence.orientation_score in summary.json"));
     Ok(Row {
         accuracy: m.accuracy,
+        orientation,
         usage,
     })
 }
@@ -202,19 +246,26 @@ fn usage_cells(usage: Option<Usage>) -> String {
     }
 }
 
-#[test]
-#[ignore = "heavy: 26 runs of fm match with the default options (minutes in release)"]
-fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
+/// The table of every damage kind on `pair`, every `fm match` with the
+/// options `extra`, printed; the failures (a failed run, an accuracy above
+/// its bound, a peak RSS above twice the clean run's), one line each.
+fn damage_table(pair: &Pair, extra: &[String]) -> Vec<String> {
     let only: Option<Vec<String>> = std::env::var("FM_DAMAGE_KINDS")
         .ok()
         .map(|s| s.split(',').map(|k| k.trim().to_string()).collect());
-    let pair = faust_pair();
-    let dir = tempfile::tempdir().unwrap();
+    // FM_DAMAGE_OUT=DIR keeps the damaged files and every output folder.
+    let temp = tempfile::tempdir().unwrap();
+    let kept = std::env::var_os("FM_DAMAGE_OUT").map(PathBuf::from);
+    let dir = kept.as_deref().unwrap_or(temp.path());
+    std::fs::create_dir_all(dir).unwrap();
     let clean = Damaged {
         mesh: pair.tgt.clone(),
         clean_of: (0..pair.tgt.n_vertices()).collect(),
         damaged_of: (0..pair.tgt.n_vertices()).collect(),
     };
+    // FM_DAMAGE_SEED=N draws other damage (2024 by default).
+    let seed = std::env::var("FM_DAMAGE_SEED")
+        .map_or(2024, |s| s.parse().expect("FM_DAMAGE_SEED: a number"));
     let mut kinds: Vec<(String, Damaged)> = vec![("none (clean)".into(), clean)];
     for kind in Damage::catalogue() {
         if only
@@ -223,19 +274,19 @@ fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
         {
             continue;
         }
-        kinds.push((kind.name().into(), damage(&pair.tgt, &kind, 2024).unwrap()));
+        kinds.push((kind.name().into(), damage(&pair.tgt, &kind, seed).unwrap()));
     }
     eprintln!(
-        "| damage | landmarks: accuracy | bound | CPU s | peak RSS MB | \
-         plain: accuracy | CPU s | peak RSS MB |"
+        "| damage | landmarks: accuracy | bound | orientation | CPU s | peak RSS MB | \
+         plain: accuracy | orientation | CPU s | peak RSS MB |"
     );
-    eprintln!("|---|---|---|---|---|---|---|---|");
+    eprintln!("|---|---|---|---|---|---|---|---|---|---|");
     let mut failures = Vec::new();
     let mut clean: Option<(f64, Option<Usage>)> = None;
     for (name, target) in &kinds {
         let file_name = name.split(' ').next().unwrap();
-        let landmarks = run(&pair, target, file_name, true, dir.path());
-        let plain = run(&pair, target, file_name, false, dir.path());
+        let landmarks = run(pair, target, file_name, true, extra, dir);
+        let plain = run(pair, target, file_name, false, extra, dir);
         let (landmarks, plain) = match (landmarks, plain) {
             (Ok(l), Ok(p)) => (l, p),
             (l, p) => {
@@ -248,10 +299,12 @@ fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
             *clean.get_or_insert((landmarks.accuracy, landmarks.usage));
         let bound = (2.0 * clean_accuracy).max(clean_accuracy + 3.0);
         eprintln!(
-            "| {name} | {:.2} | {bound:.2} | {} | {:.2} | {} |",
+            "| {name} | {:.2} | {bound:.2} | {:.2} | {} | {:.2} | {:.2} | {} |",
             landmarks.accuracy,
+            landmarks.orientation,
             usage_cells(landmarks.usage),
             plain.accuracy,
+            plain.orientation,
             usage_cells(plain.usage)
         );
         if landmarks.accuracy > bound {
@@ -269,5 +322,35 @@ fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
             }
         }
     }
+    failures
+}
+
+/// The default preset with a short schedule (k = 10..30 of K = 40).
+const SHORT_SCHEDULE: &str = "preset = 'rhm_oriented'\nk_init = 10\nstep = 5\nnit = 4\n";
+
+#[test]
+fn every_damage_kind_matches_with_the_default_preset_on_a_small_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("short.toml");
+    std::fs::write(&config, SHORT_SCHEDULE).unwrap();
+    let extra = [
+        "-k".into(),
+        "40".into(),
+        "--config".into(),
+        config.to_string_lossy().into_owned(),
+    ];
+    let failures = damage_table(&creature_pair(), &extra);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+#[ignore = "heavy: 26 runs of fm match with the default options (minutes in release)"]
+fn every_damage_kind_matches_nearly_as_well_with_the_default_options() {
+    let extra: Vec<String> = std::env::var("FM_MATCH_ARGS")
+        .unwrap_or_default()
+        .split_whitespace()
+        .map(String::from)
+        .collect();
+    let failures = damage_table(&faust_pair(), &extra);
     assert!(failures.is_empty(), "{failures:#?}");
 }
