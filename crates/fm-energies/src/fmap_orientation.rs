@@ -285,14 +285,10 @@ pub fn fmap_bijective_pair_oriented(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Entries uniform in `[-0.5, 0.5)`, fixed by `seed`.
-    fn random(rows: usize, cols: usize, seed: u64) -> Array2<f64> {
-        fm_test_support::Rng::new(seed).matrix(rows, cols) * 0.5
-    }
+    use fm_test_support::random_matrix;
 
     fn antisymmetric(k: usize, seed: u64) -> Array2<f64> {
-        let a = random(k, k, seed);
+        let a = random_matrix(k, k, seed);
         &a - &a.t()
     }
 
@@ -345,9 +341,9 @@ mod tests {
         let (k2, k1) = (7, 6);
         let ops_1: Vec<_> = (0..3).map(|d| antisymmetric(4, 10 + d)).collect();
         let ops_2: Vec<_> = (0..3).map(|d| antisymmetric(5, 20 + d)).collect();
-        let g = random(k2, k2, 3);
+        let g = random_matrix(k2, k2, 3);
         let s_mat = Array2::<f64>::eye(k2) + g.t().dot(&g);
-        let rhs = random(k2, k1, 4);
+        let rhs = random_matrix(k2, k1, 4);
         for reversing in [false, true] {
             for s_opt in [None, Some(&s_mat)] {
                 let pen = OrientationPenalty {
@@ -393,7 +389,7 @@ mod tests {
     fn the_penalty_lowers_the_commutator_and_zero_weight_changes_nothing() {
         let k = 6;
         let ops: Vec<_> = (0..2).map(|d| antisymmetric(k, 40 + d)).collect();
-        let rhs = random(k, k, 5);
+        let rhs = random_matrix(k, k, 5);
         let pen = |weight: f64| OrientationPenalty {
             ops_1: &ops,
             ops_2: &ops,
@@ -431,7 +427,7 @@ mod tests {
             max_iterations: 10,
             tolerance: 1e-10,
         };
-        let rhs = random(3, 3, 4);
+        let rhs = random_matrix(3, 3, 4);
         assert!(penalized_solve(None, rhs.view(), &pen).is_err());
         let pen = OrientationPenalty {
             ops_2: &ops_2[..1],

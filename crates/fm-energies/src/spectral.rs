@@ -182,17 +182,13 @@ impl Default for SpectralTerms {
 ///   projected on the bases (`Phi^T A f`); read only by the descriptor term.
 ///
 /// Zero-weight terms are omitted (a zero `global_reweight` omits all). For
-/// `p2p_12` call with the roles of the shapes swapped (`phi_2, phi_1, ...,
-/// c_21, c_12`).
-#[allow(clippy::too_many_arguments)]
+/// `p2p_12` call with the roles of the shapes swapped (`(phi_2, phi_1)`,
+/// ..., `(c_21, c_12)`).
 pub fn spectral_blocks_21(
     terms: &SpectralTerms,
-    phi_1: ArrayView2<f64>,
-    phi_2: ArrayView2<f64>,
-    evals_1: &[f64],
-    evals_2: &[f64],
-    c_12: ArrayView2<f64>,
-    c_21: ArrayView2<f64>,
+    (phi_1, phi_2): (ArrayView2<f64>, ArrayView2<f64>),
+    (evals_1, evals_2): (&[f64], &[f64]),
+    (c_12, c_21): (ArrayView2<f64>, ArrayView2<f64>),
     descriptors: Option<(ArrayView2<f64>, ArrayView2<f64>)>,
 ) -> Result<Vec<EmbeddingBlock>, EnergyError> {
     let (k1, k2) = (phi_1.ncols(), phi_2.ncols());

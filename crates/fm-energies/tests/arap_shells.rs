@@ -4,10 +4,11 @@
 mod common;
 
 use common::{
-    bumpy_sphere, cotan, gather, max_abs_diff, noisy_identity, points, random_basis, Rng,
+    assert_quadratic_minimum, bumpy_sphere, bumpy_with_cotan, gather, max_abs_diff, noisy_identity,
+    noisy_nearest_map, points, random_basis, Rng,
 };
 use fm_energies::smooth::{ArapEnergy, ShellsEnergy, SmoothInput, SmoothnessEnergy};
-use ndarray::Array2;
+use ndarray::{Array2, ArrayView2};
 
 fn input<'a>(
     p2p_21: &'a [usize],
@@ -46,8 +47,7 @@ fn rigidly_moved(x: &Array2<f64>) -> Array2<f64> {
 
 #[test]
 fn arap_on_a_rigid_copy_returns_the_copy_with_zero_energy() {
-    let s2 = bumpy_sphere(2, 0.2);
-    let lap = cotan(&s2);
+    let (s2, lap) = bumpy_with_cotan(2, 0.2);
     let x_1 = rigidly_moved(&points(&s2));
     let identity: Vec<usize> = (0..s2.n_vertices()).collect();
     for mu in [1e-2, 1.0] {
@@ -68,24 +68,10 @@ fn arap_on_a_rigid_copy_returns_the_copy_with_zero_energy() {
 #[test]
 fn arap_solve_decreases_the_energy_and_solves_its_global_step() {
     let mut rng = Rng::new(30);
-    let s2 = bumpy_sphere(2, 0.2);
+    let (s2, lap) = bumpy_with_cotan(2, 0.2);
     let s1 = bumpy_sphere(3, 0.1);
-    let lap = cotan(&s2);
     let x_1 = rigidly_moved(&points(&s1));
-    // A noisy map roughly following the geometry: nearest vertex by direction, then noise.
-    let n2 = s2.n_vertices();
-    let base = fm_spectral::knn::nearest_neighbors(points(&s1).view(), points(&s2).view()).unwrap();
-    let p2p_21: Vec<usize> = noisy_identity(&mut rng, n2, 0.2)
-        .iter()
-        .enumerate()
-        .map(|(j, &v)| {
-            if v == j {
-                base[j]
-            } else {
-                rng.below(s1.n_vertices())
-            }
-        })
-        .collect();
+    let p2p_21 = noisy_nearest_map(&mut rng, &s1, &s2, 0.2);
     let mu = 0.1;
     let mut arap = ArapEnergy::new(&s2, &lap, mu, 1, true).unwrap();
     let target = gather(&x_1, &p2p_21);
@@ -99,25 +85,8 @@ fn arap_solve_decreases_the_energy_and_solves_its_global_step() {
     // The global step is exact for the rotations of the guess (Pi_21 X_1):
     // E(R, .) is a convex quadratic minimized at y.
     let rotations = arap.rotations(target.view()).unwrap();
-    let e_star = arap
-        .energy_with_rotations(&inp, &rotations, y.view())
-        .unwrap();
-    for eps in [1e-1, 1e-3] {
-        for _ in 0..5 {
-            let delta = rng.matrix(n2, 3) * eps;
-            let plus = arap
-                .energy_with_rotations(&inp, &rotations, (&y + &delta).view())
-                .unwrap();
-            let minus = arap
-                .energy_with_rotations(&inp, &rotations, (&y - &delta).view())
-                .unwrap();
-            assert!(plus >= e_star && minus >= e_star);
-            assert!(
-                (plus - minus).abs() < 1e-6 * (plus + minus - 2.0 * e_star),
-                "gradient not ~0 at eps {eps}"
-            );
-        }
-    }
+    let energy = |y: ArrayView2<f64>| arap.energy_with_rotations(&inp, &rotations, y).unwrap();
+    assert_quadratic_minimum(&mut rng, &y, energy, &[1e-1, 1e-3], 5);
     // Warm-started iterations keep decreasing the energy.
     let mut previous = y;
     let mut e_prev = e_y;
@@ -147,8 +116,7 @@ fn arap_solve_decreases_the_energy_and_solves_its_global_step() {
 #[test]
 fn shells_with_the_full_basis_is_unrestricted_arap_with_area_coupling() {
     let mut rng = Rng::new(31);
-    let s2 = bumpy_sphere(2, 0.2);
-    let lap = cotan(&s2);
+    let (s2, lap) = bumpy_with_cotan(2, 0.2);
     let n2 = s2.n_vertices();
     let phi = random_basis(&mut rng, &lap.mass, n2);
     let mu = 0.5;
@@ -167,20 +135,8 @@ fn shells_with_the_full_basis_is_unrestricted_arap_with_area_coupling() {
     let target = gather(&x_1, &p2p_21);
     assert!(shells.energy(&inp, y.view()) < shells.energy(&inp, target.view()));
     let rotations = shells.rotations(target.view()).unwrap();
-    let e_star = shells
-        .energy_with_rotations(&inp, &rotations, y.view())
-        .unwrap();
-    for _ in 0..5 {
-        let delta = rng.matrix(n2, 3) * 1e-3;
-        let plus = shells
-            .energy_with_rotations(&inp, &rotations, (&y + &delta).view())
-            .unwrap();
-        let minus = shells
-            .energy_with_rotations(&inp, &rotations, (&y - &delta).view())
-            .unwrap();
-        assert!(plus >= e_star && minus >= e_star);
-        assert!((plus - minus).abs() < 1e-6 * (plus + minus - 2.0 * e_star));
-    }
+    let energy = |y: ArrayView2<f64>| shells.energy_with_rotations(&inp, &rotations, y).unwrap();
+    assert_quadratic_minimum(&mut rng, &y, energy, &[1e-3], 5);
 }
 
 /// With a truncated basis the solution stays in `X_2 + span(Phi)`, does not
@@ -189,8 +145,7 @@ fn shells_with_the_full_basis_is_unrestricted_arap_with_area_coupling() {
 #[test]
 fn shells_with_a_truncated_basis_is_optimal_in_its_space() {
     let mut rng = Rng::new(32);
-    let s2 = bumpy_sphere(2, 0.2);
-    let lap = cotan(&s2);
+    let (s2, lap) = bumpy_with_cotan(2, 0.2);
     let n2 = s2.n_vertices();
     let k = 20;
     let basis = fm_spectral::eigen::dense_eigen(&lap, k).unwrap();
@@ -215,22 +170,12 @@ fn shells_with_a_truncated_basis_is_optimal_in_its_space() {
     let guess = shells.deformed(d_guess.view()).unwrap();
     assert!(shells.energy(&inp, y.view()) <= shells.energy(&inp, guess.view()));
     let rotations = shells.rotations(guess.view()).unwrap();
-    let e_star = shells
-        .energy_with_rotations(&inp, &rotations, y.view())
-        .unwrap();
-    for _ in 0..5 {
-        let delta = rng.matrix(k, 3) * 1e-2;
-        let plus = shells.deformed((&d + &delta).view()).unwrap();
-        let minus = shells.deformed((&d - &delta).view()).unwrap();
-        let (ep, em) = (
-            shells
-                .energy_with_rotations(&inp, &rotations, plus.view())
-                .unwrap(),
-            shells
-                .energy_with_rotations(&inp, &rotations, minus.view())
-                .unwrap(),
-        );
-        assert!(ep >= e_star && em >= e_star);
-        assert!((ep - em).abs() < 1e-6 * (ep + em - 2.0 * e_star));
-    }
+    // Along the deformation space: the energy of X_2 + Phi D as a function of D.
+    let energy = |d: ArrayView2<f64>| {
+        let y = shells.deformed(d).unwrap();
+        shells
+            .energy_with_rotations(&inp, &rotations, y.view())
+            .unwrap()
+    };
+    assert_quadratic_minimum(&mut rng, &d, energy, &[1e-2], 5);
 }

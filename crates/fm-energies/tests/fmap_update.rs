@@ -10,7 +10,7 @@ use fm_energies::EnergyError;
 use ndarray::{Array2, ArrayView2};
 
 fn mass(rng: &mut Rng, n: usize) -> Vec<f64> {
-    (0..n).map(|_| 0.02 * (1.5 + rng.uniform())).collect()
+    (0..n).map(|_| 0.02 * (1.5 + rng.symmetric())).collect()
 }
 
 /// `sum_j a_j ||a[j] - b[j]||^2`.
@@ -161,14 +161,10 @@ fn bijective_update_recovers_a_permutation_exactly() {
     let mut rng = Rng::new(12);
     let n = 36;
     let mass_2 = mass(&mut rng, n);
-    let perm = rng.permutation(n);
-    let p2p_21 = perm.clone();
-    let mut p2p_12 = vec![0; n];
-    let mut mass_1 = vec![0.0; n];
-    for (j, &i) in perm.iter().enumerate() {
-        p2p_12[i] = j;
-        mass_1[i] = mass_2[j];
-    }
+    let p2p_21 = rng.permutation(n);
+    let p2p_12 = fm_test_support::inverse_permutation(&p2p_21);
+    // The permutation is an isometry of the masses: A_1[i] = A_2[p2p_12[i]].
+    let mass_1: Vec<f64> = p2p_12.iter().map(|&j| mass_2[j]).collect();
     let p = Problem::with_masses(&mut rng, (mass_1, mass_2), (n, n), |_| (p2p_12, p2p_21));
     let exact = p.single();
     let ortho_error = max_abs_diff(&exact.t().dot(&exact), &Array2::eye(n));
@@ -285,9 +281,9 @@ fn random_precise_map(
             rng.below(n_target),
         ]);
         let raw = [
-            rng.uniform() + 1.0,
-            rng.uniform() + 1.0,
-            rng.uniform() + 1.0,
+            rng.symmetric() + 1.0,
+            rng.symmetric() + 1.0,
+            rng.symmetric() + 1.0,
         ];
         let s: f64 = raw.iter().sum();
         weights.push(raw.map(|v| v / s));

@@ -2,20 +2,41 @@
 
 mod common;
 
-use common::{bumpy_sphere, cotan, gather, noisy_identity, points, Rng};
+use common::{bumpy_sphere, bumpy_with_cotan, cotan, gather, noisy_identity, points, Rng};
 use fm_energies::smooth::{
     make_energy, registry, RhmParams, ShellsParams, SmoothInput, SmoothParams, ENERGIES,
 };
 use fm_energies::EnergyError;
+use ndarray::Array2;
 use std::sync::Arc;
+
+/// Where an energy's solve starts from the target `Pi_21 X_1` (n x 3) on a
+/// self-map of the shape at `x` (n x 3): the target itself, or for Shells its
+/// projection `x + Phi Phi^T A (target - x)` on the deformation space.
+fn solve_start(
+    params: &SmoothParams,
+    basis: &fm_spectral::basis::Basis,
+    x: &Array2<f64>,
+    target: Array2<f64>,
+    mass: &[f64],
+) -> Array2<f64> {
+    let Some(shells) = params.energy_params::<ShellsParams>() else {
+        return target;
+    };
+    let mut offset = &target - x;
+    for (mut row, &a) in offset.rows_mut().into_iter().zip(mass) {
+        row *= a;
+    }
+    let phi = basis.truncated(shells.k).unwrap();
+    x + &phi.dot(&phi.t().dot(&offset))
+}
 
 /// Every kind, both presets: builds, solves a noisy self-map of a 642-vertex
 /// shape, and does not increase its energy from the starting point.
 #[test]
 fn every_kind_builds_and_decreases_its_energy() {
     let mut rng = Rng::new(50);
-    let s2 = bumpy_sphere(3, 0.2);
-    let lap = cotan(&s2);
+    let (s2, lap) = bumpy_with_cotan(3, 0.2);
     let n = s2.n_vertices();
     let basis = fm_spectral::eigen::dense_eigen(&lap, 60).unwrap();
     let x_1 = points(&s2);
@@ -35,17 +56,7 @@ fn every_kind_builds_and_decreases_its_energy() {
             let y = energy.solve(&inp).unwrap();
             assert_eq!(y.dim(), (n, 3));
             // Shells starts from the projection of Pi_21 X_1 on its space.
-            let start = if let Some(shells) = params.energy_params::<ShellsParams>() {
-                let target = gather(&x_1, &p2p_21);
-                let mut offset = &target - &x_1;
-                for (mut row, &a) in offset.rows_mut().into_iter().zip(&lap.mass) {
-                    row *= a;
-                }
-                let phi = basis.truncated(shells.k).unwrap();
-                &x_1 + &phi.dot(&phi.t().dot(&offset))
-            } else {
-                gather(&x_1, &p2p_21)
-            };
+            let start = solve_start(&params, &basis, &x_1, gather(&x_1, &p2p_21), &lap.mass);
             let (e_start, e_y) = (
                 energy.energy(&inp, start.view()),
                 energy.energy(&inp, y.view()),
@@ -178,8 +189,7 @@ fn bad_tables_are_errors_that_name_the_key() {
 
 #[test]
 fn make_energy_rejects_bad_parameters() {
-    let s2 = bumpy_sphere(1, 0.2);
-    let lap = cotan(&s2);
+    let (s2, lap) = bumpy_with_cotan(1, 0.2);
     let bad_weight = SmoothParams {
         smooth_weight: 0.0,
         ..SmoothParams::default()
@@ -242,16 +252,7 @@ fn every_kind_decreases_its_energy_on_a_real_mesh() {
             y_prev: None,
         };
         let y = energy.solve(&inp).unwrap();
-        let start = if let Some(shells) = params.energy_params::<ShellsParams>() {
-            let mut offset = &start_target - &x;
-            for (mut row, &a) in offset.rows_mut().into_iter().zip(&lap.mass) {
-                row *= a;
-            }
-            let phi = basis.truncated(shells.k).unwrap();
-            &x + &phi.dot(&phi.t().dot(&offset))
-        } else {
-            start_target.clone()
-        };
+        let start = solve_start(&params, &basis, &x, start_target.clone(), &lap.mass);
         let (e_start, e_y) = (
             energy.energy(&inp, start.view()),
             energy.energy(&inp, y.view()),

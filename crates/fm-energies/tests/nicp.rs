@@ -3,9 +3,12 @@
 
 mod common;
 
-use common::{bumpy_sphere, cotan, gather, max_abs_diff, noisy_identity, points, Rng};
+use common::{
+    assert_quadratic_minimum, bumpy_sphere, bumpy_with_cotan, gather, max_abs_diff,
+    noisy_nearest_map, points, Rng,
+};
 use fm_energies::smooth::{NicpEnergy, SmoothInput, SmoothnessEnergy};
-use ndarray::Array2;
+use ndarray::{Array2, ArrayView2};
 
 fn input<'a>(p2p_21: &'a [usize], x_1: &'a Array2<f64>) -> SmoothInput<'a> {
     SmoothInput {
@@ -19,8 +22,7 @@ fn input<'a>(p2p_21: &'a [usize], x_1: &'a Array2<f64>) -> SmoothInput<'a> {
 
 #[test]
 fn nicp_with_the_identity_onto_the_shape_itself_returns_the_shape() {
-    let s2 = bumpy_sphere(2, 0.2);
-    let lap = cotan(&s2);
+    let (s2, lap) = bumpy_with_cotan(2, 0.2);
     let x = points(&s2);
     let identity: Vec<usize> = (0..s2.n_vertices()).collect();
     for (mu, skew, area) in [(1.0, 1e3, false), (1e-2, 1.0, true)] {
@@ -57,44 +59,18 @@ fn nicp_with_the_identity_onto_the_shape_itself_returns_the_shape() {
 #[test]
 fn nicp_solution_is_optimal_and_its_energy_of_positions_is_consistent() {
     let mut rng = Rng::new(40);
-    let s2 = bumpy_sphere(2, 0.2);
+    let (s2, lap) = bumpy_with_cotan(2, 0.2);
     let s1 = bumpy_sphere(3, 0.3);
-    let lap = cotan(&s2);
     let x_1 = points(&s1);
     let n2 = s2.n_vertices();
-    let base = fm_spectral::knn::nearest_neighbors(x_1.view(), points(&s2).view()).unwrap();
-    let p2p_21: Vec<usize> = noisy_identity(&mut rng, n2, 0.2)
-        .iter()
-        .enumerate()
-        .map(|(j, &v)| {
-            if v == j {
-                base[j]
-            } else {
-                rng.below(s1.n_vertices())
-            }
-        })
-        .collect();
+    let p2p_21 = noisy_nearest_map(&mut rng, &s1, &s2, 0.2);
     let mut nicp = NicpEnergy::new(&s2, &lap, 1.0, 10.0, vec![1.0; n2]).unwrap();
     let inp = input(&p2p_21, &x_1);
     let y = nicp.solve(&inp).unwrap();
     let d = nicp.transforms().unwrap().to_owned();
     let e_star = nicp.energy_of_transforms(&inp, d.view()).unwrap();
-    for eps in [1e-1, 1e-3] {
-        for _ in 0..5 {
-            let delta = rng.matrix(4 * n2, 3) * eps;
-            let plus = nicp
-                .energy_of_transforms(&inp, (&d + &delta).view())
-                .unwrap();
-            let minus = nicp
-                .energy_of_transforms(&inp, (&d - &delta).view())
-                .unwrap();
-            assert!(plus >= e_star && minus >= e_star);
-            assert!(
-                (plus - minus).abs() < 1e-6 * (plus + minus - 2.0 * e_star),
-                "gradient not ~0, eps {eps}"
-            );
-        }
-    }
+    let energy = |d: ArrayView2<f64>| nicp.energy_of_transforms(&inp, d).unwrap();
+    assert_quadratic_minimum(&mut rng, &d, energy, &[1e-1, 1e-3], 5);
     // energy(Y) is the least E(D) over the transforms through Y: at the
     // optimum it equals E(D*), elsewhere it is what solve beat.
     let e_y = nicp.energy(&inp, y.view());

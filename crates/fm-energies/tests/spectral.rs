@@ -60,14 +60,9 @@ fn stacked_energy_is_the_weighted_sum_of_block_energies() {
             .map(|b| b.weight * naive_energy(b.emb_1.view(), b.emb_2.view(), &p2p))
             .sum();
         let by_blocks: f64 = blocks.iter().map(|b| block_energy(b, &p2p)).sum();
-        assert!(
-            (stacked - weighted).abs() <= 1e-12 * weighted.max(1.0),
-            "trial {trial}: {stacked} vs {weighted}"
-        );
-        assert!(
-            (by_blocks - weighted).abs() <= 1e-12 * weighted.max(1.0),
-            "trial {trial}"
-        );
+        let close = |e: f64| (e - weighted).abs() <= 1e-12 * weighted.max(1.0);
+        assert!(close(stacked), "trial {trial}: {stacked} vs {weighted}");
+        assert!(close(by_blocks), "trial {trial}: {by_blocks} vs {weighted}");
     }
 }
 
@@ -121,17 +116,13 @@ fn stack_blocks_rejects_inconsistent_blocks() {
 fn spectral_blocks_vanish_at_the_true_map_and_nn_recovers_it() {
     let mut rng = Rng::new(3);
     let n = 30;
-    let mass_2: Vec<f64> = (0..n).map(|_| 0.5 + 0.5 * (rng.uniform() + 1.0)).collect();
-    let perm = rng.permutation(n); // vertex j of S2 is vertex perm[j] of S1
-    let p2p_21 = perm.clone();
-    let mut p2p_12 = vec![0; n];
-    for (j, &i) in perm.iter().enumerate() {
-        p2p_12[i] = j;
-    }
-    let mut mass_1 = vec![0.0; n];
-    for (j, &i) in perm.iter().enumerate() {
-        mass_1[i] = mass_2[j];
-    }
+    let mass_2: Vec<f64> = (0..n)
+        .map(|_| 0.5 + 0.5 * (rng.symmetric() + 1.0))
+        .collect();
+    let p2p_21 = rng.permutation(n); // vertex j of S2 is vertex p2p_21[j] of S1
+    let p2p_12 = fm_test_support::inverse_permutation(&p2p_21);
+    // The permutation is an isometry of the masses: A_1[i] = A_2[p2p_12[i]].
+    let mass_1: Vec<f64> = p2p_12.iter().map(|&j| mass_2[j]).collect();
     let phi_1 = random_basis(&mut rng, &mass_1, n);
     let phi_2 = random_basis(&mut rng, &mass_2, n);
     let c_12 = fmap_single(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();
@@ -148,12 +139,9 @@ fn spectral_blocks_vanish_at_the_true_map_and_nn_recovers_it() {
     };
     let blocks = spectral_blocks_21(
         &terms,
-        phi_1.view(),
-        phi_2.view(),
-        &evals,
-        &evals,
-        c_12.view(),
-        c_21.view(),
+        (phi_1.view(), phi_2.view()),
+        (&evals, &evals),
+        (c_12.view(), c_21.view()),
         None,
     )
     .unwrap();
@@ -201,17 +189,12 @@ fn conformal_and_descriptor_blocks_have_the_documented_weights() {
         normalize_terms: true,
         global_reweight: 2.0,
     };
-    let blocks = spectral_blocks_21(
-        &terms,
-        phi.view(),
-        phi.view(),
-        &evals,
-        &evals,
-        identity.view(),
-        identity.view(),
-        Some((d_1.view(), d_1.view())),
-    )
-    .unwrap();
+    // The blocks of the self-map with `C_12 = C_21 = c`.
+    let blocks_at = |c: &Array2<f64>, descriptors| {
+        let (phi, c) = (phi.view(), c.view());
+        spectral_blocks_21(&terms, (phi, phi), (&evals, &evals), (c, c), descriptors)
+    };
+    let blocks = blocks_at(&identity, Some((d_1.view(), d_1.view()))).unwrap();
     assert_eq!(blocks.len(), 2);
     let id: Vec<usize> = (0..n).collect();
     assert_eq!(blocks[0].name, "conformal");
@@ -224,42 +207,19 @@ fn conformal_and_descriptor_blocks_have_the_documented_weights() {
     // A C that does not commute with Lambda has a positive conformal energy.
     let mut c = identity.clone();
     c[[1, 2]] = 0.5;
-    let blocks = spectral_blocks_21(
-        &terms,
-        phi.view(),
-        phi.view(),
-        &evals,
-        &evals,
-        c.view(),
-        c.view(),
-        Some((d_1.view(), d_1.view())),
-    )
-    .unwrap();
+    let blocks = blocks_at(&c, Some((d_1.view(), d_1.view()))).unwrap();
     assert!(block_energy(&blocks[0], &id) > 1e-3);
     // The descriptor term without descriptors is an error, not a panic.
-    assert!(spectral_blocks_21(
-        &terms,
-        phi.view(),
-        phi.view(),
-        &evals,
-        &evals,
-        c.view(),
-        c.view(),
-        None
-    )
-    .is_err());
+    assert!(blocks_at(&c, None).is_err());
     // A C of the wrong shape too.
     let wrong = Array2::<f64>::eye(k + 1);
     assert!(matches!(
         spectral_blocks_21(
             &terms,
-            phi.view(),
-            phi.view(),
-            &evals,
-            &evals,
-            wrong.view(),
-            c.view(),
-            None
+            (phi.view(), phi.view()),
+            (&evals, &evals),
+            (wrong.view(), c.view()),
+            None,
         ),
         Err(EnergyError::ShapeMismatch(_))
     ));
@@ -271,7 +231,7 @@ fn primal_block_weight_is_couple_times_gamma_squared_over_the_area_norm() {
     let (n1, n2) = (15, 11);
     let x_1 = rng.matrix(n1, 3);
     let y_21 = rng.matrix(n2, 3);
-    let mass_2: Vec<f64> = (0..n2).map(|_| 0.1 + 0.05 * rng.uniform()).collect();
+    let mass_2: Vec<f64> = (0..n2).map(|_| 0.1 + 0.05 * rng.symmetric()).collect();
     let p2p = rng.map(n2, n1);
     let (couple, gamma) = (0.7, 0.3);
     let area_norm: f64 = (0..n2)

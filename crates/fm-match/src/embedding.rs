@@ -87,12 +87,9 @@ pub(crate) fn coefficient_blocks(
     let identity = Array2::<f64>::eye(k);
     Ok(spectral_blocks_21(
         terms,
-        identity.view(),
-        identity.view(),
-        evals_1,
-        evals_2,
-        c_12,
-        c_21,
+        (identity.view(), identity.view()),
+        (evals_1, evals_2),
+        (c_12, c_21),
         None,
     )?)
 }
@@ -348,12 +345,9 @@ mod tests {
         let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
         let real = spectral_blocks_21(
             &terms(),
-            phi_1.view(),
-            phi_2.view(),
-            &evals,
-            &evals,
-            c_12.view(),
-            c_21.view(),
+            (phi_1.view(), phi_2.view()),
+            (&evals, &evals),
+            (c_12.view(), c_21.view()),
             None,
         )
         .unwrap();
@@ -392,12 +386,9 @@ mod tests {
         let evals: Vec<f64> = (0..k).map(|i| 0.5 * i as f64).collect();
         let real = spectral_blocks_21(
             &terms(),
-            phi_1.view(),
-            phi_2.view(),
-            &evals,
-            &evals,
-            c_12.view(),
-            c_21.view(),
+            (phi_1.view(), phi_2.view()),
+            (&evals, &evals),
+            (c_12.view(), c_21.view()),
             None,
         )
         .unwrap();
@@ -463,12 +454,9 @@ mod tests {
         let (b, a) = (e.emb_1, e.emb_2);
         let real = spectral_blocks_21(
             &zoomout,
-            phi_1.view(),
-            phi_2.view(),
-            &evals,
-            &evals,
-            c.view(),
-            c.view(),
+            (phi_1.view(), phi_2.view()),
+            (&evals, &evals),
+            (c.view(), c.view()),
             None,
         )
         .unwrap();

@@ -273,12 +273,9 @@ fn full_blocks(
 ) -> Result<Vec<EmbeddingBlock>, MatchError> {
     let mut blocks = spectral_blocks_21(
         &config.spectral,
-        side.phi_1,
-        side.phi_2,
-        side.evals_1,
-        side.evals_2,
-        c_12,
-        c_21,
+        (side.phi_1, side.phi_2),
+        (side.evals_1, side.evals_2),
+        (c_12, c_21),
         None,
     )?;
     blocks.extend(primal_blocks(config, side, y_21, gamma)?);

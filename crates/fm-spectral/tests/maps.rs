@@ -101,10 +101,8 @@ fn complete_basis_round_trip_recovers_a_permutation() {
     let p2p_21 = rng.permutation(n);
     let mass_2 = random_mass(&mut rng, n);
     // The permutation is an isometry of the masses: A_1[p2p_21[j]] = A_2[j].
-    let mut mass_1 = vec![0.0; n];
-    for (j, &i) in p2p_21.iter().enumerate() {
-        mass_1[i] = mass_2[j];
-    }
+    let p2p_12 = fm_test_support::inverse_permutation(&p2p_21);
+    let mass_1: Vec<f64> = p2p_12.iter().map(|&j| mass_2[j]).collect();
     let phi_1 = a_orthonormal_basis(&mut rng, &mass_1, n);
     let phi_2 = a_orthonormal_basis(&mut rng, &mass_2, n);
     let c_12 = fmap_from_p2p(&p2p_21, phi_1.view(), phi_2.view(), &mass_2).unwrap();

@@ -8,6 +8,7 @@
 //!   what is missing, never a skip), the same as strings ([`repo_arg`],
 //!   [`shared_arg`]) and the meshes read from them;
 //! - [`dir_entries`]: what a folder holds, sorted;
+//! - [`random_matrix`]: a seeded random matrix;
 //! - permutations: [`permutation`], [`inverse_permutation`], [`permuted`]
 //!   (a mesh with its vertices renumbered) and [`agreement`].
 //!
@@ -90,6 +91,12 @@ pub fn dir_entries(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
+}
+
+/// A `rows x cols` matrix of entries uniform in `[-0.5, 0.5)`, fixed by
+/// `seed` (a fresh generator's [`Rng::matrix`], halved).
+pub fn random_matrix(rows: usize, cols: usize, seed: u64) -> ndarray::Array2<f64> {
+    Rng::new(seed).matrix(rows, cols) * 0.5
 }
 
 /// A fixed random permutation of `0..n` for `seed`.

@@ -1,48 +1,14 @@
-//! Shared test fixtures: generated meshes, a seeded random generator,
+//! Shared test fixtures: generated meshes, the seeded random generator,
 //! random A-orthonormal bases and dense references.
 #![allow(dead_code)]
 
 use fm_mesh::primitives::icosphere_flat_subdivided;
 use fm_mesh::{laplacian, Laplacian, LaplacianKind, TriMesh};
-use ndarray::Array2;
+use ndarray::{Array2, ArrayView2};
 
-/// splitmix64: deterministic, dependency-free.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [-1, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    pub fn matrix(&mut self, rows: usize, cols: usize) -> Array2<f64> {
-        Array2::from_shape_fn((rows, cols), |_| self.uniform())
-    }
-    pub fn map(&mut self, len: usize, n_target: usize) -> Vec<usize> {
-        (0..len).map(|_| self.below(n_target)).collect()
-    }
-    /// A random permutation of 0..n (Fisher-Yates).
-    pub fn permutation(&mut self, n: usize) -> Vec<usize> {
-        let mut p: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            let j = self.below(i + 1);
-            p.swap(i, j);
-        }
-        p
-    }
-}
+/// The workspace's seeded generator (`uniform` in `[0, 1)`, `symmetric`
+/// in `[-1, 1)`).
+pub use fm_test_support::Rng;
 
 /// Icosahedron subdivided `levels` times, projected on the unit sphere
 /// (12, 42, 162, 642 vertices), then radially deformed by `bump`
@@ -58,6 +24,14 @@ pub fn bumpy_sphere(levels: usize, bump: f64) -> TriMesh {
 
 pub fn cotan(mesh: &TriMesh) -> Laplacian {
     laplacian(mesh, LaplacianKind::Cotan).unwrap()
+}
+
+/// [`bumpy_sphere`] with its cotangent Laplacian: the deformed shape S2 of
+/// most energy tests.
+pub fn bumpy_with_cotan(levels: usize, bump: f64) -> (TriMesh, Laplacian) {
+    let mesh = bumpy_sphere(levels, bump);
+    let lap = cotan(&mesh);
+    (mesh, lap)
 }
 
 /// The mesh with vertex `perm[i]` of the result at the position of vertex
@@ -128,16 +102,57 @@ pub fn gather(a: &Array2<f64>, map: &[usize]) -> Array2<f64> {
 /// with probability `p`, by a random vertex.
 pub fn noisy_identity(rng: &mut Rng, n: usize, p: f64) -> Vec<usize> {
     (0..n)
-        .map(|j| {
-            if (rng.uniform() + 1.0) / 2.0 < p {
-                rng.below(n)
-            } else {
-                j
-            }
-        })
+        .map(|j| if rng.uniform() < p { rng.below(n) } else { j })
         .collect()
 }
 
 pub fn points(mesh: &TriMesh) -> Array2<f64> {
     mesh.vertex_view().to_owned()
+}
+
+/// A noisy map S2 -> S1 roughly following the geometry (n2 entries): for
+/// each vertex of `s2` its nearest vertex of `s1` by position, replaced with
+/// probability `p` by a random vertex of `s1`.
+pub fn noisy_nearest_map(rng: &mut Rng, s1: &TriMesh, s2: &TriMesh, p: f64) -> Vec<usize> {
+    let base = fm_spectral::knn::nearest_neighbors(points(s1).view(), points(s2).view()).unwrap();
+    noisy_identity(rng, s2.n_vertices(), p)
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| {
+            if v == j {
+                base[j]
+            } else {
+                rng.below(s1.n_vertices())
+            }
+        })
+        .collect()
+}
+
+/// Asserts that `x` minimizes the quadratic `f` with a zero gradient: for
+/// each `eps`, `trials` random perturbations `delta` (entries uniform in
+/// `[-eps, eps)`) give `f(x +- delta) >= f(x)`, and the first-order change
+/// `f(x + delta) - f(x - delta)` is below 1e-6 of the second-order one.
+pub fn assert_quadratic_minimum(
+    rng: &mut Rng,
+    x: &Array2<f64>,
+    f: impl Fn(ArrayView2<f64>) -> f64,
+    eps: &[f64],
+    trials: usize,
+) {
+    let at_x = f(x.view());
+    let (rows, cols) = x.dim();
+    for &eps in eps {
+        for _ in 0..trials {
+            let delta = rng.matrix(rows, cols) * eps;
+            let (plus, minus) = (f((x + &delta).view()), f((x - &delta).view()));
+            assert!(
+                plus >= at_x && minus >= at_x,
+                "eps {eps}: {plus} / {minus} < {at_x}"
+            );
+            assert!(
+                (plus - minus).abs() < 1e-6 * (plus + minus - 2.0 * at_x),
+                "gradient not ~0 at eps {eps}"
+            );
+        }
+    }
 }

@@ -415,11 +415,7 @@ fn fit_problem(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Entries uniform in `[-0.5, 0.5)`, fixed by `seed`.
-    fn random_matrix(rows: usize, cols: usize, seed: u64) -> Array2<f64> {
-        fm_test_support::Rng::new(seed).matrix(rows, cols) * 0.5
-    }
+    use fm_test_support::random_matrix;
 
     fn random_sym(k: usize, seed: u64) -> Array2<f64> {
         let a = random_matrix(k, k, seed);
