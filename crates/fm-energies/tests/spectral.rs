@@ -137,14 +137,8 @@ fn spectral_blocks_vanish_at_the_true_map_and_nn_recovers_it() {
         normalize_terms: true,
         global_reweight: 0.25,
     };
-    let blocks = spectral_blocks_21(
-        &terms,
-        (phi_1.view(), phi_2.view()),
-        (&evals, &evals),
-        (c_12.view(), c_21.view()),
-        None,
-    )
-    .unwrap();
+    let (bases, fmaps) = ((phi_1.view(), phi_2.view()), (c_12.view(), c_21.view()));
+    let blocks = spectral_blocks_21(&terms, bases, (&evals, &evals), fmaps, None).unwrap();
     let names: Vec<_> = blocks.iter().map(|b| b.name).collect();
     assert_eq!(names, ["orth_coupling", "coupling", "bijectivity"]);
     let scale = 0.25f64 * 0.25 / n as f64;

@@ -639,37 +639,21 @@ fn unweld_seam(work: &mut Work, radius: f64, jitter: f64, rng: &mut SplitMix64) 
 
 /// Octahedra of half-diagonal `size`, centred `offset` above random vertices.
 fn add_debris(work: &mut Work, count: usize, size: f64, offset: f64, rng: &mut SplitMix64) {
-    const CORNERS: [[f64; 3]; 6] = [
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    const FACES: [[usize; 3]; 8] = [
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
+    // The unit octahedron: corners (+-1, 0, 0), (0, +-1, 0), (0, 0, +-1).
+    let octahedron = crate::primitives::octasphere(0).expect("the octahedron is valid");
     let n_clean = work.normals.len();
     for _ in 0..count {
         let anchor = rng.below(n_clean);
         let (p, n) = (work.vertices[anchor], work.normals[anchor]);
         let center: [f64; 3] = std::array::from_fn(|d| p[d] + offset * n[d]);
         let first = work.vertices.len();
-        for corner in CORNERS {
+        for corner in octahedron.vertices() {
             work.add_vertex(
                 std::array::from_fn(|d| center[d] + size * corner[d]),
                 anchor,
             );
         }
-        for f in FACES {
+        for f in octahedron.faces() {
             work.faces.push(f.map(|k| first + k));
         }
     }

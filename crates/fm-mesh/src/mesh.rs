@@ -17,6 +17,23 @@ pub struct TriMesh {
     faces: Vec<[usize; 3]>,
 }
 
+/// The first non-finite coordinate of `vertices` (#V by 3), as an error
+/// naming its vertex and axis.
+fn check_finite(vertices: &[[f64; 3]]) -> Result<(), MeshError> {
+    for (vertex, p) in vertices.iter().enumerate() {
+        for (axis, &value) in p.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(MeshError::NonFiniteCoordinate {
+                    vertex,
+                    axis,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 impl TriMesh {
     /// Build a mesh from `vertices` (#V by 3 positions) and `faces` (#F by 3
     /// 0-based vertex ids, counter-clockwise seen from outside).
@@ -27,17 +44,7 @@ impl TriMesh {
         if faces.is_empty() {
             return Err(MeshError::NoFaces);
         }
-        for (vertex, p) in vertices.iter().enumerate() {
-            for (axis, &value) in p.iter().enumerate() {
-                if !value.is_finite() {
-                    return Err(MeshError::NonFiniteCoordinate {
-                        vertex,
-                        axis,
-                        value,
-                    });
-                }
-            }
-        }
+        check_finite(&vertices)?;
         let n = vertices.len();
         for (face, f) in faces.iter().enumerate() {
             for &index in f {
@@ -99,17 +106,7 @@ impl TriMesh {
                 self.vertices.len()
             )));
         }
-        for (vertex, p) in vertices.iter().enumerate() {
-            for (axis, &value) in p.iter().enumerate() {
-                if !value.is_finite() {
-                    return Err(MeshError::NonFiniteCoordinate {
-                        vertex,
-                        axis,
-                        value,
-                    });
-                }
-            }
-        }
+        check_finite(&vertices)?;
         self.vertices = vertices;
         Ok(())
     }

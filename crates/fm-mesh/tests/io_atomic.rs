@@ -7,10 +7,16 @@ use std::path::Path;
 
 use fm_test_support::dir_entries as entries;
 
+/// A fresh temporary folder and the path `name` in it (not yet written).
+fn target(name: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    (dir, path)
+}
+
 #[test]
 fn writes_and_replaces_content() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("map.txt");
+    let (dir, path) = target("map.txt");
     write_atomic(&path, |out| out.write_all(b"first\n")).unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), b"first\n");
     write_atomic(&path, |out| writeln!(out, "second")).unwrap();
@@ -20,8 +26,7 @@ fn writes_and_replaces_content() {
 
 #[test]
 fn failing_writer_leaves_the_target_untouched_and_no_temp_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("map.txt");
+    let (dir, path) = target("map.txt");
     std::fs::write(&path, b"old content").unwrap();
     let err = write_atomic(&path, |out| {
         out.write_all(&[b'x'; 100_000])?;
@@ -37,8 +42,7 @@ fn failing_writer_leaves_the_target_untouched_and_no_temp_file() {
 
 #[test]
 fn panicking_writer_removes_the_temp_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("out.json");
+    let (dir, path) = target("out.json");
     let result = std::panic::catch_unwind(|| {
         let _ = write_atomic(&path, |out| {
             out.write_all(b"{\"partial\":")?;

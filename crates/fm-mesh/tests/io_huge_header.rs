@@ -45,10 +45,15 @@ fn assert_small_allocations() {
     );
 }
 
+/// The error of reading `text` as the OFF file `mesh.off`.
+fn off_error(text: &str) -> MeshError {
+    parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err()
+}
+
 #[test]
 fn off_declaring_four_billion_vertices() {
     let text = "OFF\n4000000000 12 0\n0 0 0\n1 0 0\n0 1 0\n";
-    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    let err = off_error(text);
     assert!(
         matches!(err, MeshError::Truncated { line: Some(5), .. }),
         "{err:?}"
@@ -65,13 +70,13 @@ fn off_declaring_four_billion_vertices() {
 #[test]
 fn off_declaring_four_billion_faces_or_face_corners() {
     let text = "OFF\n3 4000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    let err = off_error(text);
     assert!(
         matches!(err, MeshError::Truncated { line: Some(6), .. }),
         "{err:?}"
     );
     let text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n";
-    let err = parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err();
+    let err = off_error(text);
     assert!(matches!(err, MeshError::Parse { line: 6, .. }), "{err:?}");
     assert_small_allocations();
 }

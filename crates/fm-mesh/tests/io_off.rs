@@ -54,21 +54,24 @@ fn crlf_line_endings_and_latin1_comment() {
 }
 
 #[test]
-fn coff_byte_colours_with_alpha() {
-    let text = "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n0 1 0 1 2 3 0\n3 0 1 2\n";
-    let (_, colors) = off(text).unwrap();
-    assert_eq!(colors.unwrap(), vec![[255, 0, 0], [0, 128, 0], [1, 2, 3]]);
-}
-
-#[test]
-fn coff_unit_interval_colours_are_scaled_to_bytes() {
-    let text = "COFF\n3 1 0\n0 0 0 1.0 0 0 1\n1 0 0 0 0.5 0 1\n0 1 0 0.2 0.4 1 1\n3 0 1 2\n";
-    let (_, colors) = off(text).unwrap();
-    // round(0.5 * 255) = 128, round(0.2 * 255) = 51, round(0.4 * 255) = 102
-    assert_eq!(
-        colors.unwrap(),
-        vec![[255, 0, 0], [0, 128, 0], [51, 102, 255]]
-    );
+fn coff_colours_are_bytes_or_unit_interval_values_scaled_to_bytes() {
+    let cases = [
+        // Bytes, with alpha.
+        (
+            "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n0 1 0 1 2 3 0\n3 0 1 2\n",
+            [[255, 0, 0], [0, 128, 0], [1, 2, 3]],
+        ),
+        // Unit interval: round(0.5 * 255) = 128, round(0.2 * 255) = 51,
+        // round(0.4 * 255) = 102.
+        (
+            "COFF\n3 1 0\n0 0 0 1.0 0 0 1\n1 0 0 0 0.5 0 1\n0 1 0 0.2 0.4 1 1\n3 0 1 2\n",
+            [[255, 0, 0], [0, 128, 0], [51, 102, 255]],
+        ),
+    ];
+    for (text, expected) in cases {
+        let (_, colors) = off(text).unwrap();
+        assert_eq!(colors.unwrap(), expected, "{text}");
+    }
 }
 
 #[test]

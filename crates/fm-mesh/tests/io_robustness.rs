@@ -122,19 +122,24 @@ fn non_numeric_tokens() {
     assert!(matches!(err, MeshError::Parse { line: 13, .. }), "{err:?}");
 }
 
+/// The error (under its file and line wrappers) names coordinate y of vertex 2.
+fn y_of_vertex_2_is_not_finite(err: &MeshError) -> bool {
+    matches!(
+        inner(err),
+        MeshError::NonFiniteCoordinate {
+            vertex: 2,
+            axis: 1,
+            ..
+        }
+    )
+}
+
 #[test]
 fn nan_and_infinite_coordinates() {
     for bad in ["nan", "inf", "-Infinity", "NaN"] {
         let err = off(&format!("OFF\n3 1 0\n0 0 0\n1 0 0\n0 {bad} 0\n3 0 1 2\n")).unwrap_err();
         assert!(matches!(err, MeshError::AtLine { line: 5, .. }), "{err:?}");
-        assert!(matches!(
-            inner(&err),
-            MeshError::NonFiniteCoordinate {
-                vertex: 2,
-                axis: 1,
-                ..
-            }
-        ));
+        assert!(y_of_vertex_2_is_not_finite(&err), "{err:?}");
         assert!(err.to_string().contains("finite"), "{err}");
     }
     let err = obj("v 0 0 0\nv 1 0 inf\nv 0 1 0\nf 1 2 3\n").unwrap_err();
@@ -150,14 +155,7 @@ fn nan_and_infinite_coordinates() {
     }
     let err = ply(&bytes).unwrap_err();
     assert!(matches!(err, MeshError::InFile { .. }), "{err:?}");
-    assert!(matches!(
-        inner(&err),
-        MeshError::NonFiniteCoordinate {
-            vertex: 2,
-            axis: 1,
-            ..
-        }
-    ));
+    assert!(y_of_vertex_2_is_not_finite(&err), "{err:?}");
     assert!(err.to_string().starts_with("mesh.ply: vertex 2"), "{err}");
 }
 
