@@ -245,16 +245,7 @@ fn the_solver_rejects_bad_input_without_panicking() {
 
 #[test]
 fn a_basis_larger_than_the_mesh_is_an_error() {
-    let tiny = TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.2, 0.3, 1.0],
-        ],
-        vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
-    )
-    .unwrap();
+    let tiny = fm_mesh::primitives::tetrahedron();
     let s = Shape::new(tiny, &ShapeOptions::default()).unwrap();
     let e = s.basis(5).unwrap_err();
     assert!(

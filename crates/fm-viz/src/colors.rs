@@ -147,23 +147,29 @@ pub fn viridis(t: f64) -> [u8; 3] {
 /// NaN errors are [`UNMATCHED_GREY`]. Pass the same `max` for pictures
 /// that are to be compared. A `max` that is not a positive finite number
 /// means "auto": the largest finite error (everything dark purple if that
-/// is 0 or there is none).
+/// is 0 or there is none), see [`resolve_color_max`].
 pub fn error_colors(errors: &[f64], max: f64) -> Vec<[u8; 3]> {
-    let scale = if max > 0.0 && max.is_finite() {
-        max
-    } else {
-        let largest = errors
-            .iter()
-            .copied()
-            .filter(|e| e.is_finite())
-            .fold(0.0, f64::max);
-        if largest > 0.0 {
-            largest
-        } else {
-            1.0
-        }
-    };
+    let scale = resolve_color_max(errors, max);
     errors.iter().map(|&e| viridis(e / scale)).collect()
+}
+
+/// The error drawn yellow for `color_max` and these errors: the value
+/// itself if positive and finite, else the largest finite error (1 if none
+/// is positive).
+pub fn resolve_color_max(errors: &[f64], color_max: f64) -> f64 {
+    if color_max > 0.0 && color_max.is_finite() {
+        return color_max;
+    }
+    let largest = errors
+        .iter()
+        .copied()
+        .filter(|e| e.is_finite())
+        .fold(0.0, f64::max);
+    if largest > 0.0 {
+        largest
+    } else {
+        1.0
+    }
 }
 
 /// Per column of `field` (n x d), the smallest and largest finite value

@@ -16,9 +16,9 @@
 //! ignored test too:
 //! `cargo test -p fm-viz --test browser large_pair -- --ignored --nocapture`.
 
-use fm_mesh::io::read_mesh;
 use fm_mesh::io::{ids, IdBase};
 use fm_mesh::TriMesh;
+use fm_test_support::{fixture_mesh, fixture_path, shared_mesh};
 use fm_viz::{read_png, write_viewer, RgbImage, View, ViewerPair};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -29,19 +29,13 @@ const PICK_COLOR: [u8; 3] = [255, 0, 255];
 /// The initial zoom of the page (`resetCamera` in viewer.js).
 const ZOOM: f64 = 0.95;
 
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures/pair")
-        .join(name)
-}
-
 /// The bundled pair and its ground truth `p2p_12` (n1 entries).
 fn bundled_pair() -> (TriMesh, TriMesh, Vec<usize>) {
-    let src = read_mesh(&fixture("creature_a.off")).unwrap();
-    let tgt = read_mesh(&fixture("creature_b.off")).unwrap();
+    let src = fixture_mesh("pair/creature_a.off");
+    let tgt = fixture_mesh("pair/creature_b.off");
     let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
     let p2p_12 = ids::read_map(
-        &fixture("gt_a_to_b.txt"),
+        &fixture_path("pair/gt_a_to_b.txt"),
         IdBase::Zero,
         n1,
         n2,
@@ -354,6 +348,29 @@ fn assert_drawn(status: &serde_json::Value) {
     );
 }
 
+/// Write the viewer page of `pair` to `dir/pair.html`; its path.
+fn write_page(dir: &Path, pair: &ViewerPair<'_>) -> PathBuf {
+    let page = dir.join("pair.html");
+    write_viewer(&page, pair).unwrap();
+    page
+}
+
+/// Where the camera model puts the two markers of a pick of source vertex
+/// `picked` (`#pick=src:...`) in the front view: the pick, and its image
+/// `p2p_12[picked]` on the target.
+fn front_pick_centres(
+    src: &TriMesh,
+    tgt: &TriMesh,
+    p2p_12: &[usize],
+    picked: usize,
+    canvas: &serde_json::Value,
+) -> [(f64, f64); 2] {
+    [
+        expected_pixel(src, picked, 0, View::Front, canvas),
+        expected_pixel(tgt, p2p_12[picked], 1, View::Front, canvas),
+    ]
+}
+
 fn near(a: [u8; 3], b: [u8; 3]) -> bool {
     a.iter().zip(&b).all(|(x, y)| x.abs_diff(*y) <= 12)
 }
@@ -362,12 +379,11 @@ fn near(a: [u8; 3], b: [u8; 3]) -> bool {
 fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
     let (src, tgt, p2p_12) = bundled_pair();
     let dir = tempfile::tempdir().unwrap();
-    let page = dir.path().join("pair.html");
     let pair = ViewerPair {
         p2p_12: Some(&p2p_12),
         ..ViewerPair::new(&src, &tgt)
     };
-    write_viewer(&page, &pair).unwrap();
+    let page = write_page(dir.path(), &pair);
     let picked = 123;
     let Some(run) = run_browser(&page, &format!("pick=src:{picked}")) else {
         return;
@@ -413,10 +429,7 @@ fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
     let (image_side, image_vertex, image_xy) = marker(&run.status, "image");
     assert_eq!((pick_side.as_str(), pick_vertex), ("src", picked));
     assert_eq!((image_side.as_str(), image_vertex), ("tgt", p2p_12[picked]));
-    let centres = [
-        expected_pixel(&src, picked, 0, View::Front, canvas),
-        expected_pixel(&tgt, p2p_12[picked], 1, View::Front, canvas),
-    ];
+    let centres = front_pick_centres(&src, &tgt, &p2p_12, picked, canvas);
     assert_pick_markers(&run, [pick_xy, image_xy], centres);
 }
 
@@ -433,13 +446,12 @@ fn a_target_pick_follows_the_map_back_in_a_turned_view() {
     }
     let landmarks = [(10, p2p_12[10]), (2000, p2p_12[2000])];
     let dir = tempfile::tempdir().unwrap();
-    let page = dir.path().join("pair.html");
     let pair = ViewerPair {
         p2p_21: Some(&p2p_21),
         landmarks: &landmarks,
         ..ViewerPair::new(&src, &tgt)
     };
-    write_viewer(&page, &pair).unwrap();
+    let page = write_page(dir.path(), &pair);
     let picked = 777;
     let Some(run) = run_browser(
         &page,
@@ -482,12 +494,11 @@ fn a_target_pick_follows_the_map_back_in_a_turned_view() {
 fn firefox_draws_the_page_and_places_a_pick_where_the_map_says() {
     let (src, tgt, p2p_12) = bundled_pair();
     let dir = tempfile::tempdir().unwrap();
-    let page = dir.path().join("pair.html");
     let pair = ViewerPair {
         p2p_12: Some(&p2p_12),
         ..ViewerPair::new(&src, &tgt)
     };
-    write_viewer(&page, &pair).unwrap();
+    let page = write_page(dir.path(), &pair);
     let picked = 123;
     let Some((status, log, seconds)) = run_firefox(&page, &format!("pick=src:{picked}")) else {
         return;
@@ -507,17 +518,8 @@ fn firefox_draws_the_page_and_places_a_pick_where_the_map_says() {
     let (_, _, pick_xy) = marker(&status, "pick");
     let (image_side, image_vertex, image_xy) = marker(&status, "image");
     assert_eq!((image_side.as_str(), image_vertex), ("tgt", p2p_12[picked]));
-    let expected = [
-        expected_pixel(&src, picked, 0, View::Front, canvas),
-        expected_pixel(&tgt, p2p_12[picked], 1, View::Front, canvas),
-    ];
+    let expected = front_pick_centres(&src, &tgt, &p2p_12, picked, canvas);
     assert_at_camera_model([pick_xy, image_xy], expected);
-}
-
-fn shared(relative: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(relative)
 }
 
 /// The size goal and the opening time of a large pair: two FAUST_r shapes
@@ -533,7 +535,7 @@ fn a_large_pair_is_small_enough_and_opens_quickly() {
     let mut meshes = Vec::new();
     let mut off_bytes = 0;
     for name in ["tr_reg_000.off", "tr_reg_001.off"] {
-        let mesh = read_mesh(&shared(&format!("faust_r/{name}"))).unwrap();
+        let mesh = shared_mesh(&format!("data/faust_r/{name}"));
         let big = fm_mesh::subdivide::midpoint_subdivide(&mesh, 2).unwrap();
         let off = dir.path().join(name);
         fm_mesh::io::write_mesh(&off, &big, None).unwrap();
@@ -543,14 +545,13 @@ fn a_large_pair_is_small_enough_and_opens_quickly() {
     let (n1, n2) = (meshes[0].n_vertices(), meshes[1].n_vertices());
     let p2p_12: Vec<usize> = (0..n1).map(|i| i * n2 / n1).collect();
     let p2p_21: Vec<usize> = (0..n2).map(|j| j * n1 / n2).collect();
-    let page = dir.path().join("pair.html");
     let pair = ViewerPair {
         p2p_12: Some(&p2p_12),
         p2p_21: Some(&p2p_21),
         ..ViewerPair::new(&meshes[0], &meshes[1])
     };
     let t = Instant::now();
-    write_viewer(&page, &pair).unwrap();
+    let page = write_page(dir.path(), &pair);
     let write_seconds = t.elapsed().as_secs_f64();
     let page_bytes = std::fs::metadata(&page).unwrap().len();
     let ratio = page_bytes as f64 / off_bytes as f64;
@@ -573,7 +574,7 @@ fn a_large_pair_is_small_enough_and_opens_quickly() {
     // The 2 x 5K pair of the 60 fps goal, on the same software renderer.
     let small: Vec<TriMesh> = ["tr_reg_000.off", "tr_reg_001.off"]
         .iter()
-        .map(|name| read_mesh(&shared(&format!("faust_r/{name}"))).unwrap())
+        .map(|name| shared_mesh(&format!("data/faust_r/{name}")))
         .collect();
     let (n1, n2) = (small[0].n_vertices(), small[1].n_vertices());
     let p2p_12: Vec<usize> = (0..n1).map(|i| i * n2 / n1).collect();
@@ -581,7 +582,7 @@ fn a_large_pair_is_small_enough_and_opens_quickly() {
         p2p_12: Some(&p2p_12),
         ..ViewerPair::new(&small[0], &small[1])
     };
-    write_viewer(&page, &pair).unwrap();
+    let page = write_page(dir.path(), &pair);
     let Some(run) = run_browser(&page, "frames=60") else {
         return;
     };

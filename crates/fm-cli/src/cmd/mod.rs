@@ -4,6 +4,7 @@ pub mod demo;
 pub mod eval;
 pub mod info;
 pub mod match_cmd;
+pub mod pair;
 pub mod render;
 pub mod spectrum;
 pub mod transfer;

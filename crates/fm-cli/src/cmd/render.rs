@@ -2,11 +2,11 @@
 //! position, the colours travel to the target along the map, and both are
 //! drawn side by side (source left, target right), one row per view.
 
+use crate::cmd::pair::PairArgs;
 use crate::error::CliError;
 use crate::output::{emit, print_json};
-use fm_mesh::io::{ids, IdBase};
 use fm_viz::{self as viz, View};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `fm render`.
 #[derive(Debug, clap::Args)]
@@ -25,18 +25,8 @@ Example (after `fm demo`, which writes fm-demo/):
   fm render fm-demo/creature_a.off fm-demo/creature_b.off \\
       --map fm-demo/src_to_tgt.txt -o pair.png --views front,back --size 1200x1200")]
 pub struct RenderArgs {
-    /// Source mesh (.off, .obj or .ply).
-    pub src: PathBuf,
-    /// Target mesh.
-    pub tgt: PathBuf,
-    /// Source-to-target map as `fm match` writes src_to_tgt.txt: one 0-based
-    /// target id per line, a line per source vertex.
-    #[arg(long, value_name = "FILE")]
-    pub map: PathBuf,
-    /// Target-to-source map (tgt_to_src.txt): colours the target exactly by
-    /// pulling the source colours back, with no grey holes.
-    #[arg(long, value_name = "FILE")]
-    pub map_back: Option<PathBuf>,
+    #[command(flatten)]
+    pub pair: PairArgs,
     /// The PNG file to write.
     #[arg(short = 'o', long = "output", value_name = "OUT.png")]
     pub output: PathBuf,
@@ -55,9 +45,7 @@ pub struct RenderArgs {
 /// input is read and checked before anything is written.
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let start = std::time::Instant::now();
-    let src = fm_mesh::io::read_mesh(&args.src)?;
-    let tgt = fm_mesh::io::read_mesh(&args.tgt)?;
-    let maps = read_pair_maps(&args.map, args.map_back.as_deref(), &src, &tgt)?;
+    let (src, tgt, maps) = args.pair.read()?;
     let (src_colors, tgt_colors) =
         viz::colors::pair_colors(&src, &tgt, &maps.p2p_12, maps.p2p_21.as_deref())
             .map_err(viz_error)?;
@@ -96,51 +84,6 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         ));
     }
     emit(&text)
-}
-
-/// The maps of a pair, in the meshes' own vertex ids.
-pub(crate) struct PairMaps {
-    /// n_src entries: the target vertex of each source vertex.
-    pub p2p_12: Vec<usize>,
-    /// n_tgt entries: the source vertex of each target vertex, if given.
-    pub p2p_21: Option<Vec<usize>>,
-}
-
-impl PairMaps {
-    /// Target vertices that carry no colour of their own: with a map back,
-    /// none; otherwise those no source vertex is sent to.
-    pub fn unreached_targets(&self, n_tgt: usize) -> usize {
-        if self.p2p_21.is_some() {
-            return 0;
-        }
-        let mut hit = vec![false; n_tgt];
-        for &j in &self.p2p_12 {
-            hit[j] = true;
-        }
-        hit.iter().filter(|&&h| !h).count()
-    }
-}
-
-/// Read `map` (src_to_tgt: a line per source vertex, 0-based target ids)
-/// and optionally `map_back` (tgt_to_src), checked against the meshes;
-/// errors name the file and line.
-pub(crate) fn read_pair_maps(
-    map: &Path,
-    map_back: Option<&Path>,
-    src: &fm_mesh::TriMesh,
-    tgt: &fm_mesh::TriMesh,
-) -> Result<PairMaps, CliError> {
-    let (n_src, n_tgt) = (src.n_vertices(), tgt.n_vertices());
-    let roles = ("source", "target");
-    let p2p_12 = ids::read_map(map, IdBase::Zero, n_src, n_tgt, roles)?.into_vec();
-    let p2p_21 = match map_back {
-        Some(path) => {
-            let back = ids::read_map(path, IdBase::Zero, n_tgt, n_src, ("target", "source"))?;
-            Some(back.into_vec())
-        }
-        None => None,
-    };
-    Ok(PairMaps { p2p_12, p2p_21 })
 }
 
 /// A library error of the visualization layer as a CLI error.

@@ -3,7 +3,7 @@
 
 use super::draw::{draw_text, fill_rect, format_tick, text_width, tick_step, ticks};
 use super::{check_chart_size, text_scale, INK};
-use crate::colors::{error_colors, viridis, UNMATCHED_GREY};
+use crate::colors::{error_colors, resolve_color_max, viridis, UNMATCHED_GREY};
 use crate::image::RgbImage;
 use crate::raster::{render_view, RenderOptions, View};
 use crate::{check_len, VizError};
@@ -69,25 +69,6 @@ pub fn error_map_layout(options: &ErrorMapOptions) -> ErrorMapLayout {
 /// and the captions above and below, with margins.
 fn colorbar_panel_width(s: u32) -> u32 {
     6 * s + 12 * s + 3 * s + 3 * s + text_width("00000", s) + 6 * s
-}
-
-/// The scale an error map uses for `color_max` and these errors: the value
-/// itself if positive and finite, else the largest finite error (1 if none
-/// is positive).
-pub fn resolve_color_max(errors: &[f64], color_max: f64) -> f64 {
-    if color_max > 0.0 && color_max.is_finite() {
-        return color_max;
-    }
-    let largest = errors
-        .iter()
-        .copied()
-        .filter(|e| e.is_finite())
-        .fold(0.0, f64::max);
-    if largest > 0.0 {
-        largest
-    } else {
-        1.0
-    }
 }
 
 /// A picture of per-vertex errors: `mesh` (n vertices) in each view, left

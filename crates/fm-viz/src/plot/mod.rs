@@ -22,13 +22,13 @@ mod error_map;
 mod font;
 mod svg;
 
+pub use crate::colors::resolve_color_max;
 pub use curves::{
     curve_plot_frame, plot_cumulative_curves, CurvePlotOptions, PlotFrame, Series, Y_TOP,
 };
 pub use draw::{draw_text, text_width};
 pub use error_map::{
-    error_map_layout, render_error_map, resolve_color_max, vertex_errors, ErrorMapLayout,
-    ErrorMapOptions,
+    error_map_layout, render_error_map, vertex_errors, ErrorMapLayout, ErrorMapOptions,
 };
 pub use svg::{cumulative_curves_svg, write_svg};
 

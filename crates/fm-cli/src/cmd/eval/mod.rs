@@ -12,11 +12,11 @@ mod pictures;
 pub use ground_truth::GroundTruthArgs;
 use pictures::{draw_pictures, plot_outputs, text_report, write_pictures};
 
+use crate::cmd::pair::PairArgs;
 use crate::cmd::render::{parse_size, parse_views, ViewList};
 use crate::error::CliError;
 use crate::output::{self, emit, print_json};
 use fm_eval::{report, GeodesicMethod, MetricOptions};
-use fm_mesh::io::{ids, IdBase};
 use fm_spectral::{Shape, ShapeOptions};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -52,17 +52,8 @@ Examples:
       --plot errors.png --plot-mesh errors_mesh.png --view errors.html
 (out/ as written by the first example of fm match --help)")]
 pub struct EvalArgs {
-    /// Source mesh (.off, .obj or .ply).
-    pub src: PathBuf,
-    /// Target mesh.
-    pub tgt: PathBuf,
-    /// Source-to-target map as `fm match` writes src_to_tgt.txt: one 0-based
-    /// target id per line, a line per source vertex.
-    #[arg(long, value_name = "FILE")]
-    pub map: PathBuf,
-    /// Target-to-source map (tgt_to_src.txt): enables bijectivity.
-    #[arg(long, value_name = "FILE")]
-    pub map_back: Option<PathBuf>,
+    #[command(flatten)]
+    pub pair: PairArgs,
     #[command(flatten)]
     pub gt: GroundTruthArgs,
     /// Geodesic distances: heat (the reference's) or dijkstra (edge graph).
@@ -133,21 +124,9 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     }
     let outputs = plot_outputs(args)?;
     let start = Instant::now();
-    let src_mesh = fm_mesh::io::read_mesh(&args.src)?;
-    let tgt_mesh = fm_mesh::io::read_mesh(&args.tgt)?;
+    let (src_mesh, tgt_mesh, maps) = args.pair.read()?;
     let (n_src, n_tgt) = (src_mesh.n_vertices(), tgt_mesh.n_vertices());
     let input = |e: fm_eval::EvalError| CliError::Input(e.to_string());
-    let map_12 = ids::read_map(&args.map, IdBase::Zero, n_src, n_tgt, ("source", "target"))?;
-    let map_21 = match &args.map_back {
-        Some(path) => Some(ids::read_map(
-            path,
-            IdBase::Zero,
-            n_tgt,
-            n_src,
-            ("target", "source"),
-        )?),
-        None => None,
-    };
     let gt = args.gt.load(n_src, n_tgt)?.expect("checked above");
     output::detail(&format!(
         "fm eval: read the meshes ({n_src} and {n_tgt} vertices), the maps and {} ground-truth \
@@ -157,8 +136,8 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     ));
     let t = Instant::now();
     let opts = ShapeOptions::default();
-    let src = Shape::new(src_mesh, &opts).map_err(|e| in_file(e, &args.src))?;
-    let tgt = Shape::new(tgt_mesh, &opts).map_err(|e| in_file(e, &args.tgt))?;
+    let src = Shape::new(src_mesh, &opts).map_err(|e| in_file(e, &args.pair.src))?;
+    let tgt = Shape::new(tgt_mesh, &opts).map_err(|e| in_file(e, &args.pair.tgt))?;
     output::detail(&format!(
         "fm eval: preprocessed (centered, unit area; {} and {} vertices used) in {:.3} s",
         src.n_vertices(),
@@ -175,14 +154,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     };
     let t = Instant::now();
     let spinner = output::spinner("fm eval: metrics");
-    let metrics = report::evaluate(
-        &src,
-        &tgt,
-        map_12.as_slice(),
-        map_21.as_ref().map(|m| m.as_slice()),
-        &gt,
-        &opts,
-    );
+    let metrics = report::evaluate(&src, &tgt, &maps.p2p_12, maps.p2p_21.as_deref(), &gt, &opts);
     spinner.finish_and_clear();
     let mut metrics = metrics.map_err(input)?;
     output::detail(&format!(
@@ -195,14 +167,14 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         let per_vertex = fm_viz::plot::vertex_errors(n_src, gt.as_pairs(), &errors)
             .map_err(crate::cmd::render::viz_error)?;
         let pair = fm_viz::ViewerPair {
-            p2p_12: Some(map_12.as_slice()),
-            p2p_21: map_21.as_ref().map(|m| m.as_slice()),
+            p2p_12: Some(&maps.p2p_12),
+            p2p_21: maps.p2p_21.as_deref(),
             vertex_errors: Some(&per_vertex),
             error_max: args.color_max,
             coloring: fm_viz::Coloring::Error,
             ..fm_viz::ViewerPair::new(src.original(), tgt.original())
         };
-        crate::cmd::view::write_page(html, &args.src, &args.tgt, pair)?;
+        crate::cmd::view::write_page(html, &args.pair.src, &args.pair.tgt, pair)?;
     }
     if !outputs.is_empty() {
         let t = Instant::now();

@@ -71,7 +71,7 @@ pub(super) fn draw_pictures(
         let curve = cumulative_curve(errors, &default_thresholds(args.plot_max, 500));
         let label = format!(
             "{} (mean {:.2})",
-            name(&args.map),
+            name(&args.pair.map),
             fm_eval::metrics::mean(errors)
         );
         let options = CurvePlotOptions {
@@ -79,8 +79,8 @@ pub(super) fn draw_pictures(
             height,
             title: format!(
                 "Cumulative geodesic error: {} -> {}",
-                name(&args.src),
-                name(&args.tgt)
+                name(&args.pair.src),
+                name(&args.pair.tgt)
             ),
             x_max: Some(args.plot_max),
             ..CurvePlotOptions::default()
@@ -98,7 +98,7 @@ pub(super) fn draw_pictures(
             color_max: args.color_max,
             title: format!(
                 "{}: error of each vertex (mean {:.2})",
-                name(&args.src),
+                name(&args.pair.src),
                 fm_eval::metrics::mean(errors)
             ),
             ..ErrorMapOptions::default()
@@ -132,8 +132,8 @@ pub(super) fn text_report(args: &EvalArgs, m: &fm_eval::Metrics, gt: &GroundTrut
     let _ = writeln!(
         t,
         "{} -> {}: {} ground-truth pairs ({}), {} geodesics",
-        args.src.display(),
-        args.tgt.display(),
+        args.pair.src.display(),
+        args.pair.tgt.display(),
         m.n_gt_points,
         gt.kind().name(),
         m.geodesics

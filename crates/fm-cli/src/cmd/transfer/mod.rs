@@ -3,7 +3,8 @@
 
 mod field;
 
-use crate::cmd::render::{read_pair_maps, viz_error};
+use crate::cmd::pair::PairArgs;
+use crate::cmd::render::viz_error;
 use crate::error::CliError;
 use crate::output::{emit, print_json};
 use field::{format_field, read_field, Field, Transferred};
@@ -40,18 +41,8 @@ Example (after `fm demo`, which writes fm-demo/):
   fm transfer fm-demo/creature_a.off fm-demo/creature_b.off --map fm-demo/src_to_tgt.txt \\
       --field fm-demo/labels_a.txt -o labels_b.txt --colors seg --color-by field")]
 pub struct TransferArgs {
-    /// Source mesh (.off, .obj or .ply).
-    pub src: PathBuf,
-    /// Target mesh.
-    pub tgt: PathBuf,
-    /// Source-to-target map as `fm match` writes src_to_tgt.txt: one 0-based
-    /// target id per line, a line per source vertex.
-    #[arg(long, value_name = "FILE")]
-    pub map: PathBuf,
-    /// Target-to-source map (tgt_to_src.txt): when given, the field is
-    /// pulled back along it exactly.
-    #[arg(long, value_name = "FILE")]
-    pub map_back: Option<PathBuf>,
+    #[command(flatten)]
+    pub pair: PairArgs,
     /// The source field: one row per source vertex.
     #[arg(long, value_name = "FILE")]
     pub field: PathBuf,
@@ -82,9 +73,7 @@ pub struct TransferArgs {
 
 /// Read everything, transfer, then write the outputs.
 pub fn run(args: &TransferArgs) -> Result<(), CliError> {
-    let src = fm_mesh::io::read_mesh(&args.src)?;
-    let tgt = fm_mesh::io::read_mesh(&args.tgt)?;
-    let maps = read_pair_maps(&args.map, args.map_back.as_deref(), &src, &tgt)?;
+    let (src, tgt, maps) = args.pair.read()?;
     let field = read_field(&args.field, src.n_vertices(), &args.kind)?;
     let unhit = if args.unhit == "nan" {
         Unhit::Missing
