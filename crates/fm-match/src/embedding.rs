@@ -339,13 +339,27 @@ mod tests {
         }
     }
 
-    #[test]
-    fn coefficients_reproduce_the_real_blocks() {
-        let mut rng = Rng::new(3);
-        let (n_1, n_2, k) = (60, 50, 6);
+    /// Random bases `phi_1` (n_1 x k) and `phi_2` (n_2 x k), maps `c_12`
+    /// and `c_21` (k x k), eigenvalues `eval_step * i`, and the spectral
+    /// blocks of [`terms`] for them: real (`spectral_blocks_21`) and as
+    /// coefficients (`coefficient_blocks`).
+    struct RandomBlocks {
+        phi_1: Array2<f64>,
+        phi_2: Array2<f64>,
+        real: Vec<EmbeddingBlock>,
+        coeffs: Vec<EmbeddingBlock>,
+    }
+
+    fn random_blocks(
+        rng: &mut Rng,
+        n_1: usize,
+        n_2: usize,
+        k: usize,
+        eval_step: f64,
+    ) -> RandomBlocks {
         let (phi_1, phi_2) = (rng.matrix(n_1, k), rng.matrix(n_2, k));
         let (c_12, c_21) = (rng.matrix(k, k), rng.matrix(k, k));
-        let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
+        let evals: Vec<f64> = (0..k).map(|i| eval_step * i as f64).collect();
         let real = spectral_blocks_21(
             &terms(),
             phi_1.view(),
@@ -359,6 +373,23 @@ mod tests {
         .unwrap();
         let coeffs =
             coefficient_blocks(&terms(), k, &evals, &evals, c_12.view(), c_21.view()).unwrap();
+        RandomBlocks {
+            phi_1,
+            phi_2,
+            real,
+            coeffs,
+        }
+    }
+
+    #[test]
+    fn coefficients_reproduce_the_real_blocks() {
+        let (n_1, n_2, k) = (60, 50, 6);
+        let RandomBlocks {
+            phi_1,
+            phi_2,
+            real,
+            coeffs,
+        } = random_blocks(&mut Rng::new(3), n_1, n_2, k, 1.0);
         assert_eq!(real.len(), 4);
         assert_eq!(real.len(), coeffs.len());
         let p2p: Vec<usize> = (0..n_2).map(|j| (j * 7) % n_1).collect();
@@ -387,22 +418,12 @@ mod tests {
     fn the_reduced_embedding_has_the_same_nearest_neighbours() {
         let mut rng = Rng::new(42);
         let (n_1, n_2, k) = (400, 350, 12);
-        let (phi_1, phi_2) = (rng.matrix(n_1, k), rng.matrix(n_2, k));
-        let (c_12, c_21) = (rng.matrix(k, k), rng.matrix(k, k));
-        let evals: Vec<f64> = (0..k).map(|i| 0.5 * i as f64).collect();
-        let real = spectral_blocks_21(
-            &terms(),
-            phi_1.view(),
-            phi_2.view(),
-            &evals,
-            &evals,
-            c_12.view(),
-            c_21.view(),
-            None,
-        )
-        .unwrap();
-        let coeffs =
-            coefficient_blocks(&terms(), k, &evals, &evals, c_12.view(), c_21.view()).unwrap();
+        let RandomBlocks {
+            phi_1,
+            phi_2,
+            real,
+            coeffs,
+        } = random_blocks(&mut rng, n_1, n_2, k, 0.5);
         let primal = [EmbeddingBlock {
             name: "primal_coupling",
             emb_1: rng.matrix(n_1, 3),

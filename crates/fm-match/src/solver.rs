@@ -101,73 +101,13 @@ fn both<A: Send, B: Send>(
 /// `(C_12, C_21)` (k2 x k1, k1 x k2) from the maps, as `fmap` says; the
 /// bijective update computes both directions at once (shared products).
 /// `one_way` ([`Directions::TargetToSource`], single update only): `C_12`
-/// alone, and `C_21 = C_12^T`.
-/// With an orientation `penalty`, [`update_fmaps_oriented`].
+/// alone, and `C_21 = C_12^T`. With an orientation `penalty`, the oriented
+/// updates (`C_21` with the operators' roles swapped).
 fn update_fmaps(
     fmap: &FmapConfig,
     one_way: bool,
     parallel: bool,
     penalty: Option<&OrientationPenalty<'_>>,
-    (p2p_12, p2p_21): (&[usize], &[usize]),
-    (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
-    (mass_1, mass_2): (&[f64], &[f64]),
-) -> Result<(Array2<f64>, Array2<f64>), MatchError> {
-    if let Some(penalty) = penalty {
-        return update_fmaps_oriented(
-            fmap,
-            one_way,
-            parallel,
-            penalty,
-            (p2p_12, p2p_21),
-            (phi_1, phi_2),
-            (mass_1, mass_2),
-        );
-    }
-    if one_way {
-        let c_12 = fmap_single(p2p_21, phi_1, phi_2, mass_2)?;
-        let c_12 = if fmap.orthogonalize {
-            try_orthogonalize(c_12.view())?
-        } else {
-            c_12
-        };
-        let c_21 = c_12.t().to_owned();
-        return Ok((c_12, c_21));
-    }
-    let (c_12, c_21) = match fmap.update {
-        FmapUpdateKind::Single => {
-            let (c_12, c_21) = both(
-                parallel,
-                || fmap_single(p2p_21, phi_1, phi_2, mass_2),
-                || fmap_single(p2p_12, phi_2, phi_1, mass_1),
-            );
-            (c_12?, c_21?)
-        }
-        FmapUpdateKind::Bijective => fmap_bijective_pair(
-            (p2p_12, p2p_21),
-            (phi_1, phi_2),
-            (mass_1, mass_2),
-            fmap.bijective_w(),
-        )?,
-    };
-    if fmap.orthogonalize {
-        let (o_12, o_21) = both(
-            parallel,
-            || try_orthogonalize(c_12.view()),
-            || try_orthogonalize(c_21.view()),
-        );
-        Ok((o_12?, o_21?))
-    } else {
-        Ok((c_12, c_21))
-    }
-}
-
-/// [`update_fmaps`] with the orientation penalty (`C_21` with the
-/// operators' roles swapped).
-fn update_fmaps_oriented(
-    fmap: &FmapConfig,
-    one_way: bool,
-    parallel: bool,
-    penalty: &OrientationPenalty<'_>,
     (p2p_12, p2p_21): (&[usize], &[usize]),
     (phi_1, phi_2): (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
     (mass_1, mass_2): (&[f64], &[f64]),
@@ -179,33 +119,40 @@ fn update_fmaps_oriented(
             c
         })
     };
+    // C_12 from p2p_21, and C_21 from p2p_12 (the penalty's roles swapped).
+    let single_12 = || -> Result<Array2<f64>, MatchError> {
+        Ok(match penalty {
+            Some(p) => fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, p)?.0,
+            None => fmap_single(p2p_21, phi_1, phi_2, mass_2)?,
+        })
+    };
     if one_way {
-        let c_12 = orthogonal(fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, penalty)?.0)?;
+        let c_12 = orthogonal(single_12()?)?;
         let c_21 = c_12.t().to_owned();
         return Ok((c_12, c_21));
     }
+    let single_21 = || -> Result<Array2<f64>, MatchError> {
+        Ok(match penalty {
+            Some(p) => fmap_single_oriented(p2p_12, phi_2, phi_1, mass_1, &p.swapped())?.0,
+            None => fmap_single(p2p_12, phi_2, phi_1, mass_1)?,
+        })
+    };
     let (c_12, c_21) = match fmap.update {
         FmapUpdateKind::Single => {
-            let swapped = penalty.swapped();
-            let (c_12, c_21) = both(
-                parallel,
-                || fmap_single_oriented(p2p_21, phi_1, phi_2, mass_2, penalty),
-                || fmap_single_oriented(p2p_12, phi_2, phi_1, mass_1, &swapped),
-            );
-            (c_12?.0, c_21?.0)
+            let (c_12, c_21) = both(parallel, single_12, single_21);
+            (c_12?, c_21?)
         }
         FmapUpdateKind::Bijective => {
-            fmap_bijective_pair_oriented(
-                (p2p_12, p2p_21),
-                (phi_1, phi_2),
-                (mass_1, mass_2),
-                fmap.bijective_w(),
-                penalty,
-            )?
-            .0
+            let (maps, bases, masses) = ((p2p_12, p2p_21), (phi_1, phi_2), (mass_1, mass_2));
+            let w = fmap.bijective_w();
+            match penalty {
+                Some(p) => fmap_bijective_pair_oriented(maps, bases, masses, w, p)?.0,
+                None => fmap_bijective_pair(maps, bases, masses, w)?,
+            }
         }
     };
-    Ok((orthogonal(c_12)?, orthogonal(c_21)?))
+    let (o_12, o_21) = both(parallel, || orthogonal(c_12), || orthogonal(c_21));
+    Ok((o_12?, o_21?))
 }
 
 /// One direction's view of the two shapes, written as the update of

@@ -75,11 +75,7 @@ fn landmark_errors_name_the_pair_and_the_count() {
 
 #[test]
 fn the_landmark_fit_is_equivariant_under_vertex_renumbering() {
-    let mesh = creature();
-    let perm = permutation(mesh.n_vertices(), 3);
-    let inv = inverse_permutation(&perm);
-    let s1 = shape(mesh.clone(), 20);
-    let s2 = shape(permuted(&mesh, &perm), 20);
+    let (s1, s2, perm, inv) = renumbered_pair(&creature(), 3, 20);
     let lm: Vec<(usize, usize)> = [10, 700, 1400, 2100, 2500]
         .iter()
         .map(|&i| (i, i))
@@ -108,11 +104,7 @@ fn the_wks_init_of_a_shape_with_itself_is_near_the_identity() {
 
 #[test]
 fn from_map_derives_the_missing_direction_and_checks_its_input() {
-    let mesh = creature();
-    let perm = permutation(mesh.n_vertices(), 8);
-    let inv = inverse_permutation(&perm);
-    let s1 = shape(mesh.clone(), 30);
-    let s2 = shape(permuted(&mesh, &perm), 30);
+    let (s1, s2, perm, inv) = renumbered_pair(&creature(), 8, 30);
     // p2p_12 = inv (vertex i of S1 is vertex inv[i] of S2); the inverse is perm.
     let near = init::from_map(&s1, &s2, Some(&inv), None, DeriveMissing::NearestImage).unwrap();
     assert_eq!(near.p2p_21, perm);

@@ -81,13 +81,7 @@ fn self_match(name: &str) {
 /// Returns the shapes, the start, `perm` and its inverse.
 fn permuted_pair(seed: u64) -> (Shape, Shape, InitialMaps, Vec<usize>, Vec<usize>) {
     let mesh = creature();
-    let perm = permutation(mesh.n_vertices(), seed);
-    let s1 = shape(mesh.clone(), 30);
-    let s2 = shape(permuted(&mesh, &perm), 30);
-    let mut inverse = vec![0; perm.len()];
-    for (q, &i) in perm.iter().enumerate() {
-        inverse[i] = q;
-    }
+    let (s1, s2, perm, inverse) = renumbered_pair(&mesh, seed, 30);
     let jitter = jittered_identity(&mesh);
     let start_12: Vec<usize> = jitter.iter().map(|&i| inverse[i]).collect();
     let init =

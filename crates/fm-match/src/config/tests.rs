@@ -1,5 +1,12 @@
 use super::*;
 
+/// Reading `toml` fails with a message that contains `needle` (the key or
+/// section at fault).
+fn assert_config_error(toml: &str, needle: &str) {
+    let e = SolverConfig::from_toml_str(toml).unwrap_err();
+    assert!(e.to_string().contains(needle), "{toml}: {e}");
+}
+
 #[test]
 fn every_preset_builds_and_validates() {
     for name in preset_names() {
@@ -125,8 +132,7 @@ fn unknown_keys_are_named() {
         matches!(&e, MatchError::UnknownConfigKey { key, .. } if key == "smooth.smoth_weight"),
         "{e}"
     );
-    let e = SolverConfig::from_toml_str("[spectral]\nbij = 1").unwrap_err();
-    assert!(e.to_string().contains("spectral.bij"), "{e}");
+    assert_config_error("[spectral]\nbij = 1", "spectral.bij");
 }
 
 #[test]
@@ -135,16 +141,11 @@ fn bad_values_and_syntax_are_errors() {
     assert!(SolverConfig::from_toml_str("nit = ").is_err());
     assert!(SolverConfig::from_toml_str("preset = 'nope'").is_err());
     assert!(SolverConfig::from_toml_str("n_inner = 0").is_err());
-    let e = SolverConfig::from_toml_str("[smooth]\nsm_weight_range = [0.0, 1.0]").unwrap_err();
-    assert!(e.to_string().contains("sm_weight_range"), "{e}");
-    let e = SolverConfig::from_toml_str("[spectral]\ncouple = -1").unwrap_err();
-    assert!(e.to_string().contains("spectral.couple"), "{e}");
-    let e = SolverConfig::from_toml_str("spectral = 3").unwrap_err();
-    assert!(e.to_string().contains("spectral"), "{e}");
+    assert_config_error("[smooth]\nsm_weight_range = [0.0, 1.0]", "sm_weight_range");
+    assert_config_error("[spectral]\ncouple = -1", "spectral.couple");
+    assert_config_error("spectral = 3", "spectral");
     // A smooth section on a preset without one must name its kind.
-    let e =
-        SolverConfig::from_toml_str("preset='zoomout'\n[smooth]\nsmooth_weight = 1").unwrap_err();
-    assert!(e.to_string().contains("kind"), "{e}");
+    assert_config_error("preset='zoomout'\n[smooth]\nsmooth_weight = 1", "kind");
     let c = SolverConfig::from_toml_str("preset='zoomout'\n[smooth]\nkind = 'rhm'\n").unwrap();
     let sm = c.smooth.unwrap();
     let rhm = sm.energy_params::<fm_energies::smooth::RhmParams>();
@@ -172,13 +173,12 @@ fn energy_parameters_come_from_their_table_or_the_earlier_flat_keys() {
     assert_eq!(sm.couple_weight, 1e-3);
     assert_eq!(sm.energy_params::<ShellsParams>().unwrap().k, 7);
     // Another energy's table, and unknown parameters, are errors naming them.
-    let e = SolverConfig::from_toml_str("[smooth.rhm]\nbij_weight = 5").unwrap_err();
-    assert!(e.to_string().contains("smooth.rhm"), "{e}");
-    let e = SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij = 5").unwrap_err();
-    assert!(e.to_string().contains("bij"), "{e}");
-    let e =
-        SolverConfig::from_toml_str("preset = 'rhm'\n[smooth.rhm]\nbij_weight = -1").unwrap_err();
-    assert!(e.to_string().contains("smooth.rhm.bij_weight"), "{e}");
+    assert_config_error("[smooth.rhm]\nbij_weight = 5", "smooth.rhm");
+    assert_config_error("preset = 'rhm'\n[smooth.rhm]\nbij = 5", "bij");
+    assert_config_error(
+        "preset = 'rhm'\n[smooth.rhm]\nbij_weight = -1",
+        "smooth.rhm.bij_weight",
+    );
 }
 
 #[test]

@@ -96,3 +96,19 @@ pub fn coverage(shape_2: &Shape, p2p_12: &[usize]) -> f64 {
             .sum::<f64>()
         / total
 }
+
+/// `mesh` and a copy with its vertex ids shuffled (`permutation(n, seed)`,
+/// see `fm_test_support::permuted`), as shapes with bases of `n_eigen`
+/// functions: `(s1, s2, perm, inverse)`, where vertex q of S2 is vertex
+/// `perm[q]` of S1, so the true p2p_21 is `perm` and p2p_12 is `inverse`.
+pub fn renumbered_pair(
+    mesh: &TriMesh,
+    seed: u64,
+    n_eigen: usize,
+) -> (Shape, Shape, Vec<usize>, Vec<usize>) {
+    let perm = permutation(mesh.n_vertices(), seed);
+    let inverse = inverse_permutation(&perm);
+    let s1 = shape(mesh.clone(), n_eigen);
+    let s2 = shape(permuted(mesh, &perm), n_eigen);
+    (s1, s2, perm, inverse)
+}
