@@ -223,16 +223,7 @@ fn bench_knn(c: &mut Criterion) {
         let mut signed = phi_2k.to_owned();
         let gt_1 = read_vts("tr_reg_041");
         let gt_2 = read_vts("tr_reg_051");
-        for col in 0..k {
-            let agreement: f64 = gt_1
-                .iter()
-                .zip(&gt_2)
-                .map(|(&a, &b)| phi_1k[[a, col]] * signed[[b, col]])
-                .sum();
-            if agreement < 0.0 {
-                signed.column_mut(col).mapv_inplace(|v| -v);
-            }
-        }
+        fm_test_support::align_column_signs(phi_1k, &mut signed, (&gt_1, &gt_2));
         let brute = strategy(Strategy::BruteForce);
         let auto = KnnOptions::default();
         let pruned = strategy(Strategy::Pruned);

@@ -11,11 +11,10 @@ use fmkit::eval::metrics::{
 };
 use fmkit::eval::{GeodesicMethod, GroundTruth};
 use fmkit::mesh::geodesic::{HeatGeodesics, HeatOptions};
-use fmkit::mesh::io::{ids, IdBase};
 use fmkit::spectral::{Shape, ShapeOptions};
 use std::hint::black_box;
 
-use fm_test_support::shared_path as shared;
+use fm_test_support::{read_map, shared_path as shared};
 
 struct Pair {
     src: Shape,
@@ -37,24 +36,8 @@ fn load() -> Pair {
     )
     .unwrap();
     let maps = "reference/maps/faust_r_tr_reg_041_tr_reg_051_rhm";
-    let p2p_12 = ids::read_map(
-        &shared(&format!("{maps}_src_to_tgt.txt")),
-        IdBase::Zero,
-        n1,
-        n2,
-        ("source", "target"),
-    )
-    .unwrap()
-    .into_vec();
-    let p2p_21 = ids::read_map(
-        &shared(&format!("{maps}_tgt_to_src.txt")),
-        IdBase::Zero,
-        n2,
-        n1,
-        ("target", "source"),
-    )
-    .unwrap()
-    .into_vec();
+    let p2p_12 = read_map(&shared(&format!("{maps}_src_to_tgt.txt")), n1, n2);
+    let p2p_21 = read_map(&shared(&format!("{maps}_tgt_to_src.txt")), n2, n1);
     let src = Shape::new(a, &ShapeOptions::default()).unwrap();
     let tgt = Shape::new(b, &ShapeOptions::default()).unwrap();
     let gt_pairs = src

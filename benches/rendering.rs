@@ -10,19 +10,13 @@
 //! drawn in parallel).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use fmkit::mesh::io::{ids, read_mesh, IdBase};
 use fmkit::mesh::TriMesh;
 use fmkit::viz::{
     push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
 };
 use std::hint::black_box;
-use std::path::PathBuf;
 
 const SIZES: [(u32, u32); 2] = [(800, 600), (1600, 1200)];
-
-fn fixture(name: &str) -> PathBuf {
-    fm_test_support::fixture_path(&format!("pair/{name}"))
-}
 
 struct Pair {
     src: TriMesh,
@@ -32,17 +26,7 @@ struct Pair {
 }
 
 fn load() -> Pair {
-    let read = |name: &str| read_mesh(&fixture(name)).unwrap_or_else(|e| panic!("{e}"));
-    let (src, tgt) = (read("creature_a.off"), read("creature_b.off"));
-    let p2p_12 = ids::read_map(
-        &fixture("gt_a_to_b.txt"),
-        IdBase::Zero,
-        src.n_vertices(),
-        tgt.n_vertices(),
-        ("source", "target"),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
-    .into_vec();
+    let (src, tgt, p2p_12) = fm_test_support::fixture_pair();
     Pair { src, tgt, p2p_12 }
 }
 

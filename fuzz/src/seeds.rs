@@ -41,53 +41,35 @@ pub fn seeds(repo: &Path) -> Vec<Seed> {
             let Some((vertices, faces)) = cut(mesh, n) else {
                 continue;
             };
-            let name = format!("{stem}_{n}");
-            let mut push = |target, suffix: &str, bytes: Vec<u8>| {
+            let (v, f) = (&vertices, &faces);
+            // (target, name suffix, file bytes): every format, and on the
+            // smallest cut the format variants too.
+            let mut files = vec![
+                ("off", ".off", off_text(v, f, "OFF").into_bytes()),
+                ("obj", ".obj", obj_text(v, f, "").into_bytes()),
+                ("ply_ascii", "", ply_ascii_body(v, f, false)),
+                ("ply_binary", "", ply_binary_body(v, f, false)),
+            ];
+            if n == 12 {
+                files.extend([
+                    ("off", "_color.off", off_text(v, f, "COFF").into_bytes()),
+                    ("off", "_normal.off", off_text(v, f, "NOFF").into_bytes()),
+                    ("obj", "_refs.obj", obj_text(v, f, "refs").into_bytes()),
+                    (
+                        "obj",
+                        "_negative.obj",
+                        obj_text(v, f, "negative").into_bytes(),
+                    ),
+                    ("ply_ascii", "_color", ply_ascii_body(v, f, true)),
+                    ("ply_binary", "_color", ply_binary_body(v, f, true)),
+                ]);
+            }
+            for (target, suffix, bytes) in files {
                 out.push(Seed {
                     target,
-                    name: format!("{name}{suffix}"),
+                    name: format!("{stem}_{n}{suffix}"),
                     bytes,
-                })
-            };
-            push(
-                "off",
-                ".off",
-                off_text(&vertices, &faces, "OFF").into_bytes(),
-            );
-            push("obj", ".obj", obj_text(&vertices, &faces, "").into_bytes());
-            push("ply_ascii", "", ply_ascii_body(&vertices, &faces, false));
-            push("ply_binary", "", ply_binary_body(&vertices, &faces, false));
-            if n == 12 {
-                push(
-                    "off",
-                    "_color.off",
-                    off_text(&vertices, &faces, "COFF").into_bytes(),
-                );
-                push(
-                    "off",
-                    "_normal.off",
-                    off_text(&vertices, &faces, "NOFF").into_bytes(),
-                );
-                push(
-                    "obj",
-                    "_refs.obj",
-                    obj_text(&vertices, &faces, "refs").into_bytes(),
-                );
-                push(
-                    "obj",
-                    "_negative.obj",
-                    obj_text(&vertices, &faces, "negative").into_bytes(),
-                );
-                push(
-                    "ply_ascii",
-                    "_color",
-                    ply_ascii_body(&vertices, &faces, true),
-                );
-                push(
-                    "ply_binary",
-                    "_color",
-                    ply_binary_body(&vertices, &faces, true),
-                );
+                });
             }
         }
     }

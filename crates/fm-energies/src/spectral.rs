@@ -31,6 +31,21 @@ pub struct EmbeddingBlock {
     pub weight: f64,
 }
 
+impl EmbeddingBlock {
+    /// `emb_1` and `emb_2` have the same width d; `what` names the caller.
+    fn check_widths(&self, what: &str) -> Result<(), EnergyError> {
+        if self.emb_1.ncols() != self.emb_2.ncols() {
+            return Err(EnergyError::ShapeMismatch(format!(
+                "{what}: block '{}' has emb_1 of width {} but emb_2 of width {}",
+                self.name,
+                self.emb_1.ncols(),
+                self.emb_2.ncols()
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// Concatenate the blocks' columns, each block scaled by `sqrt(weight)`.
 ///
 /// Returns `(emb_1, emb_2)`: n1 x D and n2 x D with D the sum of the block
@@ -53,14 +68,7 @@ pub fn stack_blocks(blocks: &[EmbeddingBlock]) -> Result<(Array2<f64>, Array2<f6
             &format!("stack_blocks: weight of block '{}'", b.name),
             b.weight,
         )?;
-        if b.emb_1.ncols() != b.emb_2.ncols() {
-            return Err(EnergyError::ShapeMismatch(format!(
-                "stack_blocks: block '{}' has emb_1 of width {} but emb_2 of width {}",
-                b.name,
-                b.emb_1.ncols(),
-                b.emb_2.ncols()
-            )));
-        }
+        b.check_widths("stack_blocks")?;
         if b.emb_1.nrows() != n1 || b.emb_2.nrows() != n2 {
             return Err(EnergyError::ShapeMismatch(format!(
                 "stack_blocks: block '{}' is {} / {} rows but block '{}' is {n1} / {n2} (emb_1 n1 rows, emb_2 n2 rows)",
@@ -95,14 +103,7 @@ pub fn try_block_energy(block: &EmbeddingBlock, p2p_21: &[usize]) -> Result<f64,
         block.emb_2.nrows(),
         block.emb_1.nrows(),
     )?;
-    if block.emb_1.ncols() != block.emb_2.ncols() {
-        return Err(EnergyError::ShapeMismatch(format!(
-            "block_energy: block '{}' has emb_1 of width {} but emb_2 of width {}",
-            block.name,
-            block.emb_1.ncols(),
-            block.emb_2.ncols()
-        )));
-    }
+    block.check_widths("block_energy")?;
     let sum: f64 = block
         .emb_2
         .rows()
@@ -387,6 +388,17 @@ pub fn primal_bijectivity_block(
     })
 }
 
+/// `sum_j mass[j] ||rows[j]||^2`: the squared A-norm of an embedding
+/// (`rows`: n x d, `mass`: n entries), what the primal and descriptor blocks
+/// divide their weight by.
+pub fn mass_weighted_sq_norm(rows: ArrayView2<f64>, mass: &[f64]) -> f64 {
+    rows.rows()
+        .into_iter()
+        .zip(mass)
+        .map(|(row, &a)| a * row.dot(&row))
+        .sum()
+}
+
 /// `sum_j A_2[j] ||Y_21[j]||^2` (or 1 without normalization).
 fn primal_normalizer(
     what: &str,
@@ -397,12 +409,7 @@ fn primal_normalizer(
     if !normalize {
         return Ok(1.0);
     }
-    let sq_norm: f64 = y_21
-        .rows()
-        .into_iter()
-        .zip(mass_2)
-        .map(|(row, &a)| a * row.dot(&row))
-        .sum();
+    let sq_norm = mass_weighted_sq_norm(y_21, mass_2);
     if !(sq_norm.is_finite() && sq_norm > 0.0) {
         return Err(EnergyError::Numerical(format!(
             "{what}: cannot normalize, sum_j A_2[j] ||Y_21[j]||^2 = {sq_norm} (Y_21 all zero or not finite)"

@@ -515,12 +515,7 @@ pub(crate) fn descriptor_block(
     mass_a: &[f64],
     weight: f64,
 ) -> Result<fm_energies::spectral::EmbeddingBlock, MatchError> {
-    let sq: f64 = d_a
-        .rows()
-        .into_iter()
-        .zip(mass_a)
-        .map(|(row, &a)| a * row.dot(&row))
-        .sum();
+    let sq = fm_energies::spectral::mass_weighted_sq_norm(d_a, mass_a);
     if !(sq.is_finite() && sq > 0.0) {
         return Err(MatchError::InvalidArgument(
             "guidance: the descriptors vanish on the domain (cannot normalize their block)".into(),

@@ -136,14 +136,13 @@ fn non_finite_or_non_positive_input_is_a_numerical_error() {
 fn mismatched_stiffness_and_mass_is_a_shape_mismatch() {
     let mut lap = sphere_laplacian(2);
     lap.mass.pop();
-    assert!(matches!(
-        eigen_basis(&lap, 10, &EigenOptions::default()),
-        Err(SpectralError::ShapeMismatch(_))
-    ));
-    assert!(matches!(
-        dense_eigen(&lap, 10),
-        Err(SpectralError::ShapeMismatch(_))
-    ));
+    let opts = EigenOptions::default();
+    for result in [eigen_basis(&lap, 10, &opts), dense_eigen(&lap, 10)] {
+        match result {
+            Err(SpectralError::ShapeMismatch(_)) => {}
+            other => panic!("expected ShapeMismatch, got {:?}", other.map(|b| b.k())),
+        }
+    }
 }
 
 #[test]

@@ -394,16 +394,7 @@ fn faust_spectral_embeddings_pruned_equals_brute_force() {
         || faust_basis("tr_reg_051", k),
     );
     let mut phi_2 = phi_2;
-    for c in 0..k {
-        let agreement: f64 = gt_1
-            .iter()
-            .zip(&gt_2)
-            .map(|(&a, &b)| phi_1[[a, c]] * phi_2[[b, c]])
-            .sum();
-        if agreement < 0.0 {
-            phi_2.column_mut(c).mapv_inplace(|v| -v);
-        }
-    }
+    fm_test_support::align_column_signs(phi_1.view(), &mut phi_2, (&gt_1, &gt_2));
     for width in [30, 60] {
         let emb_1 = phi_1.slice(s![.., ..width]);
         let emb_2 = phi_2.slice(s![.., ..width]);

@@ -3,7 +3,7 @@
 
 use fm_mesh::laplacian::cotan_laplacian;
 use fm_mesh::primitives::icosphere;
-use fm_mesh::TriMesh;
+use fm_mesh::{Laplacian, TriMesh};
 use fm_spectral::eigen::{eigen_basis, EigenOptions};
 use fm_spectral::maps::fmap_from_p2p;
 use fm_spectral::orientation::{commutator_energy, orientation_operators, outward_sign};
@@ -56,15 +56,22 @@ fn functions(mesh: &TriMesh, even_in_x: bool) -> Array2<f64> {
     })
 }
 
+/// [`mirror_symmetric_blob`], its cotan Laplacian and first `k`
+/// eigenfunctions.
+fn blob_with_basis(k: usize) -> (TriMesh, Laplacian, fm_spectral::basis::Basis) {
+    let mesh = mirror_symmetric_blob();
+    let lap = cotan_laplacian(&mesh);
+    let basis = eigen_basis(&lap, k, &EigenOptions::default()).unwrap();
+    (mesh, lap, basis)
+}
+
 fn frobenius(a: ArrayView2<f64>) -> f64 {
     a.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
 #[test]
 fn operators_are_antisymmetric_on_a_closed_mesh() {
-    let mesh = mirror_symmetric_blob();
-    let lap = cotan_laplacian(&mesh);
-    let basis = eigen_basis(&lap, 30, &EigenOptions::default()).unwrap();
+    let (mesh, _, basis) = blob_with_basis(30);
     let f = functions(&mesh, false);
     let ops = orientation_operators(&mesh, basis.vectors.view(), f.view(), 1.0).unwrap();
     assert_eq!(ops.len(), 3);
@@ -85,9 +92,7 @@ fn operators_are_antisymmetric_on_a_closed_mesh() {
 
 #[test]
 fn a_mirrored_mesh_gives_the_negated_operators_whatever_its_winding() {
-    let mesh = mirror_symmetric_blob();
-    let lap = cotan_laplacian(&mesh);
-    let basis = eigen_basis(&lap, 20, &EigenOptions::default()).unwrap();
+    let (mesh, _, basis) = blob_with_basis(20);
     let f = functions(&mesh, false);
     let sign = outward_sign(&mesh);
     assert_eq!(sign, 1.0);
@@ -97,10 +102,7 @@ fn a_mirrored_mesh_gives_the_negated_operators_whatever_its_winding() {
     // vertex order[i]); the basis and functions follow the renumbering.
     let n = mesh.n_vertices();
     let order: Vec<usize> = (0..n).map(|i| (i * 7 + 3) % n).collect();
-    let mut new_of_old = vec![0; n];
-    for (new, &old) in order.iter().enumerate() {
-        new_of_old[old] = new;
-    }
+    let new_of_old = fm_test_support::inverse_permutation(&order);
     let vertices: Vec<[f64; 3]> = order
         .iter()
         .map(|&o| {
@@ -142,10 +144,8 @@ fn a_mirrored_mesh_gives_the_negated_operators_whatever_its_winding() {
 
 #[test]
 fn the_mirror_symmetry_anticommutes_and_the_identity_commutes() {
-    let mesh = mirror_symmetric_blob();
-    let lap = cotan_laplacian(&mesh);
     let k = 20;
-    let basis = eigen_basis(&lap, k, &EigenOptions::default()).unwrap();
+    let (mesh, lap, basis) = blob_with_basis(k);
     let phi = basis.vectors.view();
     // Functions even in x are preserved by the mirror map, as corresponding
     // descriptors are by a correspondence.

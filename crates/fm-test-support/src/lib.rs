@@ -6,9 +6,11 @@
 //! - paths: [`repo_path`], [`fixture_path`], [`shared_path`] (the data set
 //!   beside the checkout, `../shared`; a missing file is a failure that says
 //!   what is missing, never a skip), the same as strings ([`repo_arg`],
-//!   [`shared_arg`]) and the meshes read from them;
+//!   [`shared_arg`]) and the meshes and maps read from them ([`read_map`],
+//!   [`fixture_pair`]: the bundled pair and its ground truth);
 //! - [`dir_entries`]: what a folder holds, sorted;
-//! - [`random_matrix`]: a seeded random matrix;
+//! - [`random_matrix`]: a seeded random matrix; [`align_column_signs`] of
+//!   two bases through a correspondence;
 //! - permutations: [`permutation`], [`inverse_permutation`], [`permuted`]
 //!   (a mesh with its vertices renumbered) and [`agreement`].
 //!
@@ -77,6 +79,32 @@ pub fn fixture_mesh(rel: &str) -> TriMesh {
     read_mesh(&fixture_path(rel))
 }
 
+/// The 0-based map file at `path`: `n_from` lines, each a vertex of the mesh
+/// of `n_to` vertices it points into (`fm_mesh::io::ids::read_map`); panics
+/// with the reader's error.
+pub fn read_map(path: &Path, n_from: usize, n_to: usize) -> Vec<usize> {
+    let roles = ("source", "target");
+    fm_mesh::io::ids::read_map(path, fm_mesh::io::IdBase::Zero, n_from, n_to, roles)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_vec()
+}
+
+/// The bundled pair `fixtures/pair/creature_a.off`, `creature_b.off` and its
+/// ground truth `p2p_12` (`gt_a_to_b.txt`: for each vertex of a, its vertex
+/// of b).
+pub fn fixture_pair() -> (TriMesh, TriMesh, Vec<usize>) {
+    let (a, b) = (
+        fixture_mesh("pair/creature_a.off"),
+        fixture_mesh("pair/creature_b.off"),
+    );
+    let p2p_12 = read_map(
+        &fixture_path("pair/gt_a_to_b.txt"),
+        a.n_vertices(),
+        b.n_vertices(),
+    );
+    (a, b, p2p_12)
+}
+
 /// The text of `path`; panics with the path and the error.
 pub fn read_text(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -97,6 +125,27 @@ pub fn dir_entries(dir: &Path) -> Vec<String> {
 /// `seed` (a fresh generator's [`Rng::matrix`], halved).
 pub fn random_matrix(rows: usize, cols: usize, seed: u64) -> ndarray::Array2<f64> {
     Rng::new(seed).matrix(rows, cols) * 0.5
+}
+
+/// Flips the columns of `phi_2` (n2 x k) whose sign disagrees with
+/// `phi_1`'s (n1 x k, at least k columns) through the corresponding vertices
+/// `(gt_1[i], gt_2[i])`: eigenvectors are defined up to sign, and matched
+/// bases should agree on a ground-truth correspondence.
+pub fn align_column_signs(
+    phi_1: ndarray::ArrayView2<f64>,
+    phi_2: &mut ndarray::Array2<f64>,
+    (gt_1, gt_2): (&[usize], &[usize]),
+) {
+    for col in 0..phi_2.ncols() {
+        let agreement: f64 = gt_1
+            .iter()
+            .zip(gt_2)
+            .map(|(&a, &b)| phi_1[[a, col]] * phi_2[[b, col]])
+            .sum();
+        if agreement < 0.0 {
+            phi_2.column_mut(col).mapv_inplace(|v| -v);
+        }
+    }
 }
 
 /// A fixed random permutation of `0..n` for `seed`.
