@@ -28,21 +28,6 @@ fn offset_rows_grid(nx: usize, ny: usize, h: f64) -> TriMesh {
     triangular_lattice(nx, ny, 1.0, h).unwrap()
 }
 
-/// Three triangles sharing the edge 0-1 (a "book" of three pages).
-fn three_pages() -> TriMesh {
-    TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.4, 1.0, 0.0],
-            [0.7, -0.5, 0.8],
-            [0.2, -0.3, -0.9],
-        ],
-        vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
-    )
-    .unwrap()
-}
-
 /// A skinny grid with a fan of three obtuse fins glued on one interior
 /// edge (non-manifold) and a duplicated face, a disjoint icosphere (several
 /// components) and a zero-area face made of three collinear vertices.
@@ -295,7 +280,7 @@ fn obtuse_triangle_alone_flips_across_its_boundary() {
 
 #[test]
 fn nonmanifold_book_of_three_pages() {
-    let mesh = three_pages();
+    let mesh = fm_test_support::three_pages();
     let lap = intrinsic_laplacian(&mesh, DEFAULT_MOLLIFY_FACTOR).unwrap();
     check_intrinsic_properties(&lap, 5, total_area(&mesh), 1e-12);
     // Every page is connected to the others only through the spine 0-1.
@@ -404,7 +389,7 @@ fn double_cover_has_twice_the_faces_and_area() {
 
 #[test]
 fn bad_arguments_and_unmollified_degenerate_faces_are_typed_errors() {
-    let mesh = three_pages();
+    let mesh = fm_test_support::three_pages();
     for bad in [-1e-5, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             intrinsic_laplacian(&mesh, bad),

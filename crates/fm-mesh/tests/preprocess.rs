@@ -38,6 +38,18 @@ fn tetrahedron_at(c: [f64; 3], s: f64) -> TriMesh {
 /// Interleave a big surface, a small far-away tetrahedron, and unused
 /// vertices, so kept ids are not a prefix. Returns the mesh and, per
 /// original vertex, whether it belongs to the big surface.
+/// [`messy_mesh`] and its preprocessing with the default options but
+/// `largest_component`.
+fn preprocessed_messy_mesh(largest_component: bool) -> (TriMesh, Vec<bool>, Preprocessed) {
+    let (mesh, is_big) = messy_mesh();
+    let opts = PreprocessOptions {
+        largest_component,
+        ..PreprocessOptions::default()
+    };
+    let p = preprocess(&mesh, &opts).unwrap();
+    (mesh, is_big, p)
+}
+
 fn messy_mesh() -> (TriMesh, Vec<bool>) {
     let (bv, bf) = bumpy_sphere(8, 10, [3.0, -1.0, 2.0]).into_parts();
     let (tv, tf) = tetrahedron_at([10.0, 0.0, 0.0], 0.2).into_parts();
@@ -128,12 +140,7 @@ fn default_preprocessing_gives_unit_area_and_zero_centroid() {
 
 #[test]
 fn ids_map_back_after_dropping_unused_vertices_and_a_small_component() {
-    let (mesh, is_big) = messy_mesh();
-    let opts = PreprocessOptions {
-        largest_component: true,
-        ..PreprocessOptions::default()
-    };
-    let p = preprocess(&mesh, &opts).unwrap();
+    let (mesh, is_big, p) = preprocessed_messy_mesh(true);
     assert_normalized(&p);
     let expected_ids: Vec<usize> = (0..mesh.n_vertices()).filter(|&v| is_big[v]).collect();
     assert_eq!(p.original_ids, expected_ids);
@@ -172,12 +179,7 @@ fn ids_map_back_after_dropping_unused_vertices_and_a_small_component() {
 
 #[test]
 fn only_dropping_unused_vertices_keeps_the_small_component() {
-    let (mesh, _) = messy_mesh();
-    let opts = PreprocessOptions {
-        largest_component: false,
-        ..PreprocessOptions::default()
-    };
-    let p = preprocess(&mesh, &opts).unwrap();
+    let (mesh, _, p) = preprocessed_messy_mesh(false);
     assert_eq!(p.mesh.n_vertices(), mesh.n_vertices() - 2);
     assert_eq!(p.mesh.n_faces(), mesh.n_faces());
     assert_eq!(p.processed_id(5), None);
@@ -209,12 +211,7 @@ fn largest_component_is_chosen_by_area_not_vertex_count() {
 
 #[test]
 fn nearest_kept_maps_every_original_vertex_to_its_closest_kept_one() {
-    let (mesh, is_big) = messy_mesh();
-    let opts = PreprocessOptions {
-        largest_component: true,
-        ..PreprocessOptions::default()
-    };
-    let p = preprocess(&mesh, &opts).unwrap();
+    let (mesh, is_big, p) = preprocessed_messy_mesh(true);
     let nearest = p.original_to_processed_nearest(&mesh).unwrap();
     assert_eq!(nearest.len(), mesh.n_vertices());
     let v = mesh.vertices();

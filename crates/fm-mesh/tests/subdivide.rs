@@ -14,17 +14,9 @@ fn faust_r() -> TriMesh {
 
 /// Three triangles on the edge (0, 1) (non-manifold), and a separate one.
 fn fan_and_island() -> TriMesh {
-    let v = vec![
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.5, 1.0, 0.0],
-        [0.5, -1.0, 0.0],
-        [0.5, 0.0, 1.0],
-        [5.0, 0.0, 0.0],
-        [6.0, 0.0, 0.0],
-        [5.0, 1.0, 0.0],
-    ];
-    let f = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4], [5, 6, 7]];
+    let (mut v, mut f) = fm_test_support::three_pages().into_parts();
+    v.extend([[5.0, 0.0, 0.0], [6.0, 0.0, 0.0], [5.0, 1.0, 0.0]]);
+    f.push([5, 6, 7]);
     TriMesh::new(v, f).unwrap()
 }
 

@@ -167,17 +167,7 @@ fn square_grid_has_one_ordered_loop_around_its_border() {
 #[test]
 fn three_faces_on_one_edge_make_one_non_manifold_edge() {
     // Two triangles sharing edge 0-1, and a third on the same edge.
-    let mesh = TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.5, 1.0, 0.0],
-            [0.5, -1.0, 0.0],
-            [0.5, 0.0, 1.0],
-        ],
-        vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
-    )
-    .unwrap();
+    let mesh = fm_test_support::three_pages();
     assert_eq!(non_manifold_edges(&mesh), vec![[0, 1]]);
     let e = edges(&mesh);
     let nm: Vec<_> = e.iter().filter(|e| e.faces.len() > 2).collect();

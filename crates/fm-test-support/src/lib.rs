@@ -8,6 +8,7 @@
 //!   what is missing, never a skip), the same as strings ([`repo_arg`],
 //!   [`shared_arg`]) and the meshes and maps read from them ([`read_map`],
 //!   [`fixture_pair`]: the bundled pair and its ground truth);
+//! - [`three_pages`]: a small non-manifold fixture;
 //! - [`dir_entries`]: what a folder holds, sorted;
 //! - [`random_matrix`]: a seeded random matrix; [`align_column_signs`] of
 //!   two bases through a correspondence;
@@ -103,6 +104,17 @@ pub fn fixture_pair() -> (TriMesh, TriMesh, Vec<usize>) {
         b.n_vertices(),
     );
     (a, b, p2p_12)
+}
+
+/// A book of three pages: the triangles `[0, 1, 2]`, `[1, 0, 3]`, `[0, 1, 4]`
+/// on the spine `(0, 0, 0)` - `(1, 0, 0)`, their tips `(0.5, 1, 0)`,
+/// `(0.5, -1, 0)` and `(0.5, 0, 1)`: the smallest non-manifold edge (three
+/// faces on 0-1), no angle above 90 degrees.
+pub fn three_pages() -> TriMesh {
+    let spine = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+    let tips = [[0.5, 1.0, 0.0], [0.5, -1.0, 0.0], [0.5, 0.0, 1.0]];
+    let faces = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]];
+    TriMesh::new([spine.as_slice(), &tips].concat(), faces).expect("a valid book")
 }
 
 /// The text of `path`; panics with the path and the error.
