@@ -39,37 +39,19 @@ fn bench_rendering(c: &mut Criterion) {
     group.sample_size(20);
     for (w, h) in SIZES {
         let size = format!("{w}x{h}");
-        group.bench_with_input(
-            BenchmarkId::new("front_view", &size),
-            &(w, h),
-            |b, &(w, h)| {
-                b.iter(|| {
-                    black_box(
-                        render_view(&pair.src, &src_colors, View::Front, w, h, &options).unwrap(),
-                    )
-                })
-            },
-        );
-        group.bench_with_input(
-            BenchmarkId::new("pair_grid_front_back", &size),
-            &(w, h),
-            |b, &(w, h)| {
-                b.iter(|| {
-                    black_box(
-                        render_pair(
-                            &pair.src,
-                            &src_colors,
-                            &pair.tgt,
-                            &tgt_colors,
-                            &[View::Front, View::Back],
-                            w,
-                            h,
-                        )
-                        .unwrap(),
-                    )
-                })
-            },
-        );
+        group.bench_function(BenchmarkId::new("front_view", &size), |b| {
+            b.iter(|| {
+                black_box(render_view(&pair.src, &src_colors, View::Front, w, h, &options).unwrap())
+            })
+        });
+        let views = [View::Front, View::Back];
+        group.bench_function(BenchmarkId::new("pair_grid_front_back", &size), |b| {
+            b.iter(|| {
+                let grid =
+                    render_pair(&pair.src, &src_colors, &pair.tgt, &tgt_colors, &views, w, h);
+                black_box(grid.unwrap())
+            })
+        });
     }
     group.finish();
 

@@ -50,14 +50,20 @@ fn off_error(text: &str) -> MeshError {
     parse_off(text.as_bytes(), Path::new("mesh.off")).unwrap_err()
 }
 
+/// [`off_error`], which must be a truncated file at `line`.
+fn truncated_off_error(text: &str, line: usize) -> MeshError {
+    let err = off_error(text);
+    assert!(
+        matches!(err, MeshError::Truncated { line: Some(l), .. } if l == line),
+        "{err:?}"
+    );
+    err
+}
+
 #[test]
 fn off_declaring_four_billion_vertices() {
     let text = "OFF\n4000000000 12 0\n0 0 0\n1 0 0\n0 1 0\n";
-    let err = off_error(text);
-    assert!(
-        matches!(err, MeshError::Truncated { line: Some(5), .. }),
-        "{err:?}"
-    );
+    let err = truncated_off_error(text, 5);
     let message = err.to_string();
     assert!(
         message.starts_with("mesh.off:5: truncated file"),
@@ -70,11 +76,7 @@ fn off_declaring_four_billion_vertices() {
 #[test]
 fn off_declaring_four_billion_faces_or_face_corners() {
     let text = "OFF\n3 4000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-    let err = off_error(text);
-    assert!(
-        matches!(err, MeshError::Truncated { line: Some(6), .. }),
-        "{err:?}"
-    );
+    truncated_off_error(text, 6);
     let text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n";
     let err = off_error(text);
     assert!(matches!(err, MeshError::Parse { line: 6, .. }), "{err:?}");

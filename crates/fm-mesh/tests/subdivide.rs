@@ -20,6 +20,18 @@ fn fan_and_island() -> TriMesh {
     TriMesh::new(v, f).unwrap()
 }
 
+/// Each of [`test_meshes`] with its midpoint subdivision of `levels` levels:
+/// `(name, mesh, fine)`.
+fn subdivided_test_meshes(levels: usize) -> Vec<(&'static str, TriMesh, TriMesh)> {
+    test_meshes()
+        .into_iter()
+        .map(|(name, mesh)| {
+            let fine = midpoint_subdivide(&mesh, levels).unwrap();
+            (name, mesh, fine)
+        })
+        .collect()
+}
+
 fn test_meshes() -> Vec<(&'static str, TriMesh)> {
     vec![
         ("icosphere", icosphere(2).unwrap()),
@@ -39,8 +51,7 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 #[test]
 fn one_level_adds_a_vertex_per_edge_and_four_faces_per_face() {
-    for (name, mesh) in test_meshes() {
-        let fine = midpoint_subdivide(&mesh, 1).unwrap();
+    for (name, mesh, fine) in subdivided_test_meshes(1) {
         assert_eq!(
             fine.n_vertices(),
             mesh.n_vertices() + n_edges(&mesh),
@@ -58,8 +69,7 @@ fn one_level_adds_a_vertex_per_edge_and_four_faces_per_face() {
 
 #[test]
 fn topology_is_preserved() {
-    for (name, mesh) in test_meshes() {
-        let fine = midpoint_subdivide(&mesh, 2).unwrap();
+    for (name, mesh, fine) in subdivided_test_meshes(2) {
         assert_eq!(
             euler_characteristic(&fine),
             euler_characteristic(&mesh),
@@ -86,8 +96,7 @@ fn topology_is_preserved() {
 
 #[test]
 fn original_vertices_come_first_and_do_not_move() {
-    for (name, mesh) in test_meshes() {
-        let fine = midpoint_subdivide(&mesh, 2).unwrap();
+    for (name, mesh, fine) in subdivided_test_meshes(2) {
         assert_eq!(
             &fine.vertices()[..mesh.n_vertices()],
             mesh.vertices(),
@@ -98,8 +107,7 @@ fn original_vertices_come_first_and_do_not_move() {
 
 #[test]
 fn new_vertices_are_the_midpoints_of_the_old_edges() {
-    for (name, mesh) in test_meshes() {
-        let fine = midpoint_subdivide(&mesh, 1).unwrap();
+    for (name, mesh, fine) in subdivided_test_meshes(1) {
         let v = mesh.vertices();
         let mut expected: Vec<[f64; 3]> = edges(&mesh)
             .iter()
@@ -118,8 +126,7 @@ fn new_vertices_are_the_midpoints_of_the_old_edges() {
 
 #[test]
 fn each_face_splits_into_four_quarters_of_the_same_orientation() {
-    for (name, mesh) in test_meshes() {
-        let fine = midpoint_subdivide(&mesh, 1).unwrap();
+    for (name, mesh, fine) in subdivided_test_meshes(1) {
         let (areas, fine_areas) = (face_areas(&mesh), face_areas(&fine));
         let (normals, fine_normals) = (face_normals(&mesh), face_normals(&fine));
         for (f, &area) in areas.iter().enumerate() {

@@ -107,29 +107,18 @@ fn check_against_naive(d: usize, n1: usize, n2: usize, seed: u64) {
     }
 }
 
+/// Dimensions from 1 to 180, with (d, n1, n2, seed) rows.
 #[test]
-fn matches_naive_loop_d1() {
-    check_against_naive(1, 300, 257, 1);
-}
-
-#[test]
-fn matches_naive_loop_d3() {
-    check_against_naive(3, 500, 333, 2);
-}
-
-#[test]
-fn matches_naive_loop_d7() {
-    check_against_naive(7, 400, 517, 3);
-}
-
-#[test]
-fn matches_naive_loop_d60() {
-    check_against_naive(60, 2500, 300, 4);
-}
-
-#[test]
-fn matches_naive_loop_d180() {
-    check_against_naive(180, 700, 260, 5);
+fn matches_naive_loop() {
+    for (d, n1, n2, seed) in [
+        (1, 300, 257, 1),
+        (3, 500, 333, 2),
+        (7, 400, 517, 3),
+        (60, 2500, 300, 4),
+        (180, 700, 260, 5),
+    ] {
+        check_against_naive(d, n1, n2, seed);
+    }
 }
 
 /// Near-ties that f32 cannot separate: rows differing by one f64 ulp-scale

@@ -94,24 +94,19 @@ fn check_uniform(d: usize, n1: usize, n2: usize, seed: u64) {
     );
 }
 
+/// Uniform embeddings from 3 to 180 dimensions, (d, n1, n2) with seeds 21,
+/// 22, ...
 #[test]
-fn uniform_d3_pruned_equals_brute_force() {
-    check_uniform(3, 2500, 1300, 21);
-}
-
-#[test]
-fn uniform_d10_pruned_equals_brute_force() {
-    check_uniform(10, 2300, 1100, 22);
-}
-
-#[test]
-fn uniform_d60_pruned_equals_brute_force() {
-    check_uniform(60, 2100, 900, 23);
-}
-
-#[test]
-fn uniform_d180_pruned_equals_brute_force() {
-    check_uniform(180, 2000, 600, 24);
+fn uniform_pruned_equals_brute_force() {
+    let sizes = [
+        (3, 2500, 1300),
+        (10, 2300, 1100),
+        (60, 2100, 900),
+        (180, 2000, 600),
+    ];
+    for (seed, (d, n1, n2)) in (21..).zip(sizes) {
+        check_uniform(d, n1, n2, seed);
+    }
 }
 
 /// `rows` samples of a torus grid (`nu x nv` points, phase-shifted by
