@@ -67,6 +67,35 @@ pub(crate) struct Eigenpairs {
 ///
 /// `apply_inverse(input, output)` applies `S^{-1}` (cheap: it is the
 /// original operator); it is used only for the convergence test.
+/// The Ritz vectors `picks` (indices from the largest Ritz value down) of
+/// the active block `v_active` (n x nact): `v_active * R[:, nact - 1 - t]`
+/// for each `t` of `picks`, n x picks.len(). `ritz_vectors` (nact x nact)
+/// holds the eigenvectors of the projected matrix, ascending.
+fn ritz_combination(
+    v_active: MatRef<'_, f64>,
+    ritz_vectors: MatRef<'_, f64>,
+    picks: &[usize],
+    par: Par,
+) -> Mat<f64> {
+    let nact = v_active.ncols();
+    let mut selection = Mat::<f64>::zeros(nact, picks.len());
+    for (s, &t) in picks.iter().enumerate() {
+        selection
+            .col_mut(s)
+            .copy_from(ritz_vectors.col(nact - 1 - t));
+    }
+    let mut combined = Mat::<f64>::zeros(v_active.nrows(), picks.len());
+    matmul(
+        combined.as_mut(),
+        Accum::Replace,
+        v_active,
+        selection.as_ref(),
+        1.0,
+        par,
+    );
+    combined
+}
+
 pub(crate) fn largest_eigenpairs(
     n: usize,
     apply: impl Fn(MatRef<'_, f64>, MatMut<'_, f64>),
@@ -228,21 +257,8 @@ pub(crate) fn largest_eigenpairs(
 
         if to_lock.len() == want {
             // Done: append the newly converged Ritz vectors to the locked ones.
-            let mut selection = Mat::<f64>::zeros(nact, want);
-            for (s, &t) in to_lock.iter().enumerate() {
-                selection
-                    .col_mut(s)
-                    .copy_from(ritz_vectors.col(nact - 1 - t));
-            }
-            let mut fresh = Mat::<f64>::zeros(n, want);
-            matmul(
-                fresh.as_mut(),
-                Accum::Replace,
-                v.as_ref().subcols(nlock, nact),
-                selection.as_ref(),
-                1.0,
-                par,
-            );
+            let fresh =
+                ritz_combination(v.as_ref().subcols(nlock, nact), ritz_vectors, &to_lock, par);
             let mut pairs: Vec<(f64, usize)> = locked_values
                 .iter()
                 .enumerate()
@@ -294,21 +310,8 @@ pub(crate) fn largest_eigenpairs(
             .copied()
             .collect();
         let nkept = kept.len();
-        let mut selection = Mat::<f64>::zeros(nact, nkept);
-        for (s, &t) in kept.iter().enumerate() {
-            selection
-                .col_mut(s)
-                .copy_from(ritz_vectors.col(nact - 1 - t));
-        }
-        let mut kept_vectors = Mat::<f64>::zeros(n, nkept);
-        matmul(
-            kept_vectors.as_mut(),
-            Accum::Replace,
-            v.as_ref().subcols(nlock, nact),
-            selection.as_ref(),
-            1.0,
-            par,
-        );
+        let kept_vectors =
+            ritz_combination(v.as_ref().subcols(nlock, nact), ritz_vectors, &kept, par);
         block.copy_from(v.as_ref().subcols(cur, b));
         v.as_mut()
             .subcols_mut(nlock, nkept)
@@ -546,6 +549,53 @@ fn column_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
 mod tests {
     use super::*;
 
+    /// [`largest_eigenpairs`] of the diagonal matrix `diagonal` (nonzero entries).
+    fn diagonal_largest_eigenpairs(diagonal: &[f64], params: &LanczosParams) -> Eigenpairs {
+        let apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    y[(i, j)] = diagonal[i] * x[(i, j)];
+                }
+            }
+        };
+        let apply_inverse = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    y[(i, j)] = x[(i, j)] / diagonal[i];
+                }
+            }
+        };
+        largest_eigenpairs(diagonal.len(), apply, apply_inverse, params).unwrap()
+    }
+
+    /// The eigenvalues are `expected` (to 1e-12, as many as returned) and the
+    /// vectors orthonormal: no eigenvector returned twice.
+    fn assert_pairs(pairs: &Eigenpairs, expected: &[f64]) {
+        assert_eq!(pairs.values.len(), expected.len());
+        for (j, (&got, &want)) in pairs.values.iter().zip(expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-12,
+                "eigenvalue {j}: {got} vs {want}"
+            );
+        }
+        let k = expected.len();
+        let mut gram = Mat::<f64>::zeros(k, k);
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            pairs.vectors.transpose(),
+            pairs.vectors.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        for i in 0..k {
+            for j in 0..k {
+                let target = if i == j { 1.0 } else { 0.0 };
+                assert!((gram[(i, j)] - target).abs() < 1e-12);
+            }
+        }
+    }
+
     /// A diagonal operator with a 5-fold eigenvalue, a tight cluster and a
     /// 7-fold eigenvalue straddling the number of wanted pairs (more copies
     /// than the block size): every copy must be found, none twice.
@@ -562,20 +612,6 @@ mod tests {
         for d in diagonal.iter_mut().skip(20).take(7) {
             *d = 0.045;
         }
-        let apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
-            for j in 0..x.ncols() {
-                for i in 0..x.nrows() {
-                    y[(i, j)] = diagonal[i] * x[(i, j)];
-                }
-            }
-        };
-        let apply_inverse = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
-            for j in 0..x.ncols() {
-                for i in 0..x.nrows() {
-                    y[(i, j)] = x[(i, j)] / diagonal[i];
-                }
-            }
-        };
         let params = LanczosParams {
             nev: 24,
             block_size: 4,
@@ -585,31 +621,10 @@ mod tests {
             max_restarts: 200,
             seed: 7,
         };
-        let pairs = largest_eigenpairs(n, apply, apply_inverse, &params).unwrap();
+        let pairs = diagonal_largest_eigenpairs(&diagonal, &params);
         let mut expected = diagonal.clone();
         expected.sort_by(|a, b| b.total_cmp(a));
-        for (j, (&got, &want)) in pairs.values.iter().zip(&expected).enumerate() {
-            assert!(
-                (got - want).abs() < 1e-12,
-                "eigenvalue {j}: {got} vs {want}"
-            );
-        }
-        // Orthonormal vectors: no eigenvector returned twice.
-        let mut gram = Mat::<f64>::zeros(24, 24);
-        matmul(
-            gram.as_mut(),
-            Accum::Replace,
-            pairs.vectors.transpose(),
-            pairs.vectors.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        for i in 0..24 {
-            for j in 0..24 {
-                let target = if i == j { 1.0 } else { 0.0 };
-                assert!((gram[(i, j)] - target).abs() < 1e-12);
-            }
-        }
+        assert_pairs(&pairs, &expected[..24]);
     }
 
     /// Three distinct eigenvalues: the block Krylov space becomes invariant
@@ -625,20 +640,6 @@ mod tests {
                 _ => 0.25,
             })
             .collect();
-        let apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
-            for j in 0..x.ncols() {
-                for i in 0..x.nrows() {
-                    y[(i, j)] = diagonal[i] * x[(i, j)];
-                }
-            }
-        };
-        let apply_inverse = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
-            for j in 0..x.ncols() {
-                for i in 0..x.nrows() {
-                    y[(i, j)] = x[(i, j)] / diagonal[i];
-                }
-            }
-        };
         let params = LanczosParams {
             nev: 10,
             block_size: 4,
@@ -648,28 +649,8 @@ mod tests {
             max_restarts: 50,
             seed: 3,
         };
-        let pairs = largest_eigenpairs(n, apply, apply_inverse, &params).unwrap();
+        let pairs = diagonal_largest_eigenpairs(&diagonal, &params);
         let expected = [1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.5];
-        for (j, (&got, &want)) in pairs.values.iter().zip(&expected).enumerate() {
-            assert!(
-                (got - want).abs() < 1e-12,
-                "eigenvalue {j}: {got} vs {want}"
-            );
-        }
-        let mut gram = Mat::<f64>::zeros(10, 10);
-        matmul(
-            gram.as_mut(),
-            Accum::Replace,
-            pairs.vectors.transpose(),
-            pairs.vectors.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        for i in 0..10 {
-            for j in 0..10 {
-                let target = if i == j { 1.0 } else { 0.0 };
-                assert!((gram[(i, j)] - target).abs() < 1e-12);
-            }
-        }
+        assert_pairs(&pairs, &expected);
     }
 }
