@@ -83,6 +83,22 @@ fn eval_with_plots(dir: &Path, map: &str, curve: &str, mesh: &str) -> Output {
     )
 }
 
+/// `fm eval` of the identity `id.txt` of `torus.off` in `dir`, drawing the
+/// curve to `c.png`, with `extra` options.
+fn eval_curve(dir: &Path, extra: &[&str]) -> Output {
+    let args = [
+        "eval",
+        "torus.off",
+        "torus.off",
+        "--map",
+        "id.txt",
+        "--gt-identity",
+        "--plot",
+        "c.png",
+    ];
+    fm_in(dir, &[&args[..], extra].concat())
+}
+
 fn pixels(image: &RgbImage) -> impl Iterator<Item = (u32, u32, [u8; 3])> + '_ {
     (0..image.height())
         .flat_map(move |y| (0..image.width()).map(move |x| (x, y, image.get(x, y).unwrap())))
@@ -204,21 +220,7 @@ fn bad_plot_destinations_exit_1_and_write_nothing() {
     assert!(absent(&["c.png"]));
 
     // Too small for the labels: refused after the metrics, still nothing written.
-    let out = fm_in(
-        dir.path(),
-        &[
-            "eval",
-            "torus.off",
-            "torus.off",
-            "--map",
-            "id.txt",
-            "--gt-identity",
-            "--plot",
-            "c.png",
-            "--plot-size",
-            "100x80",
-        ],
-    );
+    let out = eval_curve(dir.path(), &["--plot-size", "100x80"]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(absent(&["c.png"]));
     // Values clap rejects are usage errors.
@@ -227,21 +229,7 @@ fn bad_plot_destinations_exit_1_and_write_nothing() {
         ["--plot-size", "0x10"],
         ["--plot-views", "sideways"],
     ] {
-        let out = fm_in(
-            dir.path(),
-            &[
-                "eval",
-                "torus.off",
-                "torus.off",
-                "--map",
-                "id.txt",
-                "--gt-identity",
-                "--plot",
-                "c.png",
-                bad[0],
-                bad[1],
-            ],
-        );
+        let out = eval_curve(dir.path(), &bad);
         assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", stderr(&out));
     }
     assert!(absent(&["c.png"]));

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_help_mentions, fm, read_ids, repo};
+use common::{assert_help_mentions, fm, fm_pair, read_ids, repo};
 use std::path::{Path, PathBuf};
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -67,21 +67,23 @@ fn writes_maps_in_original_ids_for_an_asymmetric_pair() {
     let tgt = target_with_unreferenced(dir.path());
     let config = write(dir.path(), "fast.toml", FAST);
     let out_dir = dir.path().join("out");
-    let out = fm(&[
+    let out = fm_pair(
         "match",
         &src,
         &tgt,
-        "--landmarks",
-        &repo("fixtures/pair/landmarks.txt"),
-        "--config",
-        &config,
-        "-k",
-        "30",
-        "-o",
-        out_dir.to_str().unwrap(),
-        "--json",
-        "--quiet",
-    ]);
+        &[
+            "--landmarks",
+            &repo("fixtures/pair/landmarks.txt"),
+            "--config",
+            &config,
+            "-k",
+            "30",
+            "-o",
+            out_dir.to_str().unwrap(),
+            "--json",
+            "--quiet",
+        ],
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -149,20 +151,22 @@ fn an_initial_map_in_one_direction_is_accepted_and_refined() {
         "preset = 'zoomout'\nk_init = 10\nnit = 2\n",
     );
     let out_dir = dir.path().join("out");
-    let out = fm(&[
+    let out = fm_pair(
         "match",
         &src,
         &tgt,
-        "--init-map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-        "--config",
-        &config,
-        "-k",
-        "20",
-        "-o",
-        out_dir.to_str().unwrap(),
-        "--quiet",
-    ]);
+        &[
+            "--init-map",
+            &repo("fixtures/pair/gt_a_to_b.txt"),
+            "--config",
+            &config,
+            "-k",
+            "20",
+            "-o",
+            out_dir.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -295,18 +299,20 @@ fn a_small_mesh_lowers_the_basis_size_and_says_so() {
     let map = write(dir.path(), "identity.txt", &identity);
     let out_dir = dir.path().join("out");
     let blob = path.to_str().unwrap();
-    let out = fm(&[
+    let out = fm_pair(
         "match",
         blob,
         blob,
-        "--init-map",
-        &map,
-        "--preset",
-        "zoomout",
-        "-o",
-        out_dir.to_str().unwrap(),
-        "--json",
-    ]);
+        &[
+            "--init-map",
+            &map,
+            "--preset",
+            "zoomout",
+            "-o",
+            out_dir.to_str().unwrap(),
+            "--json",
+        ],
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{fm, repo};
+use common::{fm_pair, repo};
 
 #[test]
 fn match_with_ground_truth_colors_and_render() {
@@ -16,29 +16,31 @@ fn match_with_ground_truth_colors_and_render() {
         repo("fixtures/pair/creature_a.off"),
         repo("fixtures/pair/creature_b.off"),
     );
-    let res = fm(&[
+    let res = fm_pair(
         "match",
         &a,
         &b,
-        "--landmarks",
-        &repo("fixtures/pair/landmarks.txt"),
-        "--preset",
-        "zoomout",
-        "-k",
-        "120",
-        "--quiet",
-        "-o",
-        out.to_str().unwrap(),
-        "--colors",
-        "--render",
-        png.to_str().unwrap(),
-        "--views",
-        "front,back",
-        "--view",
-        html.to_str().unwrap(),
-        "--gt-map",
-        &repo("fixtures/pair/gt_a_to_b.txt"),
-    ]);
+        &[
+            "--landmarks",
+            &repo("fixtures/pair/landmarks.txt"),
+            "--preset",
+            "zoomout",
+            "-k",
+            "120",
+            "--quiet",
+            "-o",
+            out.to_str().unwrap(),
+            "--colors",
+            "--render",
+            png.to_str().unwrap(),
+            "--views",
+            "front,back",
+            "--view",
+            html.to_str().unwrap(),
+            "--gt-map",
+            &repo("fixtures/pair/gt_a_to_b.txt"),
+        ],
+    );
     assert!(
         res.status.success(),
         "{}",
@@ -81,18 +83,20 @@ fn bad_ground_truth_fails_before_writing_anything() {
     let short_gt = dir.path().join("gt.txt");
     std::fs::write(&short_gt, "0\n1\n2\n").unwrap();
     let out = dir.path().join("run");
-    let res = fm(&[
+    let res = fm_pair(
         "match",
         &repo("fixtures/pair/creature_a.off"),
         &repo("fixtures/pair/creature_b.off"),
-        "--landmarks",
-        &repo("fixtures/pair/landmarks.txt"),
-        "--quiet",
-        "-o",
-        out.to_str().unwrap(),
-        "--gt-map",
-        short_gt.to_str().unwrap(),
-    ]);
+        &[
+            "--landmarks",
+            &repo("fixtures/pair/landmarks.txt"),
+            "--quiet",
+            "-o",
+            out.to_str().unwrap(),
+            "--gt-map",
+            short_gt.to_str().unwrap(),
+        ],
+    );
     assert_eq!(res.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&res.stderr).contains("gt.txt"));
     assert!(!out.exists(), "nothing may be written on bad input");

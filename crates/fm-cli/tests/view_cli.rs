@@ -5,13 +5,17 @@
 
 mod common;
 
-use common::{fm, inverse_permutation, lines, read_ids, repo, s, stderr};
+use common::{fm, fm_pair, inverse_permutation, lines, read_ids, repo, s, stderr};
 use std::path::{Path, PathBuf};
 
-/// Run `fm ARGS --json`, which must succeed; its JSON.
-fn fm_json(args: &[&str]) -> serde_json::Value {
-    let out = fm(&[args, &["--json"]].concat());
-    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+/// Run `fm COMMAND SRC TGT OPTIONS... --json`, which must succeed; its JSON.
+fn fm_json(command: &str, src: &str, tgt: &str, options: &[&str]) -> serde_json::Value {
+    let out = fm_pair(command, src, tgt, &[options, &["--json"]].concat());
+    assert!(
+        out.status.success(),
+        "{command} {options:?}: {}",
+        stderr(&out)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -82,19 +86,21 @@ fn the_page_holds_the_inputs_exactly_and_is_small() {
     let (a, b, map, back) = bundled(dir.path());
     let html = dir.path().join("pair.html");
     let lmk = repo("fixtures/pair/landmarks.txt");
-    let summary = fm_json(&[
+    let summary = fm_json(
         "view",
         &a,
         &b,
-        "--map",
-        &map,
-        "--map-back",
-        s(&back),
-        "--landmarks",
-        &lmk,
-        "-o",
-        s(&html),
-    ]);
+        &[
+            "--map",
+            &map,
+            "--map-back",
+            s(&back),
+            "--landmarks",
+            &lmk,
+            "-o",
+            s(&html),
+        ],
+    );
     assert_eq!(
         summary["maps"],
         serde_json::json!(["src_to_tgt", "tgt_to_src"])
@@ -145,18 +151,12 @@ fn errors_are_zero_for_the_truth_and_eval_writes_them_for_another_map() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b, map, back) = bundled(dir.path());
     let html = dir.path().join("truth.html");
-    let out = fm(&[
+    let out = fm_pair(
         "view",
         &a,
         &b,
-        "--map",
-        &map,
-        "--gt-map",
-        &map,
-        "-o",
-        s(&html),
-        "-q",
-    ]);
+        &["--map", &map, "--gt-map", &map, "-o", s(&html), "-q"],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let data = page_data(&html);
     assert_eq!(data["mode"], "error");
@@ -176,19 +176,21 @@ fn errors_are_zero_for_the_truth_and_eval_writes_them_for_another_map() {
     let worse_path = dir.path().join("worse.txt");
     std::fs::write(&worse_path, worse).unwrap();
     let page = dir.path().join("eval.html");
-    let report = fm_json(&[
+    let report = fm_json(
         "eval",
         &a,
         &b,
-        "--map",
-        s(&worse_path),
-        "--map-back",
-        s(&back),
-        "--gt-map",
-        &map,
-        "--view",
-        s(&page),
-    ]);
+        &[
+            "--map",
+            s(&worse_path),
+            "--map-back",
+            s(&back),
+            "--gt-map",
+            &map,
+            "--view",
+            s(&page),
+        ],
+    );
     let data = page_data(&page);
     assert_eq!(data["mode"], "error");
     let errors = f32s(&data["errors"]);

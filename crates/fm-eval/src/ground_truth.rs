@@ -408,6 +408,22 @@ mod tests {
     use super::*;
     use std::io::Write;
 
+    /// Reading the map file `path` fails with a message containing every
+    /// one of `needles`.
+    fn assert_map_error(
+        path: &Path,
+        base: IdBase,
+        (n_src, n_tgt): (usize, usize),
+        needles: &[&str],
+    ) {
+        let msg = GroundTruth::read_map(path, base, n_src, n_tgt)
+            .unwrap_err()
+            .to_string();
+        for needle in needles {
+            assert!(msg.contains(needle), "{needle}: {msg}");
+        }
+    }
+
     fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
         let path = dir.join(name);
         std::fs::File::create(&path)
@@ -421,10 +437,7 @@ mod tests {
     fn map_file_errors_name_the_file_and_line() {
         let dir = tempfile::tempdir().unwrap();
         let path = write(dir.path(), "m.txt", "0\n1\n\n# comment\n7\n");
-        let e = GroundTruth::read_map(&path, IdBase::Zero, 3, 5).unwrap_err();
-        let msg = e.to_string();
-        assert!(msg.contains("m.txt:5"), "{msg}");
-        assert!(msg.contains("target vertex 7"), "{msg}");
+        assert_map_error(&path, IdBase::Zero, (3, 5), &["m.txt:5", "target vertex 7"]);
         let e = GroundTruth::read_map(&path, IdBase::Zero, 4, 8).unwrap_err();
         assert!(matches!(
             e,
@@ -435,10 +448,7 @@ mod tests {
             })
         ));
         let bad = write(dir.path(), "b.txt", "0\nx\n");
-        let msg = GroundTruth::read_map(&bad, IdBase::Zero, 2, 2)
-            .unwrap_err()
-            .to_string();
-        assert!(msg.contains("b.txt:2") && msg.contains("'x'"), "{msg}");
+        assert_map_error(&bad, IdBase::Zero, (2, 2), &["b.txt:2", "'x'"]);
     }
 
     #[test]
@@ -447,15 +457,14 @@ mod tests {
         let path = write(dir.path(), "m.txt", "1\n3\n2\n");
         let gt = GroundTruth::read_map(&path, IdBase::One, 3, 3).unwrap();
         assert_eq!(gt.pairs(), vec![(0, 0), (1, 2), (2, 1)]);
-        let msg = GroundTruth::read_map(&path, IdBase::Zero, 3, 3)
-            .unwrap_err()
-            .to_string();
-        assert!(msg.contains("suggests the file is 1-based"), "{msg}");
+        assert_map_error(
+            &path,
+            IdBase::Zero,
+            (3, 3),
+            &["suggests the file is 1-based"],
+        );
         let zero = write(dir.path(), "z.txt", "0\n1\n2\n");
-        let msg = GroundTruth::read_map(&zero, IdBase::One, 3, 3)
-            .unwrap_err()
-            .to_string();
-        assert!(msg.contains("z.txt:1") && msg.contains("0-based"), "{msg}");
+        assert_map_error(&zero, IdBase::One, (3, 3), &["z.txt:1", "0-based"]);
     }
 
     #[test]

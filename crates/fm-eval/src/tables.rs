@@ -313,17 +313,8 @@ pub fn summary_markdown(rows: &[ResultRow], title: &str) -> String {
             let _ = writeln!(md, "\n## {name}\n");
             let _ = writeln!(md, "| method | {} |", groups.join(" | "));
             let _ = writeln!(md, "|---|{}", "---|".repeat(groups.len()));
-            let per_group: Vec<Vec<MethodSummary>> = groups
-                .iter()
-                .map(|g| {
-                    let sub: Vec<ResultRow> = rows
-                        .iter()
-                        .filter(|r| r.group.as_deref() == Some(g))
-                        .cloned()
-                        .collect();
-                    summarize(&sub)
-                })
-                .collect();
+            let per_group: Vec<Vec<MethodSummary>> =
+                groups.iter().map(|g| summarize_group(rows, g)).collect();
             for method in methods(rows) {
                 let cells: Vec<String> = per_group
                     .iter()
@@ -341,6 +332,16 @@ pub fn summary_markdown(rows: &[ResultRow], title: &str) -> String {
     md
 }
 
+/// [`summarize`] of the rows of `group`.
+fn summarize_group(rows: &[ResultRow], group: &str) -> Vec<MethodSummary> {
+    let sub: Vec<ResultRow> = rows
+        .iter()
+        .filter(|r| r.group.as_deref() == Some(group))
+        .cloned()
+        .collect();
+    summarize(&sub)
+}
+
 /// The JSON summary: per-method means overall and per group, and the
 /// pooled cumulative curves.
 pub fn summary_json(rows: &[ResultRow]) -> serde_json::Value {
@@ -348,14 +349,10 @@ pub fn summary_json(rows: &[ResultRow]) -> serde_json::Value {
     let per_group: serde_json::Map<String, serde_json::Value> = groups
         .iter()
         .map(|g| {
-            let sub: Vec<ResultRow> = rows
-                .iter()
-                .filter(|r| r.group.as_deref() == Some(g))
-                .cloned()
-                .collect();
+            let summary = summarize_group(rows, g);
             (
                 g.clone(),
-                serde_json::to_value(summarize(&sub)).expect("serializable"),
+                serde_json::to_value(summary).expect("serializable"),
             )
         })
         .collect();

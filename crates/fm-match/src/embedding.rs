@@ -340,23 +340,19 @@ mod tests {
     }
 
     /// Random bases `phi_1` (n_1 x k) and `phi_2` (n_2 x k), maps `c_12`
-    /// and `c_21` (k x k), eigenvalues `eval_step * i`, and the spectral
-    /// blocks of [`terms`] for them: real (`spectral_blocks_21`) and as
-    /// coefficients (`coefficient_blocks`).
-    struct RandomBlocks {
-        phi_1: Array2<f64>,
-        phi_2: Array2<f64>,
-        real: Vec<EmbeddingBlock>,
-        coeffs: Vec<EmbeddingBlock>,
-    }
-
+    /// and `c_21` (k x k) and eigenvalues `eval_step * i`; returns the bases
+    /// and the spectral blocks of [`terms`] for them, real
+    /// (`spectral_blocks_21`) and as coefficients (`coefficient_blocks`).
     fn random_blocks(
         rng: &mut Rng,
-        n_1: usize,
-        n_2: usize,
-        k: usize,
+        (n_1, n_2, k): (usize, usize, usize),
         eval_step: f64,
-    ) -> RandomBlocks {
+    ) -> (
+        Array2<f64>,
+        Array2<f64>,
+        Vec<EmbeddingBlock>,
+        Vec<EmbeddingBlock>,
+    ) {
         let (phi_1, phi_2) = (rng.matrix(n_1, k), rng.matrix(n_2, k));
         let (c_12, c_21) = (rng.matrix(k, k), rng.matrix(k, k));
         let evals: Vec<f64> = (0..k).map(|i| eval_step * i as f64).collect();
@@ -373,23 +369,13 @@ mod tests {
         .unwrap();
         let coeffs =
             coefficient_blocks(&terms(), k, &evals, &evals, c_12.view(), c_21.view()).unwrap();
-        RandomBlocks {
-            phi_1,
-            phi_2,
-            real,
-            coeffs,
-        }
+        (phi_1, phi_2, real, coeffs)
     }
 
     #[test]
     fn coefficients_reproduce_the_real_blocks() {
         let (n_1, n_2, k) = (60, 50, 6);
-        let RandomBlocks {
-            phi_1,
-            phi_2,
-            real,
-            coeffs,
-        } = random_blocks(&mut Rng::new(3), n_1, n_2, k, 1.0);
+        let (phi_1, phi_2, real, coeffs) = random_blocks(&mut Rng::new(3), (n_1, n_2, k), 1.0);
         assert_eq!(real.len(), 4);
         assert_eq!(real.len(), coeffs.len());
         let p2p: Vec<usize> = (0..n_2).map(|j| (j * 7) % n_1).collect();
@@ -418,12 +404,7 @@ mod tests {
     fn the_reduced_embedding_has_the_same_nearest_neighbours() {
         let mut rng = Rng::new(42);
         let (n_1, n_2, k) = (400, 350, 12);
-        let RandomBlocks {
-            phi_1,
-            phi_2,
-            real,
-            coeffs,
-        } = random_blocks(&mut rng, n_1, n_2, k, 0.5);
+        let (phi_1, phi_2, real, coeffs) = random_blocks(&mut rng, (n_1, n_2, k), 0.5);
         let primal = [EmbeddingBlock {
             name: "primal_coupling",
             emb_1: rng.matrix(n_1, 3),

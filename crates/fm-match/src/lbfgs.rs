@@ -366,14 +366,7 @@ impl LineSearch {
         if fp > *fx {
             // A higher value: the minimum is bracketed.
             let theta = 3.0 * (*fx - fp) / (st - stx) + *dx + dp;
-            let s = theta.abs().max(dx.abs()).max(dp.abs());
-            let mut gamma = s * ((theta / s).powi(2) - (*dx / s) * (dp / s)).sqrt();
-            if st < stx {
-                gamma = -gamma;
-            }
-            let p = (gamma - *dx) + theta;
-            let q = ((gamma - *dx) + gamma) + dp;
-            let r = p / q;
+            let r = cubic_ratio(theta, *dx, dp, st < stx);
             let stpc = stx + r * (st - stx);
             let stpq = stx + ((*dx / ((*fx - fp) / (st - stx) + *dx)) / 2.0) * (st - stx);
             stpf = if (stpc - stx).abs() < (stpq - stx).abs() {
@@ -385,14 +378,7 @@ impl LineSearch {
         } else if sgnd < 0.0 {
             // A lower value and derivatives of opposite signs: bracketed.
             let theta = 3.0 * (*fx - fp) / (st - stx) + *dx + dp;
-            let s = theta.abs().max(dx.abs()).max(dp.abs());
-            let mut gamma = s * ((theta / s).powi(2) - (*dx / s) * (dp / s)).sqrt();
-            if st > stx {
-                gamma = -gamma;
-            }
-            let p = (gamma - dp) + theta;
-            let q = ((gamma - dp) + gamma) + *dx;
-            let r = p / q;
+            let r = cubic_ratio(theta, dp, *dx, st > stx);
             let stpc = st + r * (stx - st);
             let stpq = st + (dp / (dp - *dx)) * (stx - st);
             stpf = if (stpc - st).abs() > (stpq - st).abs() {
@@ -443,14 +429,7 @@ impl LineSearch {
         } else if self.bracketed {
             // A lower value, same signs, the derivative does not decrease.
             let theta = 3.0 * (fp - *fy) / (sty - st) + *dy + dp;
-            let s = theta.abs().max(dy.abs()).max(dp.abs());
-            let mut gamma = s * ((theta / s).powi(2) - (*dy / s) * (dp / s)).sqrt();
-            if st > sty {
-                gamma = -gamma;
-            }
-            let p = (gamma - dp) + theta;
-            let q = ((gamma - dp) + gamma) + *dy;
-            let r = p / q;
+            let r = cubic_ratio(theta, dp, *dy, st > sty);
             stpf = st + r * (sty - st);
         } else if st > stx {
             stpf = stpmax;
@@ -473,6 +452,24 @@ impl LineSearch {
         }
         *stp = stpf;
     }
+}
+
+/// The ratio `r` of MINPACK-2 `dcstep`'s cubic step between a trial with
+/// derivative `d_a` and one with `d_b` (`theta` from their values and
+/// derivatives): `gamma = s sqrt((theta / s)^2 - (d_a / s) (d_b / s))`,
+/// `s` the largest of |theta|, |d_a|, |d_b| (so nothing overflows), negated
+/// when `flip` (which way the step goes), and
+/// `r = ((gamma - d_a) + theta) / (((gamma - d_a) + gamma) + d_b)`, in
+/// MINPACK's order of operations.
+fn cubic_ratio(theta: f64, d_a: f64, d_b: f64, flip: bool) -> f64 {
+    let s = theta.abs().max(d_a.abs()).max(d_b.abs());
+    let mut gamma = s * ((theta / s).powi(2) - (d_a / s) * (d_b / s)).sqrt();
+    if flip {
+        gamma = -gamma;
+    }
+    let p = (gamma - d_a) + theta;
+    let q = ((gamma - d_a) + gamma) + d_b;
+    p / q
 }
 
 #[cfg(test)]

@@ -355,6 +355,18 @@ fn write_page(dir: &Path, pair: &ViewerPair<'_>) -> PathBuf {
     page
 }
 
+/// The page of the bundled pair with its ground truth as the map, in
+/// `dir`: the meshes, the map (n1 entries) and the page's path.
+fn bundled_page(dir: &Path) -> (TriMesh, TriMesh, Vec<usize>, PathBuf) {
+    let (src, tgt, p2p_12) = bundled_pair();
+    let pair = ViewerPair {
+        p2p_12: Some(&p2p_12),
+        ..ViewerPair::new(&src, &tgt)
+    };
+    let page = write_page(dir, &pair);
+    (src, tgt, p2p_12, page)
+}
+
 /// Where the camera model puts the two markers of a pick of source vertex
 /// `picked` (`#pick=src:...`) in the front view: the pick, and its image
 /// `p2p_12[picked]` on the target.
@@ -377,13 +389,8 @@ fn near(a: [u8; 3], b: [u8; 3]) -> bool {
 
 #[test]
 fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
-    let (src, tgt, p2p_12) = bundled_pair();
     let dir = tempfile::tempdir().unwrap();
-    let pair = ViewerPair {
-        p2p_12: Some(&p2p_12),
-        ..ViewerPair::new(&src, &tgt)
-    };
-    let page = write_page(dir.path(), &pair);
+    let (src, tgt, p2p_12, page) = bundled_page(dir.path());
     let picked = 123;
     let Some(run) = run_browser(&page, &format!("pick=src:{picked}")) else {
         return;
@@ -492,13 +499,8 @@ fn a_target_pick_follows_the_map_back_in_a_turned_view() {
 #[test]
 #[ignore = "starts Firefox (about 11 s): run with --ignored"]
 fn firefox_draws_the_page_and_places_a_pick_where_the_map_says() {
-    let (src, tgt, p2p_12) = bundled_pair();
     let dir = tempfile::tempdir().unwrap();
-    let pair = ViewerPair {
-        p2p_12: Some(&p2p_12),
-        ..ViewerPair::new(&src, &tgt)
-    };
-    let page = write_page(dir.path(), &pair);
+    let (src, tgt, p2p_12, page) = bundled_page(dir.path());
     let picked = 123;
     let Some((status, log, seconds)) = run_firefox(&page, &format!("pick=src:{picked}")) else {
         return;

@@ -193,19 +193,12 @@ fn holes_take_the_value_of_the_nearest_hit_vertex() {
 
 #[test]
 fn a_component_without_hits_stays_missing() {
-    // Two separate triangles; only the first is hit.
-    let mesh = TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [5.0, 0.0, 0.0],
-            [6.0, 0.0, 0.0],
-            [5.0, 1.0, 0.0],
-        ],
-        vec![[0, 1, 2], [3, 4, 5]],
-    )
-    .unwrap();
+    // Two separate triangles (the unit right triangle and a copy 5 along
+    // x); only the first is hit.
+    let (corners, face) = fm_mesh::primitives::right_triangle().into_parts();
+    let shifted = corners.iter().map(|p| [p[0] + 5.0, p[1], p[2]]);
+    let vertices = corners.iter().copied().chain(shifted).collect();
+    let mesh = TriMesh::new(vertices, vec![face[0], face[0].map(|v| v + 3)]).unwrap();
     let hit = hit_mask(&[0, 0], 6).unwrap();
     let nearest = nearest_hit(&mesh, &hit).unwrap();
     assert_eq!(&nearest[..3], &[Some(0), Some(0), Some(0)]);

@@ -126,3 +126,9 @@ pub fn assert_help_mentions(command: &[&str], needles: &[&str]) {
         );
     }
 }
+
+/// Run `fm COMMAND SRC TGT OPTIONS...`, the form of every pair command
+/// (`match`, `view`, `eval`, `render`, `transfer`).
+pub fn fm_pair(command: &str, src: &str, tgt: &str, options: &[&str]) -> Output {
+    fm(&[&[command, src, tgt], options].concat())
+}

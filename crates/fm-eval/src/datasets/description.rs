@@ -13,7 +13,7 @@
 //!
 //! Paths are relative to the description file. Unknown keys are errors.
 
-use super::{meshes_in, read_pairs_file, require, Dataset, GtRule, ShapeEntry};
+use super::{meshes_in, read_pairs_file, read_text, require, Dataset, GtRule, ShapeEntry};
 use crate::ground_truth::IdBase;
 use crate::EvalError;
 use serde::Deserialize;
@@ -41,17 +41,7 @@ struct GtDescription {
 
 /// Load the dataset described by the TOML file at `path`.
 pub fn load(path: &Path) -> Result<Dataset, EvalError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            EvalError::MissingFile {
-                path: path.to_path_buf(),
-                what: "dataset description (TOML)".into(),
-                expected_by: "--dataset described".into(),
-            }
-        } else {
-            EvalError::io(path, e)
-        }
-    })?;
+    let text = read_text(path, "dataset description (TOML)", "--dataset described")?;
     let desc: Description = toml::from_str(&text).map_err(|e| EvalError::Description {
         path: path.to_path_buf(),
         message: e.to_string(),

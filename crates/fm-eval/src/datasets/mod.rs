@@ -268,17 +268,7 @@ pub type PairLine = (usize, (String, String));
 
 /// `(1-based line, (A, B))` for each pair line of a pairs file.
 pub fn read_pairs_file(path: &Path) -> Result<Vec<PairLine>, EvalError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            EvalError::MissingFile {
-                path: path.to_path_buf(),
-                what: "pairs file".into(),
-                expected_by: "the dataset's pair list".into(),
-            }
-        } else {
-            EvalError::io(path, e)
-        }
-    })?;
+    let text = read_text(path, "pairs file", "the dataset's pair list")?;
     let mut out = Vec::new();
     // The comment rule of every id file (`#` to the end of the line).
     for (line, content) in fm_mesh::io::ids::data_lines(&text) {
@@ -301,6 +291,23 @@ fn check_files(spec: &PairSpec, dataset: &str) -> Result<(), EvalError> {
         require(path, "ground-truth file", dataset)?;
     }
     Ok(())
+}
+
+/// The text of the file `path`, which must exist: [`EvalError::MissingFile`]
+/// (`what` it is, the input that `expected_by` it) when it does not, an I/O
+/// error naming it when it cannot be read.
+pub(crate) fn read_text(path: &Path, what: &str, expected_by: &str) -> Result<String, EvalError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            EvalError::MissingFile {
+                path: path.to_path_buf(),
+                what: what.into(),
+                expected_by: expected_by.into(),
+            }
+        } else {
+            EvalError::io(path, e)
+        }
+    })
 }
 
 /// `path` must be a file; else [`EvalError::MissingFile`].

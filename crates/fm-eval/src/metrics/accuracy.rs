@@ -52,13 +52,7 @@ pub fn geodesic_errors_many(
         )?;
         queries.extend(gt_pairs.iter().map(|&(a, b)| (b, p2p_12[a])));
     }
-    let scale = 100.0 / tgt.area().sqrt();
-    let distances = tgt.distances_at(&queries, method)?;
-    Ok(distances
-        .chunks(gt_pairs.len().max(1))
-        .take(maps_12.len())
-        .map(|c| c.iter().map(|d| d * scale).collect())
-        .collect())
+    super::scaled_distances(tgt, &queries, gt_pairs.len(), maps_12.len(), method)
 }
 
 /// The accuracy: the mean of [`geodesic_errors`] (x100, unit-area units).

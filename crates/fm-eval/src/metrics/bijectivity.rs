@@ -44,13 +44,7 @@ pub fn bijectivity_errors_many(
         )?;
         queries.extend((0..n_src).map(|x| (x, p2p_21[p2p_12[x]])));
     }
-    let scale = 100.0 / src.area().sqrt();
-    let distances = src.distances_at(&queries, method)?;
-    Ok(distances
-        .chunks(n_src.max(1))
-        .take(maps.len())
-        .map(|c| c.iter().map(|d| d * scale).collect())
-        .collect())
+    super::scaled_distances(src, &queries, n_src, maps.len(), method)
 }
 
 /// The bijectivity: the mean of [`bijectivity_errors`].

@@ -10,7 +10,6 @@
 
 use crate::EvalError;
 use fm_mesh::vec3::{cross, dot, norm, sub};
-use fm_mesh::vertex_map::check_map;
 use fm_spectral::Shape;
 
 /// A SRC face is collapsed when `area(image) <= COLLAPSE_THRESHOLD *
@@ -51,12 +50,7 @@ pub fn conformal_distortion(
     tgt: &Shape,
     p2p_12: &[usize],
 ) -> Result<ConformalStats, EvalError> {
-    check_map(
-        "map (source to target)",
-        p2p_12,
-        src.n_vertices(),
-        tgt.n_vertices(),
-    )?;
+    super::check_p2p_12(src, tgt, p2p_12)?;
     let x_src = src.mesh().vertices();
     let x_tgt = tgt.mesh().vertices();
     let mut ratios = Vec::with_capacity(src.mesh().n_faces());

@@ -3,7 +3,6 @@
 
 use crate::EvalError;
 use fm_mesh::vec3::dot;
-use fm_mesh::vertex_map::check_map;
 use fm_spectral::Shape;
 use sprs::CsMat;
 
@@ -13,12 +12,7 @@ use sprs::CsMat;
 /// processed TGT coordinates (n_tgt x 3). `p2p_12`: n_src entries, a TGT
 /// vertex for each SRC vertex. Invariant to rotating or translating TGT.
 pub fn dirichlet_energy(src: &Shape, tgt: &Shape, p2p_12: &[usize]) -> Result<f64, EvalError> {
-    check_map(
-        "map (source to target)",
-        p2p_12,
-        src.n_vertices(),
-        tgt.n_vertices(),
-    )?;
+    super::check_p2p_12(src, tgt, p2p_12)?;
     let points = tgt.mesh().vertices();
     let image: Vec<[f64; 3]> = p2p_12.iter().map(|&j| points[j]).collect();
     Ok(quadratic_trace(&src.cotan().stiffness, &image))

@@ -235,19 +235,11 @@ pub fn vertex_errors(
 mod tests {
     use super::*;
     use crate::plot::BACKGROUND;
+    use fm_mesh::primitives::{grid, Diagonals};
 
+    /// The unit square as a 3 x 3 grid (9 vertices, 8 faces facing +z).
     fn square() -> TriMesh {
-        TriMesh::new(
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.5, 0.5, 0.1],
-            ],
-            vec![[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]],
-        )
-        .unwrap()
+        grid(3, 3, [0.0; 2], [1.0; 2], Diagonals::Uniform).unwrap()
     }
 
     /// Flat light and no supersampling: every mesh pixel is exactly a
@@ -272,7 +264,7 @@ mod tests {
             render: flat(),
             ..ErrorMapOptions::default()
         };
-        let image = render_error_map(&mesh, &[0.0; 5], &options).unwrap();
+        let image = render_error_map(&mesh, &[0.0; 9], &options).unwrap();
         assert_eq!((image.width(), image.height()), (600, 400));
         let layout = error_map_layout(&options);
         assert!(layout.mesh_width > 400 && layout.mesh_width < 600);
@@ -308,7 +300,7 @@ mod tests {
             render: flat(),
             ..ErrorMapOptions::default()
         };
-        let errors = [f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN];
+        let errors = [f64::NAN; 9];
         let image = render_error_map(&mesh, &errors, &options).unwrap();
         let layout = error_map_layout(&options);
         let mesh_pixels: Vec<[u8; 3]> = (0..layout.mesh_width)
@@ -318,18 +310,18 @@ mod tests {
             .collect();
         assert!(mesh_pixels.len() > 1000);
         assert!(mesh_pixels.iter().all(|&p| p == UNMATCHED_GREY));
-        let image = render_error_map(&mesh, &[50.0; 5], &options).unwrap();
+        let image = render_error_map(&mesh, &[50.0; 9], &options).unwrap();
         let yellow = (0..layout.mesh_width)
             .flat_map(|x| (0..200).map(move |y| (x, y)))
             .filter(|&(x, y)| image.get(x, y) == Some(viridis(1.0)))
             .count();
         assert!(yellow > 1000);
-        assert!(render_error_map(&mesh, &[0.0; 4], &options).is_err());
+        assert!(render_error_map(&mesh, &[0.0; 8], &options).is_err());
         let no_view = ErrorMapOptions {
             views: vec![],
             ..options
         };
-        assert!(render_error_map(&mesh, &[0.0; 5], &no_view).is_err());
+        assert!(render_error_map(&mesh, &[0.0; 9], &no_view).is_err());
     }
 
     #[test]
