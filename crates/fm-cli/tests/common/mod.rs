@@ -208,3 +208,9 @@ pub fn checked_match_outputs(
     );
     (map_12, map_21, summary)
 }
+
+/// Run `fm COMMAND SRC TGT OPTIONS...`, the form of every pair command
+/// (`match`, `view`, `eval`, `render`, `transfer`).
+pub fn fm_pair(command: &str, src: &str, tgt: &str, options: &[&str]) -> Output {
+    fm(&[&[command, src, tgt], options].concat())
+}
