@@ -25,6 +25,22 @@ fn on_mesh(robust: bool) -> HeatOptions {
     }
 }
 
+/// The `(worst, mean)` errors of `what` are below `bounds` (worst, mean).
+fn assert_errors_below((worst, mean): (f64, f64), bounds: (f64, f64), what: &str) {
+    assert!(
+        worst < bounds.0 && mean < bounds.1,
+        "{what}: worst {worst}, mean {mean}"
+    );
+}
+
+/// The unit icosphere of `subdivisions` levels and its heat-method
+/// distances ([`on_mesh`] options).
+fn heat_on_icosphere(subdivisions: usize, robust: bool) -> (TriMesh, HeatGeodesics) {
+    let mesh = icosphere(subdivisions).unwrap();
+    let heat = HeatGeodesics::new(&mesh, &on_mesh(robust)).unwrap();
+    (mesh, heat)
+}
+
 /// An equilateral triangular lattice of `n x n` vertices with spacing
 /// `2 / (n - 1)` (odd rows shifted by half a spacing), and its bounding box
 /// `[x_min, x_max, y_min, y_max]`.
@@ -167,18 +183,17 @@ fn sphere_heat_matches_great_circles_and_dijkstra_is_longer() {
                 worst = worst.max((d[i] - exact).abs() / exact);
             }
         }
-        let mean = sum / count as f64;
-        assert!(
-            worst < 0.03 && mean < 0.015,
-            "source {s}: worst {worst}, mean {mean}"
+        assert_errors_below(
+            (worst, sum / count as f64),
+            (0.03, 0.015),
+            &format!("source {s}"),
         );
     }
 }
 
 #[test]
 fn heat_distances_are_nearly_symmetric_and_metric() {
-    let mesh = icosphere(3).unwrap();
-    let heat = HeatGeodesics::new(&mesh, &on_mesh(true)).unwrap();
+    let (mesh, heat) = heat_on_icosphere(3, true);
     let picks: Vec<usize> = (0..mesh.n_vertices()).step_by(37).collect();
     let fields = heat.distances_from_each(&picks).unwrap();
     for (a, da) in picks.iter().zip(&fields) {
@@ -206,8 +221,7 @@ fn heat_distances_are_nearly_symmetric_and_metric() {
 
 #[test]
 fn multi_source_distance_is_the_nearest_source_distance() {
-    let mesh = icosphere(4).unwrap();
-    let heat = HeatGeodesics::new(&mesh, &on_mesh(true)).unwrap();
+    let (mesh, heat) = heat_on_icosphere(4, true);
     // Original icosahedron vertices: 0 and 3 antipodal, 5 at 1.1 rad from 0.
     for sources in [vec![0, 3], vec![0, 5], vec![0, 3, 5]] {
         let joint = heat.distances_from(&sources).unwrap();
@@ -236,17 +250,13 @@ fn multi_source_distance_is_the_nearest_source_distance() {
         // 0.078 and mean 0.020 for [0, 5], both halving with each
         // subdivision; 0.002 / 0.0002 for the symmetric [0, 3].
         let mean = sum / mesh.n_vertices() as f64;
-        assert!(
-            worst < 0.1 && mean < 0.03,
-            "sources {sources:?}: worst {worst}, mean {mean}"
-        );
+        assert_errors_below((worst, mean), (0.1, 0.03), &format!("sources {sources:?}"));
     }
 }
 
 #[test]
 fn distances_at_equals_the_entries_of_the_full_fields() {
-    let mesh = icosphere(3).unwrap();
-    let heat = HeatGeodesics::new(&mesh, &on_mesh(false)).unwrap();
+    let (mesh, heat) = heat_on_icosphere(3, false);
     // Repeated sources, more than one block of them, in scrambled order.
     let n = mesh.n_vertices();
     let pairs: Vec<(usize, usize)> = (0..200)

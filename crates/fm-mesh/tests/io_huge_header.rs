@@ -6,8 +6,11 @@
 //! This test binary counts the largest single allocation request: a reader
 //! trusting the declared 4_000_000_000 would ask for tens of gigabytes.
 
+mod io_common;
+
 use fm_mesh::io::{ids, parse_obj, parse_off, parse_ply, IdBase};
 use fm_mesh::MeshError;
+use io_common::assert_truncated_at;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -53,10 +56,7 @@ fn off_error(text: &str) -> MeshError {
 /// [`off_error`], which must be a truncated file at `line`.
 fn truncated_off_error(text: &str, line: usize) -> MeshError {
     let err = off_error(text);
-    assert!(
-        matches!(err, MeshError::Truncated { line: Some(l), .. } if l == line),
-        "{err:?}"
-    );
+    assert_truncated_at(&err, Some(line));
     err
 }
 
@@ -110,10 +110,7 @@ fn binary_ply_face_list_declaring_four_billion_corners() {
         bytes.extend(i.to_le_bytes());
     }
     let err = parse_ply(&bytes, Path::new("mesh.ply")).unwrap_err();
-    assert!(
-        matches!(err, MeshError::Truncated { line: None, .. }),
-        "{err:?}"
-    );
+    assert_truncated_at(&err, None);
     assert_small_allocations();
 }
 

@@ -8,6 +8,7 @@ use fm_mesh::io::{
     PlyEncoding,
 };
 use fm_mesh::MeshError;
+use io_common::assert_truncated_at;
 use std::path::Path;
 
 fn off(text: &str) -> Result<MeshWithColors, MeshError> {
@@ -23,6 +24,14 @@ fn ply(bytes: &[u8]) -> Result<MeshWithColors, MeshError> {
 const TRIANGLE_PLY_HEADER: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
 
 /// The source error inside the AtLine / InFile location wrappers.
+/// The message of the error `result` must be.
+fn message<T>(result: Result<T, MeshError>) -> String {
+    match result {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
 fn inner(error: &MeshError) -> &MeshError {
     match error {
         MeshError::AtLine { source, .. } | MeshError::InFile { source, .. } => source,
@@ -49,10 +58,7 @@ fn binary_torus() -> (Vec<u8>, usize, usize) {
 #[test]
 fn truncated_vertices() {
     let err = off("OFF\n4 1 0\n0 0 0\n1 0 0\n").unwrap_err();
-    assert!(
-        matches!(err, MeshError::Truncated { line: Some(4), .. }),
-        "{err:?}"
-    );
+    assert_truncated_at(&err, Some(4));
     assert_eq!(
         err.to_string(),
         "mesh.off:4: truncated file: the header (line 2) declares 4 vertices, but the file ends after 2"
@@ -65,10 +71,7 @@ fn truncated_vertices() {
 #[test]
 fn truncated_faces() {
     let err = off("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").unwrap_err();
-    assert!(
-        matches!(err, MeshError::Truncated { line: Some(6), .. }),
-        "{err:?}"
-    );
+    assert_truncated_at(&err, Some(6));
     assert!(err
         .to_string()
         .contains("declares 2 faces, but the file ends after 1"));
@@ -82,37 +85,28 @@ fn binary_ply_truncated_mid_element() {
     // header (1 byte per face list at least), so the decoder hits the end.
     let mid_face = faces_start + 13 * (n_faces / 2) + 6;
     let err = ply(&bytes[..mid_face]).unwrap_err();
-    assert!(
-        matches!(err, MeshError::Truncated { line: None, .. }),
-        "{err:?}"
-    );
+    assert_truncated_at(&err, None);
     assert!(err.to_string().contains("face elements"), "{err}");
     // Inside a vertex: caught by the size check before decoding.
     let err = ply(&bytes[..faces_start - 30]).unwrap_err();
-    assert!(
-        matches!(err, MeshError::Truncated { line: None, .. }),
-        "{err:?}"
-    );
+    assert_truncated_at(&err, None);
     assert!(err.to_string().contains("bytes follow"), "{err}");
 }
 
 #[test]
 fn non_numeric_tokens() {
-    let err = off("OFF\n3 1 0\n0 0 0\n1 abc 0\n0 1 0\n3 0 1 2\n").unwrap_err();
     assert_eq!(
-        err.to_string(),
+        message(off("OFF\n3 1 0\n0 0 0\n1 abc 0\n0 1 0\n3 0 1 2\n")),
         "mesh.off:4: vertex 1: expected 3 coordinates, found 'abc'"
     );
-    let err = off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 one 2\n").unwrap_err();
     assert_eq!(
-        err.to_string(),
+        message(off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 one 2\n")),
         "mesh.off:6: face 0: expected a vertex index, found 'one'"
     );
     let err = off("OFF\nthree 1 0\n").unwrap_err();
     assert!(matches!(err, MeshError::Parse { line: 2, .. }), "{err:?}");
-    let err = obj("v 0 0 0\nv 1 0 x\n").unwrap_err();
     assert_eq!(
-        err.to_string(),
+        message(obj("v 0 0 0\nv 1 0 x\n")),
         "mesh.obj:2: vertex 1: expected 3 coordinates, found 'x'"
     );
     let err = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 c\n").unwrap_err();
@@ -245,7 +239,7 @@ fn no_faces_point_cloud() {
 }
 
 #[test]
-fn polygon_with_fewer_than_three_vertices() {
+fn faces_listing_too_few_vertices() {
     for face in ["2 0 1", "1 0", "0"] {
         let err = off(&format!("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n{face}\n")).unwrap_err();
         assert!(matches!(err, MeshError::Parse { line: 6, .. }), "{err:?}");
@@ -256,13 +250,9 @@ fn polygon_with_fewer_than_three_vertices() {
     let err =
         ply(format!("{TRIANGLE_PLY_HEADER}0 0 0\n1 0 0\n0 1 0\n2 0 1\n").as_bytes()).unwrap_err();
     assert!(err.to_string().contains("at least 3"), "{err}");
-}
-
-#[test]
-fn face_declaring_more_vertices_than_listed() {
-    let err = off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n5 0 1 2\n").unwrap_err();
+    // A face declaring more vertices than it lists.
     assert_eq!(
-        err.to_string(),
+        message(off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n5 0 1 2\n")),
         "mesh.off:6: face 0: declares 5 vertices but lists only 3"
     );
 }

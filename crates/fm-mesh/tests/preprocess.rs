@@ -314,17 +314,9 @@ fn disabled_steps_leave_coordinates_alone() {
 
 #[test]
 fn zero_area_mesh_is_a_typed_error() {
-    // All faces on one line.
-    let mesh = TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [2.0, 0.0, 0.0],
-            [3.0, 0.0, 0.0],
-        ],
-        vec![[0, 1, 2], [1, 2, 3]],
-    )
-    .unwrap();
+    // All faces on one line: the points (0, 0, 0) to (3, 0, 0).
+    let on_the_x_axis = (0..4).map(|i| [i as f64, 0.0, 0.0]).collect();
+    let mesh = TriMesh::new(on_the_x_axis, vec![[0, 1, 2], [1, 2, 3]]).unwrap();
     let err = preprocess(&mesh, &PreprocessOptions::default()).unwrap_err();
     assert!(matches!(err, MeshError::DegenerateArea { area } if area == 0.0));
     assert!(err.to_string().contains("degenerate"));

@@ -463,22 +463,16 @@ mod tests {
         factor
     }
 
+    /// A sparse path is factored simplicially, a dense block supernodally:
+    /// both kinds invert their matrix.
     #[test]
-    fn simplicial_factor_inverts_the_matrix_in_both_layouts() {
-        let factor = check_both_layouts(&path_triplets(50), 50);
-        assert!(matches!(
-            factor.pattern().symbolic.raw(),
-            SymbolicCholeskyRaw::Simplicial(_)
-        ));
-    }
-
-    #[test]
-    fn supernodal_factor_inverts_the_matrix_in_both_layouts() {
-        let factor = check_both_layouts(&dense_triplets(150), 150);
-        assert!(matches!(
-            factor.pattern().symbolic.raw(),
-            SymbolicCholeskyRaw::Supernodal(_)
-        ));
+    fn simplicial_and_supernodal_factors_invert_the_matrix_in_both_layouts() {
+        let simplicial = check_both_layouts(&path_triplets(50), 50);
+        let supernodal = check_both_layouts(&dense_triplets(150), 150);
+        let simplicial = simplicial.pattern().symbolic.raw();
+        assert!(matches!(simplicial, SymbolicCholeskyRaw::Simplicial(_)));
+        let supernodal = supernodal.pattern().symbolic.raw();
+        assert!(matches!(supernodal, SymbolicCholeskyRaw::Supernodal(_)));
     }
 
     #[test]

@@ -1,10 +1,19 @@
 //! Shared helpers of the io_* tests: a generated mesh with awkward numbers,
-//! bitwise mesh comparison, paths to the shared data.
+//! bitwise mesh comparison, paths to the shared data, the truncated-file
+//! check.
 #![allow(dead_code, unused_imports)]
 
 use fm_mesh::primitives;
 use fm_mesh::TriMesh;
 use std::path::PathBuf;
+
+/// `err` is a truncated file, at `line` (None: a binary file, no line).
+pub fn assert_truncated_at(err: &fm_mesh::MeshError, line: Option<usize>) {
+    assert!(
+        matches!(err, fm_mesh::MeshError::Truncated { line: l, .. } if *l == line),
+        "{err:?}"
+    );
+}
 
 /// A real mesh of the shared data set (never copied into the repository);
 /// a missing file fails the test, naming it.
