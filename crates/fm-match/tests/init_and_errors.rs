@@ -287,15 +287,7 @@ fn progress_records_every_inner_iteration_with_growing_gamma() {
     };
     let mut config = short("rhm");
     config.precise_final = true;
-    let mut seen = Vec::new();
-    let r = solve(
-        &s,
-        &s,
-        &init,
-        &config,
-        &mut |rec: &fm_match::IterationRecord| seen.push(rec.clone()),
-    )
-    .unwrap();
+    let (r, seen) = solve_recorded(&s, &s, &init, &config);
     assert_eq!(seen, r.iterations);
     assert_eq!(seen.len(), 5 * 2);
     let ks: Vec<usize> = seen.iter().map(|r| r.k).collect();

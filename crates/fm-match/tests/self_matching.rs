@@ -141,15 +141,7 @@ fn one_way_zoomout_refines_p2p_21_exactly_as_the_two_way_run() {
         let mut one_way = two_way.clone();
         one_way.directions = fm_match::Directions::TargetToSource;
         let both = solve(&s1, &s2, &init, &two_way, &mut fm_match::NoProgress).unwrap();
-        let mut records = Vec::new();
-        let single = solve(
-            &s1,
-            &s2,
-            &init,
-            &one_way,
-            &mut |r: &fm_match::IterationRecord| records.push(r.clone()),
-        )
-        .unwrap();
+        let (single, records) = solve_recorded(&s1, &s2, &init, &one_way);
         assert_eq!(single.p2p_21, both.p2p_21, "couple {couple}");
         assert_eq!(single.c_12, both.c_12, "couple {couple}");
         assert_eq!(single.c_21, single.c_12.t(), "couple {couple}");

@@ -112,3 +112,23 @@ pub fn renumbered_pair(
     let s2 = shape(permuted(mesh, &perm), n_eigen);
     (s1, s2, perm, inverse)
 }
+
+/// [`fm_match::solve`] with `config`, keeping every iteration record its
+/// progress callback receives: the result and those records, in order.
+pub fn solve_recorded(
+    s1: &Shape,
+    s2: &Shape,
+    init: &fm_match::InitialMaps,
+    config: &SolverConfig,
+) -> (fm_match::MatchResult, Vec<fm_match::IterationRecord>) {
+    let mut records = Vec::new();
+    let result = fm_match::solve(
+        s1,
+        s2,
+        init,
+        config,
+        &mut |r: &fm_match::IterationRecord| records.push(r.clone()),
+    )
+    .unwrap();
+    (result, records)
+}
