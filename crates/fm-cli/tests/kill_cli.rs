@@ -195,29 +195,32 @@ fn kill_during_writes(
     left
 }
 
+/// The bundled pair and its landmarks: `(source, target, landmarks)`, 2636
+/// vertices each ([`BUNDLED_N`]).
+fn bundled_pair() -> (PathBuf, PathBuf, PathBuf) {
+    let pair = repo("fixtures/pair");
+    let file = |name: &str| pair.join(name);
+    (
+        file("creature_a.off"),
+        file("creature_b.off"),
+        file("landmarks.txt"),
+    )
+}
+
+const BUNDLED_N: (usize, usize) = (2636, 2636);
+
 #[test]
 fn a_killed_match_leaves_no_partial_file() {
-    let pair = repo("fixtures/pair");
-    kill_at_many_moments(
-        &pair.join("creature_a.off"),
-        &pair.join("creature_b.off"),
-        &pair.join("landmarks.txt"),
-        &["-k", "60", "--config", &write_fast_config()],
-        (2636, 2636),
-    );
+    let (src, tgt, marks) = bundled_pair();
+    let fast = ["-k", "60", "--config", &write_fast_config()];
+    kill_at_many_moments(&src, &tgt, &marks, &fast, BUNDLED_N);
 }
 
 #[test]
 fn a_match_killed_while_writing_leaves_no_partial_file() {
-    let pair = repo("fixtures/pair");
-    kill_during_writes(
-        &pair.join("creature_a.off"),
-        &pair.join("creature_b.off"),
-        &pair.join("landmarks.txt"),
-        &["-k", "60", "--config", &write_fast_config()],
-        (2636, 2636),
-        &[1, 2, 3, 4, 5],
-    );
+    let (src, tgt, marks) = bundled_pair();
+    let fast = ["-k", "60", "--config", &write_fast_config()];
+    kill_during_writes(&src, &tgt, &marks, &fast, BUNDLED_N, &[1, 2, 3, 4, 5]);
 }
 
 /// A short ZoomOut schedule (k = 10..40) for the CI variant.

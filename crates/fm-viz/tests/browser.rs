@@ -16,9 +16,8 @@
 //! ignored test too:
 //! `cargo test -p fm-viz --test browser large_pair -- --ignored --nocapture`.
 
-use fm_mesh::io::{ids, IdBase};
 use fm_mesh::TriMesh;
-use fm_test_support::{fixture_mesh, fixture_path, shared_mesh};
+use fm_test_support::{fixture_pair, shared_mesh};
 use fm_viz::{read_png, write_viewer, RgbImage, View, ViewerPair};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -29,32 +28,19 @@ const PICK_COLOR: [u8; 3] = [255, 0, 255];
 /// The initial zoom of the page (`resetCamera` in viewer.js).
 const ZOOM: f64 = 0.95;
 
-/// The bundled pair and its ground truth `p2p_12` (n1 entries).
-fn bundled_pair() -> (TriMesh, TriMesh, Vec<usize>) {
-    let src = fixture_mesh("pair/creature_a.off");
-    let tgt = fixture_mesh("pair/creature_b.off");
-    let (n1, n2) = (src.n_vertices(), tgt.n_vertices());
-    let p2p_12 = ids::read_map(
-        &fixture_path("pair/gt_a_to_b.txt"),
-        IdBase::Zero,
-        n1,
-        n2,
-        ("source", "target"),
-    )
-    .unwrap()
-    .into_vec();
-    (src, tgt, p2p_12)
-}
-
-fn chromium() -> Option<PathBuf> {
-    if let Some(path) = std::env::var_os("FM_CHROMIUM") {
-        return Some(PathBuf::from(path));
-    }
-    let path = std::env::var_os("PATH")?;
-    ["chromium", "chromium-browser", "google-chrome"]
+/// The first of the programs `names` found on `PATH`.
+fn on_path(names: &[&str]) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    names
         .iter()
         .flat_map(|name| std::env::split_paths(&path).map(move |dir| dir.join(name)))
         .find(|candidate| candidate.is_file())
+}
+
+fn chromium() -> Option<PathBuf> {
+    std::env::var_os("FM_CHROMIUM")
+        .map(PathBuf::from)
+        .or_else(|| on_path(&["chromium", "chromium-browser", "google-chrome"]))
 }
 
 /// What one headless run gave: the screenshot, the last status the page
@@ -118,18 +104,11 @@ fn run_browser(page: &Path, hash: &str) -> Option<Run> {
 /// Firefox and a virtual X display (`xvfb-run`; headless Firefox has no
 /// software WebGL without one), or `None` with the reason.
 fn firefox() -> Result<(PathBuf, PathBuf), &'static str> {
-    let path = std::env::var_os("PATH").unwrap_or_default();
-    let find = |names: &[&str]| {
-        names
-            .iter()
-            .flat_map(|name| std::env::split_paths(&path).map(move |dir| dir.join(name)))
-            .find(|candidate| candidate.is_file())
-    };
     let browser = std::env::var_os("FM_FIREFOX")
         .map(PathBuf::from)
-        .or_else(|| find(&["firefox", "firefox-esr"]))
+        .or_else(|| on_path(&["firefox", "firefox-esr"]))
         .ok_or("no Firefox found (apt-get install firefox-esr, or set FM_FIREFOX)")?;
-    let xvfb = find(&["xvfb-run"]).ok_or("no xvfb-run found (apt-get install xvfb)")?;
+    let xvfb = on_path(&["xvfb-run"]).ok_or("no xvfb-run found (apt-get install xvfb)")?;
     Ok((browser, xvfb))
 }
 
@@ -358,7 +337,7 @@ fn write_page(dir: &Path, pair: &ViewerPair<'_>) -> PathBuf {
 /// The page of the bundled pair with its ground truth as the map, in
 /// `dir`: the meshes, the map (n1 entries) and the page's path.
 fn bundled_page(dir: &Path) -> (TriMesh, TriMesh, Vec<usize>, PathBuf) {
-    let (src, tgt, p2p_12) = bundled_pair();
+    let (src, tgt, p2p_12) = fixture_pair();
     let pair = ViewerPair {
         p2p_12: Some(&p2p_12),
         ..ViewerPair::new(&src, &tgt)
@@ -445,7 +424,7 @@ fn the_page_draws_both_meshes_and_the_markers_of_a_pick_where_the_map_says() {
 /// `p2p_21[j]`, drawn where that view puts it; landmarks get markers.
 #[test]
 fn a_target_pick_follows_the_map_back_in_a_turned_view() {
-    let (src, tgt, p2p_12) = bundled_pair();
+    let (src, tgt, p2p_12) = fixture_pair();
     // Any total map back works here: the nearest-id inverse of the truth.
     let mut p2p_21 = vec![0; tgt.n_vertices()];
     for (i, &j) in p2p_12.iter().enumerate().rev() {

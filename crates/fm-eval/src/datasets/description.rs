@@ -121,15 +121,11 @@ pub fn load(path: &Path) -> Result<Dataset, EvalError> {
         rule,
     };
     for (line, (a, b)) in read_pairs_file(&pairs_path)? {
+        let expected_by = format!("the description {}", path.display());
         for shape in [&a, &b] {
-            if !dataset.shapes.contains_key(shape.as_str()) {
-                return Err(EvalError::MissingFile {
-                    path: mesh_dir.join(format!("{shape}.off")),
-                    what: format!("mesh named at {}:{line}", pairs_path.display()),
-                    expected_by: format!("the description {}", path.display()),
-                });
-            }
-            if let Some(vts) = dataset.shapes[shape.as_str()].vts.as_ref() {
+            let at = (pairs_path.as_path(), line);
+            let entry = dataset.named_shape(shape, at, &mesh_dir, &expected_by)?;
+            if let Some(vts) = entry.vts.as_ref() {
                 require(vts, "correspondence file", &desc.name)?;
             }
         }

@@ -172,6 +172,23 @@ pub fn load(name: &str, root: &Path, pairs_file: Option<&Path>) -> Result<Datase
 }
 
 impl Dataset {
+    /// The shape `name` that line `line` of the pairs file `pairs_path`
+    /// names; when the dataset has none, [`EvalError::MissingFile`] for its
+    /// mesh `mesh_dir/NAME.off`, which `expected_by` expects.
+    pub(crate) fn named_shape(
+        &self,
+        name: &str,
+        (pairs_path, line): (&Path, usize),
+        mesh_dir: &Path,
+        expected_by: &str,
+    ) -> Result<&ShapeEntry, EvalError> {
+        self.shapes.get(name).ok_or_else(|| EvalError::MissingFile {
+            path: mesh_dir.join(format!("{name}.off")),
+            what: format!("mesh named at {}:{line}", pairs_path.display()),
+            expected_by: expected_by.to_string(),
+        })
+    }
+
     /// The shape called `name`; an error naming the dataset otherwise.
     pub fn shape(&self, name: &str) -> Result<&ShapeEntry, EvalError> {
         self.shapes.get(name).ok_or_else(|| {

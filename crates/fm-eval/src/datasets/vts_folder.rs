@@ -43,14 +43,9 @@ pub fn load(name: &str, root: &Path) -> Result<Dataset, EvalError> {
         rule: GtRule::Vts,
     };
     for (line, (a, b)) in read_pairs_file(&pairs_path)? {
+        let expected_by = format!("the {name} dataset layout");
         for shape in [&a, &b] {
-            if !dataset.shapes.contains_key(shape.as_str()) {
-                return Err(EvalError::MissingFile {
-                    path: root.join(format!("{shape}.off")),
-                    what: format!("mesh named at {}:{line}", pairs_path.display()),
-                    expected_by: format!("the {name} dataset layout"),
-                });
-            }
+            dataset.named_shape(shape, (pairs_path.as_path(), line), root, &expected_by)?;
         }
         for shape in [&a, &b] {
             let vts = corres.join(format!("{shape}.vts"));
