@@ -127,12 +127,6 @@ pub fn assert_help_mentions(command: &[&str], needles: &[&str]) {
     }
 }
 
-/// Run `fm COMMAND SRC TGT OPTIONS...`, the form of every pair command
-/// (`match`, `view`, `eval`, `render`, `transfer`).
-pub fn fm_pair(command: &str, src: &str, tgt: &str, options: &[&str]) -> Output {
-    fm(&[&[command, src, tgt], options].concat())
-}
-
 /// The keys of `summary.json` that are null when absent (an option not
 /// set, no metrics without ground truth, no guidance without landmarks, no
 /// reduced problems below the large-mesh threshold). serde_json writes a
@@ -209,4 +203,10 @@ pub fn checked_match_outputs(
         "{what}: summary.json has null (a non-finite number?) at {nulls:?}"
     );
     (map_12, map_21, summary)
+}
+
+/// Run `fm COMMAND SRC TGT OPTIONS...`, the form of every pair command
+/// (`match`, `view`, `eval`, `render`, `transfer`).
+pub fn fm_pair(command: &str, src: &str, tgt: &str, options: &[&str]) -> Output {
+    fm(&[&[command, src, tgt], options].concat())
 }
