@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{read, read_landmarks, read_map, repo, shared};
+use common::{outcome_error, read, read_landmarks, read_map, repo, shared};
 use fm_match::{
     InitMethod, IterationRecord, LargeMeshOptions, MatchOptions, MatchOutcome, MatchRequest,
     Matcher, MeshSource, NoProgress, Progress, ReducedMode, SolverConfig, Stage,
@@ -61,22 +61,7 @@ fn run(source: &str, target: &str, init: InitMethod, options: MatchOptions) -> M
 /// of `outcome.src_to_tgt` over the ground-truth pairs `(source, target)`
 /// (original ids).
 fn error(outcome: &MatchOutcome, gt: &[(usize, usize)]) -> f64 {
-    let (x, t) = (outcome.target.points(), &outcome.target);
-    let sum: f64 = gt
-        .iter()
-        .map(|&(i, g)| {
-            let image = outcome.src_to_tgt.as_slice()[i];
-            let (a, b) = (
-                t.processed_vertex(image).unwrap(),
-                t.processed_vertex(g).unwrap(),
-            );
-            (0..3)
-                .map(|d| (x[[a, d]] - x[[b, d]]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .sum();
-    sum / gt.len() as f64
+    outcome_error(outcome, gt.iter().copied())
 }
 
 #[test]

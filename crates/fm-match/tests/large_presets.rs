@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{read_landmarks, read_map, repo, short};
+use common::{outcome_error, read_landmarks, read_map, repo, short};
 use fm_match::{
     preset_names, InitMethod, LargeMeshOptions, MatchOptions, MatchOutcome, MatchRequest, Matcher,
     MeshSource, NoProgress, ReducedMode,
@@ -36,22 +36,7 @@ fn run(preset: &str, mode: ReducedMode) -> MatchOutcome {
 /// Mean Euclidean error of `src_to_tgt` against the fixture's ground
 /// truth, on the processed (unit-area) target.
 fn error(outcome: &MatchOutcome, gt: &[usize]) -> f64 {
-    let (x, t) = (outcome.target.points(), &outcome.target);
-    let sum: f64 = gt
-        .iter()
-        .enumerate()
-        .map(|(i, &g)| {
-            let a = t
-                .processed_vertex(outcome.src_to_tgt.as_slice()[i])
-                .unwrap();
-            let b = t.processed_vertex(g).unwrap();
-            (0..3)
-                .map(|d| (x[[a, d]] - x[[b, d]]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .sum();
-    sum / gt.len() as f64
+    outcome_error(outcome, gt.iter().copied().enumerate())
 }
 
 #[test]

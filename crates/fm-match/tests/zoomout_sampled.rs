@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{permutation, permuted, read, read_map, repo};
+use common::{mean_distance, permutation, permuted, read, read_map, repo};
 use fm_match::zoomout_sampled::{zoomout_sampled, SampledZoomOut};
 use fm_match::{solve, Directions, InitialMaps, NoProgress, Shape, ShapeOptions, SolverConfig};
 use fm_mesh::TriMesh;
@@ -47,18 +47,7 @@ fn a_permuted_copy_keeps_its_permutation() {
 
 /// Mean Euclidean error on S1 (unit area) of `p2p_21` against `gt_21`.
 fn error(s1: &Shape, p2p_21: &[usize], gt_21: &[usize]) -> f64 {
-    let x = s1.points();
-    let sum: f64 = p2p_21
-        .iter()
-        .zip(gt_21)
-        .map(|(&a, &b)| {
-            (0..3)
-                .map(|d| (x[[a, d]] - x[[b, d]]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .sum();
-    sum / p2p_21.len() as f64
+    mean_distance(s1, p2p_21.iter().copied().zip(gt_21.iter().copied()))
 }
 
 #[test]

@@ -132,3 +132,35 @@ pub fn solve_recorded(
     .unwrap();
     (result, records)
 }
+
+/// Mean Euclidean distance on `shape` (processed, unit-area coordinates)
+/// between the processed vertices of each pair `(a, b)`.
+pub fn mean_distance(shape: &Shape, pairs: impl IntoIterator<Item = (usize, usize)>) -> f64 {
+    let x = shape.points();
+    let (mut sum, mut n) = (0.0, 0);
+    for (a, b) in pairs {
+        sum += (0..3)
+            .map(|d| (x[[a, d]] - x[[b, d]]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        n += 1;
+    }
+    sum / n as f64
+}
+
+/// Mean Euclidean error on the processed (unit-area) target of
+/// `outcome.src_to_tgt` over the ground-truth pairs `(i, g)`: source vertex
+/// i and its true target vertex g, original ids.
+pub fn outcome_error(
+    outcome: &fm_match::MatchOutcome,
+    gt: impl IntoIterator<Item = (usize, usize)>,
+) -> f64 {
+    let t = &outcome.target;
+    let processed = |v: usize| t.processed_vertex(v).unwrap();
+    let images = outcome.src_to_tgt.as_slice();
+    mean_distance(
+        t,
+        gt.into_iter()
+            .map(|(i, g)| (processed(images[i]), processed(g))),
+    )
+}
