@@ -76,21 +76,24 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
     } else {
         let mut text = String::new();
         let _ = writeln!(text, "{}", args.mesh.display());
-        let counts = [
-            ("vertices", r.n_vertices),
-            ("faces", r.n_faces),
-            ("edges", r.n_edges),
-            ("components", r.n_components),
-            ("boundary loops", r.n_boundary_loops),
-            ("non-manifold edges", r.n_non_manifold_edges),
-            ("non-manifold vertices", r.n_non_manifold_vertices),
-            ("degenerate faces", r.n_degenerate_faces),
-            ("duplicate faces", r.n_duplicate_faces),
-            ("unreferenced vertices", r.n_unreferenced_vertices),
-        ];
-        for (label, n) in counts {
-            let _ = writeln!(text, "  {label:<23}{n}");
-        }
+        let _ = writeln!(text, "  vertices               {}", r.n_vertices);
+        let _ = writeln!(text, "  faces                  {}", r.n_faces);
+        let _ = writeln!(text, "  edges                  {}", r.n_edges);
+        let _ = writeln!(text, "  components             {}", r.n_components);
+        let _ = writeln!(text, "  boundary loops         {}", r.n_boundary_loops);
+        let _ = writeln!(text, "  non-manifold edges     {}", r.n_non_manifold_edges);
+        let _ = writeln!(
+            text,
+            "  non-manifold vertices  {}",
+            r.n_non_manifold_vertices
+        );
+        let _ = writeln!(text, "  degenerate faces       {}", r.n_degenerate_faces);
+        let _ = writeln!(text, "  duplicate faces        {}", r.n_duplicate_faces);
+        let _ = writeln!(
+            text,
+            "  unreferenced vertices  {}",
+            r.n_unreferenced_vertices
+        );
         let _ = writeln!(
             text,
             "  coincident vertices    {} ({} on seams)",
