@@ -9,7 +9,7 @@ use fm_energies::smooth::{
     DirichletEnergy, EnergyDomain, EnergyParams, SmoothInput, SmoothParams, SmoothnessEnergy,
 };
 use fm_energies::EnergyError;
-use fm_match::{solve, InitialMaps, IterationRecord, MatchError, NoProgress, Shape, SolverConfig};
+use fm_match::{solve, InitialMaps, MatchError, NoProgress, Shape, SolverConfig};
 use ndarray::{Array2, ArrayView2};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -201,12 +201,8 @@ fn an_injected_energy_reads_its_parameters_from_configuration_overrides() {
 #[test]
 fn the_solver_uses_the_injected_energy_and_checks_its_parameters() {
     let (s, init) = creature_case();
-    let mut records = Vec::new();
     let config = with_energy(short("dirichlet"), DampedParams { strength: 0.5 });
-    let result = solve(&s, &s, &init, &config, &mut |r: &IterationRecord| {
-        records.push(r.clone())
-    })
-    .unwrap();
+    let (result, records) = solve_recorded(&s, &s, &init, &config);
     let names: Vec<&str> = records[0]
         .energies
         .iter()

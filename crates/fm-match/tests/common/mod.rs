@@ -112,3 +112,55 @@ pub fn renumbered_pair(
     let s2 = shape(permuted(mesh, &perm), n_eigen);
     (s1, s2, perm, inverse)
 }
+
+/// [`fm_match::solve`] with `config`, keeping every iteration record its
+/// progress callback receives: the result and those records, in order.
+pub fn solve_recorded(
+    s1: &Shape,
+    s2: &Shape,
+    init: &fm_match::InitialMaps,
+    config: &SolverConfig,
+) -> (fm_match::MatchResult, Vec<fm_match::IterationRecord>) {
+    let mut records = Vec::new();
+    let result = fm_match::solve(
+        s1,
+        s2,
+        init,
+        config,
+        &mut |r: &fm_match::IterationRecord| records.push(r.clone()),
+    )
+    .unwrap();
+    (result, records)
+}
+
+/// Mean Euclidean distance on `shape` (processed, unit-area coordinates)
+/// between the processed vertices of each pair `(a, b)`.
+pub fn mean_distance(shape: &Shape, pairs: impl IntoIterator<Item = (usize, usize)>) -> f64 {
+    let x = shape.points();
+    let (mut sum, mut n) = (0.0, 0);
+    for (a, b) in pairs {
+        sum += (0..3)
+            .map(|d| (x[[a, d]] - x[[b, d]]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        n += 1;
+    }
+    sum / n as f64
+}
+
+/// Mean Euclidean error on the processed (unit-area) target of
+/// `outcome.src_to_tgt` over the ground-truth pairs `(i, g)`: source vertex
+/// i and its true target vertex g, original ids.
+pub fn outcome_error(
+    outcome: &fm_match::MatchOutcome,
+    gt: impl IntoIterator<Item = (usize, usize)>,
+) -> f64 {
+    let t = &outcome.target;
+    let processed = |v: usize| t.processed_vertex(v).unwrap();
+    let images = outcome.src_to_tgt.as_slice();
+    mean_distance(
+        t,
+        gt.into_iter()
+            .map(|(i, g)| (processed(images[i]), processed(g))),
+    )
+}
