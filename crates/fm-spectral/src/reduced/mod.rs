@@ -110,7 +110,7 @@ impl ReducedSpace {
     }
 
     /// [`ReducedSpace::new`] with `seeds` (vertex ids, e.g. landmarks)
-    /// taken as the first samples, in their order (repeats once), before
+    /// taken as the first samples, in their order (a repeated seed once), before
     /// the farthest points: sample j is then exactly `seeds[j]` and each
     /// seed is its own cell, so landmarks pinned on the reduced problem
     /// are the user's vertices. Errors: as `new`, and a seed out of range.
