@@ -46,7 +46,7 @@ fn bench_large(c: &mut Criterion) {
         m2.n_vertices(),
     )
     .unwrap();
-    group.bench_function("match_80k_dirichlet_landmarks", |b| {
+    group.bench_function("match_80k_default_preset_landmarks", |b| {
         b.iter(|| {
             let request = MatchRequest {
                 source: MeshSource::Mesh {
