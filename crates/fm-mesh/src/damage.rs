@@ -20,9 +20,10 @@
 
 use crate::geometry::{face_areas, face_normals};
 use crate::rng::SplitMix64;
-use crate::topology::mean_edge_length;
+use crate::topology::{mean_edge_length, UnionFind};
 use crate::vec3::{cross, dot, norm, sub};
 use crate::{MeshError, TriMesh};
+use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
 /// One kind of damage and its size. [`Damage::catalogue`] lists one of each
@@ -35,7 +36,8 @@ pub enum Damage {
     CollapsedFaces { count: usize },
     /// `count` small holes: around each of `count` random vertices, the
     /// `faces_each` faces closest to it (grown through shared edges) are
-    /// removed, with the vertices no face uses any more.
+    /// removed, with the vertices no face uses any more. Neither holes nor
+    /// boundaries cut a part of the surface off (such a patch is redrawn).
     Holes { count: usize, faces_each: usize },
     /// One open boundary: a patch of `area_fraction` of the total area,
     /// grown from a random vertex, is cut away.
@@ -183,8 +185,8 @@ pub fn damage(clean: &TriMesh, kind: &Damage, seed: u64) -> Result<Damaged, Mesh
                 if made == count {
                     break;
                 }
-                let seed_vertex = rng.below(clean.n_vertices());
-                if work.remove_patch(seed_vertex, |removed, _| removed >= faces_each) > 0 {
+                let v = rng.below(clean.n_vertices());
+                if work.remove_patch_in_one_piece(v, |removed, _| removed >= faces_each) > 0 {
                     made += 1;
                 }
             }
@@ -192,8 +194,17 @@ pub fn damage(clean: &TriMesh, kind: &Damage, seed: u64) -> Result<Damaged, Mesh
         Damage::Boundary { area_fraction } => {
             check_size("Boundary::area_fraction", area_fraction)?;
             let total: f64 = face_areas(clean).iter().sum();
-            let seed_vertex = rng.below(clean.n_vertices());
-            work.remove_patch(seed_vertex, |_, area| area >= area_fraction * total);
+            // A patch that would cut a part off (a wrist, a neck): elsewhere.
+            let done = |_: usize, area: f64| area >= area_fraction * total;
+            if !(0..100).any(|_| {
+                let v = rng.below(clean.n_vertices());
+                work.remove_patch_in_one_piece(v, done) > 0
+            }) {
+                return Err(MeshError::InvalidArgument(format!(
+                    "Damage::Boundary: every patch of {area_fraction} of the area tried would \
+                     cut the mesh in pieces; ask for less"
+                )));
+            }
         }
         Damage::Noise { sigma } => {
             check_size("Noise::sigma", sigma)?;
@@ -315,6 +326,37 @@ impl Work {
     /// Remove faces in order of their centroid's distance to `seed_vertex`,
     /// growing through shared edges, until `done(faces removed, area removed)`.
     /// Returns the number of faces removed.
+    /// [`Work::remove_patch`], undone (0 removed) if it cuts a part off: a
+    /// hole opens the surface, a part cut off is debris or partiality.
+    fn remove_patch_in_one_piece(
+        &mut self,
+        seed_vertex: usize,
+        done: impl Fn(usize, f64) -> bool,
+    ) -> usize {
+        let (before, pieces) = (self.removed.clone(), self.n_pieces());
+        let count = self.remove_patch(seed_vertex, done);
+        if count > 0 && self.n_pieces() > pieces {
+            self.removed = before;
+            return 0;
+        }
+        count
+    }
+
+    /// Connected components of the faces kept (as `connected_components`).
+    fn n_pieces(&self) -> usize {
+        let mut uf = UnionFind::new(self.vertices.len());
+        let mut corners = Vec::new();
+        for (&[a, b, c], _) in self.faces.iter().zip(&self.removed).filter(|(_, &r)| !r) {
+            uf.union(a, b);
+            uf.union(a, c);
+            corners.push(a);
+        }
+        let mut roots: Vec<usize> = corners.into_iter().map(|a| uf.find(a)).collect();
+        roots.sort_unstable();
+        roots.dedup();
+        roots.len()
+    }
+
     fn remove_patch(&mut self, seed_vertex: usize, done: impl Fn(usize, f64) -> bool) -> usize {
         let edge_faces = edge_faces(&self.faces);
         let q = self.vertices[seed_vertex];
@@ -322,12 +364,12 @@ impl Work {
         let mut queued = vec![false; self.faces.len()];
         for (f, face) in self.faces.iter().enumerate() {
             if face.contains(&seed_vertex) && !self.removed[f] {
-                heap.push(Near(norm(sub(self.centroid(f), q)), f));
+                heap.push(near(norm(sub(self.centroid(f), q)), f));
                 queued[f] = true;
             }
         }
         let (mut count, mut area) = (0, 0.0);
-        while let Some(Near(_, f)) = heap.pop() {
+        while let Some(Reverse((_, f))) = heap.pop() {
             if done(count, area) {
                 break;
             }
@@ -343,7 +385,7 @@ impl Work {
                 for &g in edge_faces.get(&(u.min(v), u.max(v))).into_iter().flatten() {
                     if !queued[g] && !self.removed[g] {
                         queued[g] = true;
-                        heap.push(Near(norm(sub(self.centroid(g), q)), g));
+                        heap.push(near(norm(sub(self.centroid(g), q)), g));
                     }
                 }
             }
@@ -418,24 +460,10 @@ impl Work {
     }
 }
 
-/// A face and its distance, ordered so the heap pops the nearest first.
-struct Near(f64, usize);
-
-impl PartialEq for Near {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == std::cmp::Ordering::Equal
-    }
-}
-impl Eq for Near {}
-impl PartialOrd for Near {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Near {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
+/// A face and its distance, ordered so the heap pops the nearest first
+/// (then the lowest face id): the bits of a distance >= 0 order as it does.
+fn near(distance: f64, f: usize) -> Reverse<(u64, usize)> {
+    Reverse((distance.to_bits(), f))
 }
 
 /// Faces of each undirected edge (sorted endpoints).

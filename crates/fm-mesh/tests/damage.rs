@@ -103,6 +103,40 @@ fn holes_and_boundaries_open_the_surface() {
     }
 }
 
+/// Holes and boundaries open the surface but never cut a part of it off:
+/// on FAUST_r tr_reg_010, seed 1 once grew the 2% patch of `Boundary`
+/// around a thin part and left 440 of the 4919 vertices as a second
+/// component (then matched as debris: accuracy 5.39 against 2.39 clean
+/// in `crates/fm-cli/tests/damaged_default.rs`).
+#[test]
+fn holes_and_boundaries_never_cut_a_part_off() {
+    let clean = fm_test_support::shared_mesh("data/faust_r/tr_reg_010.off");
+    let kinds = [
+        Damage::Boundary {
+            area_fraction: 0.02,
+        },
+        Damage::Boundary {
+            area_fraction: 0.05,
+        },
+        Damage::Holes {
+            count: 5,
+            faces_each: 12,
+        },
+    ];
+    for kind in &kinds {
+        for seed in 0..6 {
+            let d = damage(&clean, kind, seed).unwrap();
+            let pieces = connected_components(&d.mesh).count;
+            assert_eq!(
+                pieces,
+                1,
+                "{} seed {seed}: {pieces} components",
+                kind.name()
+            );
+        }
+    }
+}
+
 #[test]
 fn noise_has_the_asked_standard_deviation() {
     let clean = faust();

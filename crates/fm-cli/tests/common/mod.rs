@@ -170,14 +170,8 @@ pub fn checked_match_outputs(
     n_tgt: usize,
     what: &str,
 ) -> (Vec<usize>, Vec<usize>, serde_json::Value) {
-    let lines = |file: &str| -> Vec<usize> {
-        std::fs::read_to_string(out_dir.join(file))
-            .unwrap()
-            .lines()
-            .map(|l| l.parse().unwrap())
-            .collect()
-    };
-    let (map_12, map_21) = (lines("src_to_tgt.txt"), lines("tgt_to_src.txt"));
+    let map_12 = read_ids(out_dir.join("src_to_tgt.txt"));
+    let map_21 = read_ids(out_dir.join("tgt_to_src.txt"));
     assert_eq!(map_12.len(), n_src, "{what}");
     assert_eq!(map_21.len(), n_tgt, "{what}");
     assert!(map_12.iter().all(|&j| j < n_tgt), "{what}");
