@@ -10,19 +10,13 @@
 //! drawn in parallel).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use fmkit::mesh::io::{ids, read_mesh, IdBase};
 use fmkit::mesh::TriMesh;
 use fmkit::viz::{
     push_colors, render_pair, render_view, source_colors, transfer_colors, RenderOptions, View,
 };
 use std::hint::black_box;
-use std::path::PathBuf;
 
 const SIZES: [(u32, u32); 2] = [(800, 600), (1600, 1200)];
-
-fn fixture(name: &str) -> PathBuf {
-    fm_test_support::fixture_path(&format!("pair/{name}"))
-}
 
 struct Pair {
     src: TriMesh,
@@ -32,17 +26,7 @@ struct Pair {
 }
 
 fn load() -> Pair {
-    let read = |name: &str| read_mesh(&fixture(name)).unwrap_or_else(|e| panic!("{e}"));
-    let (src, tgt) = (read("creature_a.off"), read("creature_b.off"));
-    let p2p_12 = ids::read_map(
-        &fixture("gt_a_to_b.txt"),
-        IdBase::Zero,
-        src.n_vertices(),
-        tgt.n_vertices(),
-        ("source", "target"),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
-    .into_vec();
+    let (src, tgt, p2p_12) = fm_test_support::fixture_pair();
     Pair { src, tgt, p2p_12 }
 }
 
@@ -55,37 +39,19 @@ fn bench_rendering(c: &mut Criterion) {
     group.sample_size(20);
     for (w, h) in SIZES {
         let size = format!("{w}x{h}");
-        group.bench_with_input(
-            BenchmarkId::new("front_view", &size),
-            &(w, h),
-            |b, &(w, h)| {
-                b.iter(|| {
-                    black_box(
-                        render_view(&pair.src, &src_colors, View::Front, w, h, &options).unwrap(),
-                    )
-                })
-            },
-        );
-        group.bench_with_input(
-            BenchmarkId::new("pair_grid_front_back", &size),
-            &(w, h),
-            |b, &(w, h)| {
-                b.iter(|| {
-                    black_box(
-                        render_pair(
-                            &pair.src,
-                            &src_colors,
-                            &pair.tgt,
-                            &tgt_colors,
-                            &[View::Front, View::Back],
-                            w,
-                            h,
-                        )
-                        .unwrap(),
-                    )
-                })
-            },
-        );
+        group.bench_function(BenchmarkId::new("front_view", &size), |b| {
+            b.iter(|| {
+                black_box(render_view(&pair.src, &src_colors, View::Front, w, h, &options).unwrap())
+            })
+        });
+        let views = [View::Front, View::Back];
+        group.bench_function(BenchmarkId::new("pair_grid_front_back", &size), |b| {
+            b.iter(|| {
+                let grid =
+                    render_pair(&pair.src, &src_colors, &pair.tgt, &tgt_colors, &views, w, h);
+                black_box(grid.unwrap())
+            })
+        });
     }
     group.finish();
 
