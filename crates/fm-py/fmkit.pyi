@@ -123,7 +123,8 @@ def match(
     0-based (at least 3 distinct, 5 recommended). init_map: a (n_src,)
     src_to_tgt map, or a pair (src_to_tgt, tgt_to_src) either of which may
     be None (the missing direction is derived by the nearest image in 3-D).
-    Without either, the initialization is WKS (weak on non-isometric pairs).
+    Without either, the initialization is landmark-free (extremity hypotheses
+    scored without ground truth; near-isometric pairs, as ``fm match``).
     config: overrides of the preset, as a dict of the TOML keys
     (``{"nit": 8, "smooth": {"smooth_weight": 1e-2}}``) or a TOML file.
     threads: run in a pool of this many threads (default: RAYON_NUM_THREADS

@@ -24,7 +24,10 @@
 //! orientation-preserving one.
 
 use crate::confidence::orientation_score;
-use crate::guidance::{descriptor_initial_maps, geodesic_distances, Guidance, LandmarkPairs};
+use crate::guidance::{
+    descriptor_initial_maps, geodesic_distances, wks_descriptors, Guidance, LandmarkPairs,
+};
+use crate::init::InitialMaps;
 use crate::solver::{solve_guided, MatchResult};
 use crate::{MatchError, SolverConfig};
 use fm_spectral::Shape;
@@ -216,6 +219,9 @@ pub struct ScoredHypothesis {
     /// For extremity hypotheses: their distance distortion.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distortion: Option<f64>,
+    /// For extremity hypotheses: [`descriptor_error`] of the refined maps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub descriptor_error: Option<f64>,
 }
 
 /// Sort key: orientation-preserving first, then by quality.
@@ -235,37 +241,155 @@ pub fn score_landmark_hypotheses(
     config: &SolverConfig,
     k_max_cheap: usize,
 ) -> Result<(Vec<ScoredHypothesis>, usize), MatchError> {
-    let cheap = cheap_config(config, k_max_cheap);
-    let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
-    let mut scored = Vec::with_capacity(hypotheses.len());
-    for (i, h) in hypotheses.iter().enumerate() {
-        let pairs = LandmarkPairs::new(&h.pairs, n1, n2, 1)?;
-        let guidance = Guidance::from_landmarks(
-            shape_1,
-            shape_2,
-            pairs,
-            config.orientation.k,
-            config.orientation.max_descriptors,
-        )?;
-        let start = descriptor_initial_maps(&guidance, n1, n2)?;
-        let result = solve_guided(
-            shape_1,
-            shape_2,
-            &start,
-            &cheap,
-            &guidance,
-            &mut crate::NoProgress,
-        )?;
-        let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
-        scored.push(ScoredHypothesis {
-            name: format!("extremities #{i}"),
-            quality: quality(&result),
-            orientation_score: orientation,
-            distortion: Some(h.distortion),
-        });
-    }
+    let (scored, _) = refine_landmark_hypotheses(shape_1, shape_2, hypotheses, config, k_max_cheap)?;
     let best = best_index(&scored);
     Ok((scored, best))
+}
+
+/// [`score_landmark_hypotheses`] without the choice, with the refined maps
+/// of every hypothesis.
+fn refine_landmark_hypotheses(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    hypotheses: &[LandmarkHypothesis],
+    config: &SolverConfig,
+    k_max_cheap: usize,
+) -> Result<(Vec<ScoredHypothesis>, Vec<InitialMaps>), MatchError> {
+    let cheap = cheap_config(config, k_max_cheap);
+    let k_wks = cheap.max_k();
+    let (w_1, w_2) = rayon::join(
+        || wks_descriptors(shape_1, k_wks, N_WKS),
+        || wks_descriptors(shape_2, k_wks, N_WKS),
+    );
+    let (w_1, w_2) = (w_1?, w_2?);
+    let mut scored = Vec::with_capacity(hypotheses.len());
+    let mut maps = Vec::with_capacity(hypotheses.len());
+    for (i, h) in hypotheses.iter().enumerate() {
+        let (result, mut score) = refine_hypothesis(shape_1, shape_2, h, &cheap, config)?;
+        score.name = format!("extremities #{i}");
+        score.descriptor_error = Some(descriptor_error(
+            shape_1,
+            shape_2,
+            (&w_1, &w_2),
+            &result.p2p_12,
+            &result.p2p_21,
+        )?);
+        scored.push(score);
+        maps.push(InitialMaps {
+            p2p_12: result.p2p_12,
+            p2p_21: result.p2p_21,
+        });
+    }
+    Ok((scored, maps))
+}
+
+/// Number of WKS energies of [`descriptor_error`].
+const N_WKS: usize = 50;
+
+/// How far a pair of pointwise maps is from preserving the descriptors
+/// `f_1` (n1 x p) and `f_2` (n2 x p): the area-weighted mean of
+/// `|f_1(v) - f_2(p2p_12[v])|^2` over S1, relative to the mean of
+/// `|f_1(v)|^2`, plus the same from S2; 0 for maps that preserve them
+/// exactly. Used with whole-shape WKS: a body matched to its own front/back
+/// turned round (which the orientation score cannot see: it keeps the
+/// orientation) sends toes to heels and the face to the back of the head.
+pub fn descriptor_error(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    (f_1, f_2): (&ndarray::Array2<f64>, &ndarray::Array2<f64>),
+    p2p_12: &[usize],
+    p2p_21: &[usize],
+) -> Result<f64, MatchError> {
+    let one_way = |from: &ndarray::Array2<f64>,
+                   to: &ndarray::Array2<f64>,
+                   mass: &[f64],
+                   map: &[usize]| {
+        let (mut diff, mut norm) = (0.0, 0.0);
+        for (v, (&w, &a)) in map.iter().zip(mass).enumerate() {
+            let (x, y) = (from.row(v), to.row(w));
+            diff += a * x.iter().zip(y).map(|(p, q)| (p - q).powi(2)).sum::<f64>();
+            norm += a * x.iter().map(|p| p * p).sum::<f64>();
+        }
+        if norm > 0.0 {
+            diff / norm
+        } else {
+            0.0
+        }
+    };
+    Ok(one_way(f_1, f_2, shape_1.mass()?, p2p_12) + one_way(f_2, f_1, shape_2.mass()?, p2p_21))
+}
+
+/// One landmark hypothesis refined with `cheap` from the geodesic start of
+/// its landmarks (pinned; orientation operators as `config`'s
+/// `[orientation]` table sizes them), and its score.
+fn refine_hypothesis(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    hypothesis: &LandmarkHypothesis,
+    cheap: &SolverConfig,
+    config: &SolverConfig,
+) -> Result<(MatchResult, ScoredHypothesis), MatchError> {
+    let (n1, n2) = (shape_1.n_vertices(), shape_2.n_vertices());
+    let pairs = LandmarkPairs::new(&hypothesis.pairs, n1, n2, 1)?;
+    let guidance = Guidance::from_landmarks(
+        shape_1,
+        shape_2,
+        pairs,
+        config.orientation.k,
+        config.orientation.max_descriptors,
+    )?;
+    let start = descriptor_initial_maps(&guidance, n1, n2)?;
+    let result = solve_guided(
+        shape_1,
+        shape_2,
+        &start,
+        cheap,
+        &guidance,
+        &mut crate::NoProgress,
+    )?;
+    let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
+    let scored = ScoredHypothesis {
+        name: String::new(),
+        quality: quality(&result),
+        orientation_score: orientation,
+        distortion: Some(hypothesis.distortion),
+        descriptor_error: None,
+    };
+    Ok((result, scored))
+}
+
+/// An orientation-reversing self-map of `shape` (n entries, `p2p[v]` the
+/// vertex standing for v in the mirror image: a body's left/right
+/// symmetry), when one is found: the matchings of the shape's extremities
+/// with themselves other than the identity, each refined cheaply towards
+/// an orientation-reversing map (`options.preset` with its orientation
+/// penalty reversed); the reversing one (score below 0) of lowest
+/// [`quality`]. `None` when no matching gives a reversing map (a shape
+/// without such a symmetry).
+pub fn self_symmetry(
+    shape: &Shape,
+    options: &LandmarkFreeOptions,
+) -> Result<Option<(Vec<usize>, ScoredHypothesis)>, MatchError> {
+    let hypotheses = extremity_hypotheses(shape, shape, options.extremities, options.hypotheses + 1)?;
+    let (mut config, _) =
+        crate::pipeline::fit_config(&SolverConfig::preset(&options.preset)?, basis_size(shape));
+    config.orientation.reversing = true;
+    let cheap = cheap_config(&config, options.k_max_cheap);
+    let mut best: Option<(Vec<usize>, ScoredHypothesis)> = None;
+    for (i, h) in hypotheses.iter().enumerate() {
+        if h.pairs.iter().all(|(a, b)| a == b) {
+            continue;
+        }
+        let (result, mut scored) = refine_hypothesis(shape, shape, h, &cheap, &config)?;
+        scored.name = format!("self-matching #{i}");
+        let better = best
+            .as_ref()
+            .is_none_or(|(_, b)| scored.quality < b.quality);
+        if scored.orientation_score < 0.0 && better {
+            best = Some((result.p2p_12, scored));
+        }
+    }
+    Ok(best)
 }
 
 /// The index of the best scored hypothesis (0 for an empty list).
@@ -276,6 +400,102 @@ pub fn best_index(scored: &[ScoredHypothesis]) -> usize {
             ra.0.cmp(&rb.0).then(ra.1.total_cmp(&rb.1))
         })
         .unwrap_or(0)
+}
+
+/// The size of the basis computed on `shape` (its vertex count when none
+/// is): what a schedule is fitted to.
+fn basis_size(shape: &Shape) -> usize {
+    shape
+        .computed_basis()
+        .map_or(shape.n_vertices(), |basis| basis.k())
+}
+
+/// Options of the landmark-free start ([`landmark_free`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LandmarkFreeOptions {
+    /// Geodesic extremities found on each shape ([`extremities`]), at most
+    /// 7.
+    pub extremities: usize,
+    /// Matchings of them refined and scored ([`extremity_hypotheses`]).
+    pub hypotheses: usize,
+    /// The preset whose cheap version ([`cheap_config`]) refines and scores
+    /// each hypothesis (its `[orientation]` table gives the operators).
+    pub preset: String,
+    /// The largest k of the cheap refinement.
+    pub k_max_cheap: usize,
+    /// Whether the chosen hypothesis's landmarks are pinned in both maps of
+    /// the full refinement (as user landmarks are, when the preset pins).
+    pub pin: bool,
+}
+
+impl Default for LandmarkFreeOptions {
+    fn default() -> Self {
+        LandmarkFreeOptions {
+            extremities: 5,
+            hypotheses: 6,
+            preset: crate::pipeline::DEFAULT_PRESET.to_string(),
+            k_max_cheap: 30,
+            pin: true,
+        }
+    }
+}
+
+/// The outcome of [`landmark_free`].
+#[derive(Debug, Clone)]
+pub struct LandmarkFreeStart {
+    /// The chosen hypothesis's landmark pairs, processed ids.
+    pub pairs: Vec<(usize, usize)>,
+    /// Its start: the nearest geodesic-distance vectors to its landmarks.
+    pub maps: InitialMaps,
+    /// Every hypothesis, scored, in the order of their distance distortion.
+    pub scores: Vec<ScoredHypothesis>,
+    /// The index of the chosen one in `scores`.
+    pub chosen: usize,
+    /// The cheaply refined maps of every hypothesis, in `scores`' order.
+    pub refined: Vec<InitialMaps>,
+}
+
+/// The landmark-free start of near-isometric shapes (docs/algorithm.md
+/// section 6.3): the extremities of each shape, their best matchings by
+/// distance distortion, each refined cheaply from its geodesic start with
+/// `options.preset` and scored without ground truth ([`best_index`]:
+/// orientation-preserving first, then the lowest [`quality`]); the chosen
+/// one's landmarks and geodesic start.
+///
+/// Errors: the preset is unknown, fewer than 3 extremities on a shape,
+/// geodesic or basis failures.
+pub fn landmark_free(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    options: &LandmarkFreeOptions,
+) -> Result<LandmarkFreeStart, MatchError> {
+    let hypotheses =
+        extremity_hypotheses(shape_1, shape_2, options.extremities, options.hypotheses)?;
+    if hypotheses.first().is_none_or(|h| h.pairs.len() < 3) {
+        return Err(MatchError::InvalidArgument(format!(
+            "the landmark-free start found fewer than 3 geodesic extremities on a shape \
+             (asked for {}); give landmarks (--landmarks) or an initial map",
+            options.extremities
+        )));
+    }
+    let (config, _) = crate::pipeline::fit_config(
+        &SolverConfig::preset(&options.preset)?,
+        basis_size(shape_1).min(basis_size(shape_2)),
+    );
+    let (scores, refined) =
+        refine_landmark_hypotheses(shape_1, shape_2, &hypotheses, &config, options.k_max_cheap)?;
+    let chosen = best_index(&scores);
+    let pairs = hypotheses[chosen].pairs.clone();
+    let landmarks = LandmarkPairs::new(&pairs, shape_1.n_vertices(), shape_2.n_vertices(), 1)?;
+    let guidance = Guidance::from_landmarks(shape_1, shape_2, landmarks, 0, 0)?;
+    let maps = descriptor_initial_maps(&guidance, shape_1.n_vertices(), shape_2.n_vertices())?;
+    Ok(LandmarkFreeStart {
+        pairs,
+        maps,
+        scores,
+        chosen,
+        refined,
+    })
 }
 
 /// The handedness check of landmark-guided matching: `guidance`'s
@@ -309,6 +529,7 @@ pub fn handedness(
             quality: quality(&result),
             orientation_score: orientation,
             distortion: None,
+            descriptor_error: None,
         })
     };
     let (preserving, reversing) = rayon::join(|| run(false), || run(true));
@@ -343,6 +564,7 @@ mod tests {
             quality: q,
             orientation_score: o,
             distortion: None,
+            descriptor_error: None,
         };
         assert_eq!(best_index(&[h(1.0, -0.5), h(2.0, 0.5), h(1.5, 0.7)]), 2);
         assert_eq!(best_index(&[h(1.0, -0.5), h(0.5, -0.1)]), 1);

@@ -14,11 +14,13 @@ mod common;
 
 use common::{permutation, permuted, shape};
 use fm_match::guidance::Guidance;
+use fm_match::hypotheses::{self, LandmarkFreeOptions};
+use fm_match::init::DeriveMissing;
 use fm_match::{
     confidence, solve_guided, InitMethod, InitialMaps, MatchOptions, Matcher, NoProgress,
     SolverConfig,
 };
-use fm_mesh::TriMesh;
+use fm_mesh::{TriMesh, VertexMap};
 use std::sync::Arc;
 
 /// The test surface: the unit icosphere (642 vertices), stretched to
@@ -233,4 +235,148 @@ fn landmarks_hold_exactly_and_a_wrong_handed_set_is_reported() {
         assert_eq!(outcome.src_to_tgt.as_slice()[a], b);
         assert_eq!(outcome.tgt_to_src.as_slice()[b], a);
     }
+}
+
+/// Mean Euclidean distance on S2 between the partners of landmark pairs
+/// and `truth` of their S1 vertices.
+fn pair_error(mesh_2: &TriMesh, pairs: &[(usize, usize)], truth: impl Fn(usize) -> usize) -> f64 {
+    let (a, b): (Vec<usize>, Vec<usize>) = pairs.iter().map(|&(a, b)| (b, truth(a))).unzip();
+    error(mesh_2, &a, &b)
+}
+
+/// The landmark-free start on the mirror-symmetric pair: among the
+/// matchings of the extremities are the true one and its mirror image (the
+/// shapes cannot tell them apart by distances), and the ground-truth-free
+/// scoring chooses the true one; the pipeline's map from it is right, and
+/// `summary.json` names the chosen hypothesis and scores every one.
+#[test]
+fn the_landmark_free_start_chooses_the_true_hypothesis_not_its_mirror() {
+    let (mesh_1, mesh_2, gt_12, mirror) = pair();
+    let (s1, s2) = (
+        Arc::new(shape(mesh_1.clone(), 40)),
+        Arc::new(shape(mesh_2.clone(), 40)),
+    );
+    let options = LandmarkFreeOptions::default();
+    let candidates =
+        hypotheses::extremity_hypotheses(&s1, &s2, options.extremities, options.hypotheses)
+            .unwrap();
+    let true_error = |pairs: &[(usize, usize)]| pair_error(&mesh_2, pairs, |a| gt_12[a]);
+    let mirror_error = |pairs: &[(usize, usize)]| pair_error(&mesh_2, pairs, |a| gt_12[mirror[a]]);
+    assert!(
+        candidates
+            .iter()
+            .any(|h| mirror_error(&h.pairs) < 0.1 && true_error(&h.pairs) > 0.3),
+        "the mirror matching is a candidate"
+    );
+
+    // The scoring alone, on the two matchings distances cannot tell apart
+    // (both exact isometries): the mirror image first, the truth second.
+    let tips = hypotheses::extremities(&s1, options.extremities).unwrap();
+    let exact = |truth: &dyn Fn(usize) -> usize| hypotheses::LandmarkHypothesis {
+        pairs: tips.iter().map(|&a| (a, truth(a))).collect(),
+        distortion: 0.0,
+    };
+    let both = [exact(&|a| gt_12[mirror[a]]), exact(&|a| gt_12[a])];
+    let (scores, best) =
+        hypotheses::score_landmark_hypotheses(&s1, &s2, &both, &short("rhm_oriented"), 30)
+            .unwrap();
+    assert_eq!(best, 1, "{scores:?}");
+    assert!(scores[0].orientation_score < 0.0 && scores[1].orientation_score > 0.0);
+
+    // The whole landmark-free start.
+    let found = hypotheses::landmark_free(&s1, &s2, &options).unwrap();
+    assert_eq!(found.scores.len(), candidates.len());
+    assert!(
+        true_error(&found.pairs) < 0.05 && mirror_error(&found.pairs) > 0.3,
+        "chosen {:?} of {:?}",
+        found.chosen,
+        found.scores
+    );
+    assert!(found.scores[found.chosen].orientation_score > 0.0);
+
+    let outcome = Matcher::match_shapes(
+        &s1,
+        &s2,
+        &InitMethod::landmark_free(),
+        &MatchOptions {
+            n_eigen: 40,
+            ..MatchOptions::with_config(short("rhm_oriented"))
+        },
+        &mut NoProgress,
+    )
+    .unwrap();
+    let mirrored: Vec<usize> = (0..gt_12.len()).map(|v| gt_12[mirror[v]]).collect();
+    let map_error = error(&mesh_2, outcome.src_to_tgt.as_slice(), &gt_12);
+    assert!(
+        map_error < 0.1 * error(&mesh_2, &mirrored, &gt_12),
+        "landmark-free map error {map_error}"
+    );
+    assert!(outcome.confidence.orientation_score > 0.5);
+    let summary = outcome.summary();
+    assert_eq!(summary["init_kind"], "landmark_free");
+    let init = &summary["init"];
+    let scores = init["hypotheses"].as_array().unwrap();
+    assert_eq!(scores.len(), candidates.len());
+    assert!(scores.iter().all(|h| h["quality"].is_f64() && h["orientation_score"].is_f64()));
+    assert_eq!(init["chosen"].as_u64().unwrap() as usize, found.chosen);
+    assert_eq!(init["chosen_landmarks"].as_array().unwrap().len(), found.pairs.len());
+}
+
+/// A mirrored start without landmarks (the true map composed with the
+/// shape's symmetry) is an exact fixed point of the refinement; with the
+/// default-style preset the pipeline sees that it is mirrored, also
+/// refines it composed with the target's own left/right symmetry, keeps
+/// that map (right to within a small fraction of the mirror's error) and
+/// says so. The paper's preset is left as it is (no repair tried).
+#[test]
+fn a_mirrored_start_is_repaired_by_the_oriented_preset() {
+    let (mesh_1, mesh_2, gt_12, mirror) = pair();
+    let (s1, s2) = (
+        Arc::new(shape(mesh_1.clone(), 40)),
+        Arc::new(shape(mesh_2.clone(), 40)),
+    );
+    let p2p_12: Vec<usize> = (0..gt_12.len()).map(|v| gt_12[mirror[v]]).collect();
+    let mut p2p_21 = vec![0; p2p_12.len()];
+    for (v, &w) in p2p_12.iter().enumerate() {
+        p2p_21[w] = v;
+    }
+    let n = p2p_12.len();
+    let init = InitMethod::Maps {
+        src_to_tgt: Some(VertexMap::new(p2p_12.clone(), n).unwrap()),
+        tgt_to_src: Some(VertexMap::new(p2p_21, n).unwrap()),
+        derive: DeriveMissing::NearestImage,
+    };
+    let run = |preset: &str| {
+        let options = MatchOptions {
+            n_eigen: 40,
+            ..MatchOptions::with_config(short(preset))
+        };
+        Matcher::match_shapes(&s1, &s2, &init, &options, &mut NoProgress).unwrap()
+    };
+    let mirrored_error = error(&mesh_2, &p2p_12, &gt_12);
+
+    let repaired = run("rhm_oriented");
+    let repaired_error = error(&mesh_2, repaired.src_to_tgt.as_slice(), &gt_12);
+    assert!(
+        repaired_error < 0.1 * mirrored_error,
+        "repaired {repaired_error} against mirrored {mirrored_error}"
+    );
+    assert!(repaired.confidence.orientation_score > 0.5);
+    assert!(
+        repaired
+            .warnings
+            .iter()
+            .any(|w| w.contains("looks mirrored") && w.contains("symmetry")),
+        "{:?}",
+        repaired.warnings
+    );
+    let summary = repaired.summary();
+    let repair = &summary["guidance"]["mirror_repair"];
+    assert!(repair["start_orientation_score"].as_f64().unwrap() < 0.0);
+    assert_eq!(repair["kept"], "composed with the symmetry");
+    assert_eq!(repair["refined"].as_array().unwrap().len(), 2);
+
+    let paper = run("rhm");
+    assert!(error(&mesh_2, paper.src_to_tgt.as_slice(), &gt_12) > 0.5 * mirrored_error);
+    assert!(paper.summary()["guidance"].is_null());
 }

@@ -5,8 +5,8 @@
         fixtures/pair/creature_a.off fixtures/pair/creature_b.off \
         --landmarks fixtures/pair/landmarks.txt --gt-map fixtures/pair/gt_a_to_b.txt -o out/
 
-Without --landmarks the match starts from WKS descriptors (weak on
-non-isometric pairs). The output folder gets the files of `fm match -o`
+Without --landmarks the match starts landmark-free (geodesic extremity
+hypotheses scored without ground truth; weak on non-isometric pairs). The output folder gets the files of `fm match -o`
 (src_to_tgt.txt, tgt_to_src.txt, fmap_12.txt, fmap_21.txt, summary.json)
 and pair.png, the picture of `fm render`.
 """

@@ -154,7 +154,7 @@ fn init_method(
                 derive: DeriveMissing::NearestImage,
             })
         }
-        (None, None) => Ok(InitMethod::wks()),
+        (None, None) => Ok(InitMethod::landmark_free()),
     }
 }
 

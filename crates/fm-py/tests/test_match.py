@@ -114,6 +114,6 @@ def test_config_dict_and_file_agree(creature, tmp_path):
     np.testing.assert_array_equal(from_dict.src_to_tgt, from_file.src_to_tgt)
 
 
-def test_wks_without_landmarks(creature):
+def test_landmark_free_without_landmarks(creature):
     result = fmkit.match(creature["src"], creature["tgt"], preset="zoomout", n_eigen=100)
-    assert result.summary["init_kind"] == "wks"
+    assert result.summary["init_kind"] == "landmark_free"

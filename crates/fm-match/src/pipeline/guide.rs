@@ -1,13 +1,19 @@
-//! Step 4 of the pipeline, before the solver: what binds the refinement
-//! besides its start ([`crate::guidance::Guidance`]), built from the
-//! start's landmarks as the configuration's `[landmarks]` and
-//! `[orientation]` tables ask, and the geodesic start that replaces the
-//! initialization's maps when `[landmarks] geodesic_start` is set.
+//! Step 4 of the pipeline: what binds the refinement besides its start
+//! ([`crate::guidance::Guidance`]), built from the start's landmarks as the
+//! configuration's `[landmarks]` and `[orientation]` tables ask, the
+//! geodesic start that replaces the initialization's maps when
+//! `[landmarks] geodesic_start` is set, and the refinement itself, which
+//! repairs a mirrored start without landmarks ([`solve_repairing`]).
 
 use crate::confidence::{orientation_score, MIRRORED_BELOW};
 use crate::config::SolverConfig;
 use crate::guidance::{descriptor_initial_maps, Guidance, LandmarkPairs};
+use crate::hypotheses::{
+    best_index, quality, self_symmetry, LandmarkFreeOptions, ScoredHypothesis,
+};
 use crate::init::InitialMaps;
+use crate::progress::Progress;
+use crate::solver::{solve_guided, MatchResult};
 use crate::MatchError;
 use fm_spectral::Shape;
 use serde_json::{json, Value};
@@ -86,5 +92,107 @@ pub(crate) struct Guided {
     /// The summary's `guidance` (`null` when nothing is guided).
     pub info: Value,
     /// The wrong-handed landmarks warning.
+    pub warning: Option<String>,
+}
+
+/// Step 4 itself: `initial` refined with `config` and `guidance`. When the
+/// configuration is orientation-aware (`[orientation]` on), the start has
+/// no landmarks to fix its handedness, and it looks mirrored (its
+/// orientation score below [`MIRRORED_BELOW`]), the start composed with the
+/// target's left/right symmetry ([`crate::hypotheses::self_symmetry`]) is
+/// refined too and the better of the two refined maps is kept by the
+/// ground-truth-free ranking of [`crate::hypotheses::best_index`]
+/// (orientation-preserving first, then the lower quality): a mirrored
+/// start is an exact fixed point of the refinement, so only a start on the
+/// other side of the symmetry leaves it. Returns the result, the start it
+/// came from, the summary's `mirror_repair` (`None` when not tried) and a
+/// warning saying what was done.
+pub(crate) fn solve_repairing(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    initial: InitialMaps,
+    config: &SolverConfig,
+    guidance: &Guidance,
+    progress: &mut dyn Progress,
+) -> Result<Repaired, MatchError> {
+    let plain = |initial: InitialMaps, progress: &mut dyn Progress| {
+        let result = solve_guided(shape_1, shape_2, &initial, config, guidance, progress)?;
+        Ok::<_, MatchError>((result, initial))
+    };
+    let unguided = guidance.landmarks.is_none();
+    let (start_score, _) = orientation_score(shape_1, shape_2, &initial.p2p_12)?;
+    if !(config.orientation.is_on() && unguided && start_score < MIRRORED_BELOW) {
+        let (result, initial) = plain(initial, progress)?;
+        return Ok(Repaired {
+            result,
+            initial,
+            info: None,
+            warning: None,
+        });
+    }
+    let options = LandmarkFreeOptions {
+        preset: config.preset.clone(),
+        ..LandmarkFreeOptions::default()
+    };
+    let Some((symmetry, symmetry_score)) = self_symmetry(shape_2, &options)? else {
+        let (result, initial) = plain(initial, progress)?;
+        let warning = format!(
+            "the initial map looks mirrored (orientation score {start_score:.2}) and no \
+             left/right symmetry of the target was found to repair it: the map is refined as given"
+        );
+        return Ok(Repaired {
+            result,
+            initial,
+            info: Some(json!({"start_orientation_score": start_score, "symmetry": null})),
+            warning: Some(warning),
+        });
+    };
+    let flipped = InitialMaps {
+        p2p_12: initial.p2p_12.iter().map(|&w| symmetry[w]).collect(),
+        p2p_21: symmetry.iter().map(|&w| initial.p2p_21[w]).collect(),
+    };
+    let mut candidates = Vec::with_capacity(2);
+    for (name, start) in [("as given", initial), ("composed with the symmetry", flipped)] {
+        let (result, start) = plain(start, progress)?;
+        let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
+        let scored = ScoredHypothesis {
+            name: name.to_string(),
+            quality: quality(&result),
+            orientation_score: orientation,
+            distortion: None,
+            descriptor_error: None,
+        };
+        candidates.push((result, start, scored));
+    }
+    let scores: Vec<ScoredHypothesis> = candidates.iter().map(|c| c.2.clone()).collect();
+    let kept = best_index(&scores);
+    let (result, initial, scored) = candidates.swap_remove(kept);
+    let warning = format!(
+        "the initial map looks mirrored (orientation score {start_score:.2}): it was also refined \
+         composed with the target's left/right symmetry, and the map refined from the start {} \
+         is kept (orientation score {:.2}; see summary.json guidance.mirror_repair)",
+        scored.name, scored.orientation_score
+    );
+    let info = json!({
+        "start_orientation_score": start_score,
+        "symmetry": symmetry_score,
+        "refined": scores,
+        "kept": scored.name,
+    });
+    Ok(Repaired {
+        result,
+        initial,
+        info: Some(info),
+        warning: Some(warning),
+    })
+}
+
+/// What [`solve_repairing`] gives.
+pub(crate) struct Repaired {
+    pub result: MatchResult,
+    /// The start the kept map was refined from.
+    pub initial: InitialMaps,
+    /// The summary's `guidance.mirror_repair`, when the repair was tried.
+    pub info: Option<Value>,
     pub warning: Option<String>,
 }

@@ -7,6 +7,7 @@
 //! arms in the `match`es below (docs/architecture.md, "How to add an
 //! initialization").
 
+use crate::hypotheses::{self, LandmarkFreeOptions};
 use crate::init::{self, DeriveMissing, InitialMaps, LandmarkInitOptions, WksInitOptions};
 use crate::MatchError;
 use fm_mesh::{VertexMap, VertexMapError};
@@ -26,8 +27,15 @@ pub enum InitMethod {
         options: LandmarkInitOptions,
     },
     /// A larger map fitted from whole-shape WKS, no input needed
-    /// ([`init::from_wks`]); weak on non-isometric pairs.
+    /// ([`init::from_wks`]); weak on non-isometric pairs, and often a
+    /// mirror image on near-symmetric ones.
     Wks(WksInitOptions),
+    /// No input needed, for near-isometric pairs (the default without
+    /// landmarks or maps; [`hypotheses::landmark_free`]): matchings of the
+    /// shapes' geodesic extremities, each refined cheaply and scored
+    /// without ground truth; the best one's landmarks then guide the
+    /// refinement as user landmarks do (pinned when `options.pin`).
+    LandmarkFree(LandmarkFreeOptions),
     /// Given map(s) ([`init::from_map`]): at least one direction, the
     /// other derived as `derive` says.
     Maps {
@@ -60,12 +68,18 @@ impl InitMethod {
         InitMethod::Wks(WksInitOptions::default())
     }
 
-    /// The name of the summary's `init_kind`: `landmarks`, `wks`, `map`,
-    /// `gt_blur`.
+    /// The landmark-free start with its defaults.
+    pub fn landmark_free() -> InitMethod {
+        InitMethod::LandmarkFree(LandmarkFreeOptions::default())
+    }
+
+    /// The name of the summary's `init_kind`: `landmarks`, `wks`,
+    /// `landmark_free`, `map`, `gt_blur`.
     pub fn kind(&self) -> &'static str {
         match self {
             InitMethod::Landmarks { .. } => "landmarks",
             InitMethod::Wks(_) => "wks",
+            InitMethod::LandmarkFree(_) => "landmark_free",
             InitMethod::Maps { .. } => "map",
             InitMethod::GroundTruthBlur { .. } => "gt_blur",
         }
@@ -78,7 +92,7 @@ impl InitMethod {
             InitMethod::Landmarks { pairs, options } => {
                 init::check_landmarks(pairs, n_src, n_tgt, options.min_landmarks)
             }
-            InitMethod::Wks(_) => Ok(()),
+            InitMethod::Wks(_) | InitMethod::LandmarkFree(_) => Ok(()),
             InitMethod::Maps {
                 src_to_tgt,
                 tgt_to_src,
@@ -114,6 +128,8 @@ impl InitMethod {
             }
             InitMethod::Wks(options) => ("the WKS fit's map size", &mut options.fit.fmap_size),
             InitMethod::GroundTruthBlur { k, .. } => ("the ground-truth blur's k", k),
+            // Its cheap refinement's schedule is fitted to the meshes.
+            InitMethod::LandmarkFree(_) => return None,
             InitMethod::Maps { derive, .. } => match derive {
                 DeriveMissing::Spectral { k } => ("the spectral derivation's k", k),
                 DeriveMissing::NearestImage => return None,
@@ -125,9 +141,9 @@ impl InitMethod {
         })
     }
 
-    /// The landmark pairs of this initialization in processed ids (`None`
-    /// for initializations without landmarks): what binds the refinement
-    /// when the configuration's `[landmarks]` or `[orientation]` table asks.
+    /// The landmark pairs given to this initialization in processed ids
+    /// (`None` for initializations without given landmarks; the
+    /// landmark-free start finds its own in [`InitMethod::initialize`]).
     pub fn processed_landmarks(
         &self,
         shape_1: &Shape,
@@ -143,25 +159,55 @@ impl InitMethod {
         }
     }
 
-    /// The initial maps between the processed shapes (S1 = source), and the
-    /// summary's description of how they were obtained.
-    pub fn initialize(
-        &self,
-        shape_1: &Shape,
-        shape_2: &Shape,
-    ) -> Result<(InitialMaps, Value), MatchError> {
+    /// The initial maps between the processed shapes (S1 = source), the
+    /// summary's description of how they were obtained, and the landmarks
+    /// that guide the refinement.
+    pub fn initialize(&self, shape_1: &Shape, shape_2: &Shape) -> Result<Initialized, MatchError> {
         self.check(shape_1.n_original(), shape_2.n_original())?;
+        let plain = |(maps, info): (InitialMaps, Value)| Initialized {
+            maps,
+            info,
+            landmarks: None,
+            origin: LandmarkOrigin::Given,
+        };
         match self {
             InitMethod::Landmarks { pairs, options } => {
                 let processed = shape_1.pairs_to_processed(pairs, shape_2, "landmarks")?;
                 let maps = init::from_landmarks(shape_1, shape_2, &processed, options)?;
                 let info =
                     json!({"method": "landmarks", "landmarks": pairs.len(), "options": options});
-                Ok((maps, info))
+                Ok(Initialized {
+                    maps,
+                    info,
+                    landmarks: Some(processed),
+                    origin: LandmarkOrigin::Given,
+                })
             }
             InitMethod::Wks(options) => {
                 let maps = init::from_wks(shape_1, shape_2, options)?;
-                Ok((maps, json!({"method": "wks", "options": options})))
+                Ok(plain((maps, json!({"method": "wks", "options": options}))))
+            }
+            InitMethod::LandmarkFree(options) => {
+                let found = hypotheses::landmark_free(shape_1, shape_2, options)?;
+                // The chosen landmarks in the user's ids, for the summary.
+                let original: Vec<(usize, usize)> = found
+                    .pairs
+                    .iter()
+                    .map(|&(a, b)| (shape_1.original_ids()[a], shape_2.original_ids()[b]))
+                    .collect();
+                let info = json!({
+                    "method": "landmark_free",
+                    "options": options,
+                    "chosen": found.chosen,
+                    "chosen_landmarks": original,
+                    "hypotheses": found.scores,
+                });
+                Ok(Initialized {
+                    maps: found.maps,
+                    info,
+                    landmarks: Some(found.pairs),
+                    origin: LandmarkOrigin::Found { pin: options.pin },
+                })
             }
             InitMethod::Maps {
                 src_to_tgt,
@@ -187,7 +233,7 @@ impl InitMethod {
                     (false, true) => json!(format!("src_to_tgt derived from tgt_to_src {how}")),
                     _ => Value::Null,
                 };
-                Ok((maps, json!({"method": "map", "derived": derived})))
+                Ok(plain((maps, json!({"method": "map", "derived": derived}))))
             }
             InitMethod::GroundTruthBlur {
                 src_to_tgt,
@@ -197,8 +243,42 @@ impl InitMethod {
                 let (p2p_12, p2p_21) = processed_maps(shape_1, shape_2, src_to_tgt, tgt_to_src)?;
                 let maps =
                     init::gt_blur(shape_1, shape_2, p2p_12.as_deref(), p2p_21.as_deref(), *k)?;
-                Ok((maps, json!({"method": "gt_blur", "k": k})))
+                Ok(plain((maps, json!({"method": "gt_blur", "k": k}))))
             }
+        }
+    }
+}
+
+/// What [`InitMethod::initialize`] gives: the initial maps and the
+/// landmarks that guide the refinement, processed ids.
+#[derive(Debug, Clone)]
+pub struct Initialized {
+    pub maps: InitialMaps,
+    /// The summary's `init`: how the maps were obtained.
+    pub info: Value,
+    /// Landmark pairs (given, or found by the landmark-free start).
+    pub landmarks: Option<Vec<(usize, usize)>>,
+    /// Where `landmarks` come from.
+    pub origin: LandmarkOrigin,
+}
+
+/// Where the landmarks of a start come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LandmarkOrigin {
+    /// The user's: pinned when the preset pins, their handedness checked.
+    Given,
+    /// Found without input (the landmark-free start): pinned only when
+    /// `pin` and the preset pins; no handedness check (the hypotheses were
+    /// already ranked by orientation).
+    Found { pin: bool },
+}
+
+impl LandmarkOrigin {
+    /// Whether the refinement may pin the landmarks (when its preset pins).
+    pub fn pin(self) -> bool {
+        match self {
+            LandmarkOrigin::Given => true,
+            LandmarkOrigin::Found { pin } => pin,
         }
     }
 }

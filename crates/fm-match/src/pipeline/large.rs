@@ -148,6 +148,7 @@ pub(crate) fn reduced_init(
             options: options.clone(),
         },
         InitMethod::Wks(options) => InitMethod::Wks(options.clone()),
+        InitMethod::LandmarkFree(options) => InitMethod::LandmarkFree(options.clone()),
         InitMethod::Maps {
             src_to_tgt,
             tgt_to_src,

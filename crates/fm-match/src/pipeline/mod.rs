@@ -38,7 +38,7 @@ mod large;
 mod outcome;
 mod request;
 
-pub use init_method::InitMethod;
+pub use init_method::{InitMethod, Initialized, LandmarkOrigin};
 pub use large::{LargeMeshOptions, Reduced, ReducedMode, DEFAULT_LARGE_THRESHOLD};
 pub use outcome::{MatchOutcome, Timings};
 pub use request::{
@@ -50,7 +50,7 @@ use crate::confidence::assess;
 use crate::config::SolverConfig;
 use crate::init::InitialMaps;
 use crate::progress::{Progress, Stage};
-use crate::solver::{solve, solve_guided};
+use crate::solver::solve;
 use crate::MatchError;
 use fm_mesh::TriMesh;
 use fm_spectral::{Shape, SpectralError};
@@ -78,6 +78,9 @@ pub struct Start {
     /// The initialization's landmark pairs, processed ids (`None` without
     /// landmarks): they guide the refinement when its configuration asks.
     pub landmarks: Option<Vec<(usize, usize)>>,
+    /// Where `landmarks` come from (given ones are pinned and checked for
+    /// handedness; found ones as the landmark-free options say).
+    pub landmark_origin: LandmarkOrigin,
     /// The reduced problems, on the large-mesh path.
     pub reduced: Option<Arc<Reduced>>,
     /// The summary's `init_kind` and `init`.
@@ -360,16 +363,15 @@ fn start_prepared(
     progress.stage_started(Stage::Init, None);
     let mut init = init.clone();
     warnings.extend(init.fit_basis_size(k));
-    let (maps, info, landmarks) = match &reduced {
-        None => {
-            let (maps, info) = init.initialize(&shape_1, &shape_2)?;
-            let landmarks = init.processed_landmarks(&shape_1, &shape_2)?;
-            (maps, info, landmarks)
-        }
+    let initialized = match &reduced {
+        None => init.initialize(&shape_1, &shape_2)?,
         Some(r) => {
             let on_samples = large::reduced_init(&init, [&shape_1, &shape_2], &r.spaces)?;
-            let (maps, info) = on_samples.initialize(&r.shapes[0], &r.shapes[1])?;
-            (maps, info, init.processed_landmarks(&shape_1, &shape_2)?)
+            let on_samples = on_samples.initialize(&r.shapes[0], &r.shapes[1])?;
+            init_method::Initialized {
+                landmarks: init.processed_landmarks(&shape_1, &shape_2)?,
+                ..on_samples
+            }
         }
     };
     let init_seconds = t.elapsed().as_secs_f64();
@@ -381,11 +383,12 @@ fn start_prepared(
         target: shape_2,
         source_name,
         target_name,
-        maps,
-        landmarks,
+        maps: initialized.maps,
+        landmarks: initialized.landmarks,
+        landmark_origin: initialized.origin,
         reduced,
         kind: init.kind().to_string(),
-        info,
+        info: initialized.info,
         n_eigen: k,
         k_lowered: k < options.n_eigen,
         timings: Timings {
@@ -409,6 +412,7 @@ fn refine_start(
         request::check_schedule(config, start.n_eigen)?;
     }
     let (mut config, lowered) = fit_config(config, start.n_eigen);
+    config.landmarks.pin &= start.landmark_origin.pin();
     let (shape_1, shape_2) = (&start.source, &start.target);
     let mut warnings = start.warnings.clone();
     warnings.extend(lowered);
@@ -419,19 +423,27 @@ fn refine_start(
             let guided =
                 guide::guidance_for(shape_1, shape_2, start.landmarks.as_deref(), &config)?;
             let initial = guided.start.unwrap_or_else(|| start.maps.clone());
-            let mut result = solve_guided(
+            let repaired = guide::solve_repairing(
                 shape_1,
                 shape_2,
-                &initial,
+                initial,
                 &config,
                 &guided.guidance,
                 progress,
             )?;
+            let mut result = repaired.result;
             // Building the guidance (geodesics, operators) counts as solving.
             result.seconds = t.elapsed().as_secs_f64();
             progress.stage_finished(Stage::Solve, result.seconds);
-            warnings.extend(guided.warning);
-            (result, initial, 0.0, guided.info)
+            if start.landmark_origin == LandmarkOrigin::Given {
+                warnings.extend(guided.warning);
+            }
+            warnings.extend(repaired.warning);
+            let mut info = guided.info;
+            if let Some(repair) = repaired.info {
+                info = serde_json::json!({ "mirror_repair": repair });
+            }
+            (result, repaired.initial, 0.0, info)
         }
         Some(reduced) => {
             if config.precise_final {

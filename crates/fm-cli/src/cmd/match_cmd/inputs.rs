@@ -70,7 +70,8 @@ pub(super) fn options(args: &MatchArgs) -> Result<MatchOptions, CliError> {
 
 /// The initialization the arguments ask for (ids of the meshes as given,
 /// `n_src` and `n_tgt` vertices): `--init`, else landmarks when
-/// --landmarks is given, a map when --init-map(-back) is, WKS otherwise.
+/// --landmarks is given, a map when --init-map(-back) is, the landmark-free
+/// start otherwise.
 pub(super) fn init_method(
     args: &MatchArgs,
     n_src: usize,
@@ -82,7 +83,7 @@ pub(super) fn init_method(
     } else if has_map {
         "map"
     } else {
-        "wks"
+        "landmark_free"
     });
     if kind != "landmarks" && args.landmarks.is_some() {
         return Err(input(format!(
@@ -110,6 +111,7 @@ pub(super) fn init_method(
             method
         }
         "wks" => InitMethod::wks(),
+        "landmark_free" => InitMethod::landmark_free(),
         _ => {
             if !has_map {
                 return Err(input(

@@ -27,6 +27,11 @@ fn init_values() -> clap::builder::PossibleValuesParser {
             "A 35 x 35 functional map fitted from whole-shape WKS (no input needed; weak on \
              non-isometric pairs)",
         ),
+        PossibleValue::new("landmark_free").help(
+            "No input needed (the default without --landmarks or a map): matchings of the \
+             shapes' geodesic extremities refined cheaply, the best by a ground-truth-free \
+             orientation-aware score guides the refinement (near-isometric pairs)",
+        ),
         PossibleValue::new("map")
             .help("A given pointwise map (needs --init-map and/or --init-map-back)"),
     ])
@@ -43,7 +48,7 @@ Output files (in DIR, each written atomically; nothing is written if an input is
   summary.json     preset, every parameter, vertex counts, seconds per stage, per-iteration energies
 
 Initialization: --init landmarks is the default when --landmarks is given, --init map when
---init-map or --init-map-back is given, --init wks otherwise. A missing map direction is
+--init-map or --init-map-back is given, --init landmark_free otherwise. A missing map direction is
 derived from the given one by the nearest image in 3-D.
 
 Examples: (run from the repository root; fixtures/pair holds the pair of fm demo)
