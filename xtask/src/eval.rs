@@ -70,8 +70,10 @@ pub struct EvalArgs {
         default_value = "init,zoomout,bijective_zoomout,dirichlet,rhm,rhm_oriented,dirichlet_oriented"
     )]
     pub methods: Vec<String>,
-    /// Initialization: landmarks (5 farthest-point GT landmarks), wks, or
-    /// gt-blur:K (the ground truth through a K x K functional map).
+    /// Initialization: landmarks (5 farthest-point GT landmarks), wks,
+    /// landmark_free (no input: extremity hypotheses scored without ground
+    /// truth), or gt-blur:K (the ground truth through a K x K functional
+    /// map).
     #[arg(long, default_value = "landmarks")]
     pub init: String,
     /// Run only the pairs i with i mod N == I (0-based), e.g. 3/8.
@@ -108,11 +110,12 @@ pub struct MergeArgs {
     pub runs: Vec<PathBuf>,
 }
 
-/// The K of `--init gt-blur:K`; `None` for `landmarks` and `wks`. Errors
+/// The K of `--init gt-blur:K`; `None` for `landmarks`, `wks` and
+/// `landmark_free`. Errors
 /// for any other value.
 fn gt_blur_k(init: &str) -> Result<Option<usize>, String> {
     match init {
-        "landmarks" | "wks" => Ok(None),
+        "landmarks" | "wks" | "landmark_free" => Ok(None),
         _ => match init.strip_prefix("gt-blur:") {
             Some(k) => match k.parse() {
                 Ok(k) if k > 0 => Ok(Some(k)),
@@ -121,7 +124,7 @@ fn gt_blur_k(init: &str) -> Result<Option<usize>, String> {
                 )),
             },
             None => Err(format!(
-                "unknown --init '{init}' (expected landmarks, wks or gt-blur:K)"
+                "unknown --init '{init}' (expected landmarks, wks, landmark_free or gt-blur:K)"
             )),
         },
     }
@@ -147,8 +150,10 @@ fn init_method(
             k,
         });
     }
-    if init == "wks" {
-        return Ok(InitMethod::wks());
+    match init {
+        "wks" => return Ok(InitMethod::wks()),
+        "landmark_free" => return Ok(InitMethod::landmark_free()),
+        _ => {}
     }
     let picks =
         farthest_point_landmarks(s1.mesh(), gt_pairs, N_LANDMARKS).map_err(|e| e.to_string())?;
@@ -588,6 +593,7 @@ mod tests {
         assert_eq!(gt_blur_k("gt-blur:10").unwrap(), Some(10));
         assert_eq!(gt_blur_k("landmarks").unwrap(), None);
         assert_eq!(gt_blur_k("wks").unwrap(), None);
+        assert_eq!(gt_blur_k("landmark_free").unwrap(), None);
         assert!(gt_blur_k("gt-blur:x").is_err());
         assert!(gt_blur_k("gt-blur:0").is_err());
         assert!(gt_blur_k("random").is_err());

@@ -222,11 +222,20 @@ pub struct ScoredHypothesis {
     /// For extremity hypotheses: [`descriptor_error`] of the refined maps.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub descriptor_error: Option<f64>,
+    /// For the finalists of [`landmark_free`]: the descriptor error divided
+    /// by the orientation score (lower is better; see there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_score: Option<f64>,
 }
 
-/// Sort key: orientation-preserving first, then by quality.
-fn rank_key(h: &ScoredHypothesis) -> (bool, f64) {
-    (h.orientation_score < 0.0, h.quality)
+/// Sort key: orientation-preserving first, then by the final score or
+/// else the descriptor error (when scored), then by quality.
+fn rank_key(h: &ScoredHypothesis) -> (bool, f64, f64) {
+    (
+        h.orientation_score < 0.0,
+        h.final_score.or(h.descriptor_error).unwrap_or(0.0),
+        h.quality,
+    )
 }
 
 /// Refine each landmark hypothesis cheaply with `config` (geodesic-distance
@@ -241,7 +250,8 @@ pub fn score_landmark_hypotheses(
     config: &SolverConfig,
     k_max_cheap: usize,
 ) -> Result<(Vec<ScoredHypothesis>, usize), MatchError> {
-    let (scored, _) = refine_landmark_hypotheses(shape_1, shape_2, hypotheses, config, k_max_cheap)?;
+    let (scored, _) =
+        refine_landmark_hypotheses(shape_1, shape_2, hypotheses, config, k_max_cheap)?;
     let best = best_index(&scored);
     Ok((scored, best))
 }
@@ -300,22 +310,20 @@ pub fn descriptor_error(
     p2p_12: &[usize],
     p2p_21: &[usize],
 ) -> Result<f64, MatchError> {
-    let one_way = |from: &ndarray::Array2<f64>,
-                   to: &ndarray::Array2<f64>,
-                   mass: &[f64],
-                   map: &[usize]| {
-        let (mut diff, mut norm) = (0.0, 0.0);
-        for (v, (&w, &a)) in map.iter().zip(mass).enumerate() {
-            let (x, y) = (from.row(v), to.row(w));
-            diff += a * x.iter().zip(y).map(|(p, q)| (p - q).powi(2)).sum::<f64>();
-            norm += a * x.iter().map(|p| p * p).sum::<f64>();
-        }
-        if norm > 0.0 {
-            diff / norm
-        } else {
-            0.0
-        }
-    };
+    let one_way =
+        |from: &ndarray::Array2<f64>, to: &ndarray::Array2<f64>, mass: &[f64], map: &[usize]| {
+            let (mut diff, mut norm) = (0.0, 0.0);
+            for (v, (&w, &a)) in map.iter().zip(mass).enumerate() {
+                let (x, y) = (from.row(v), to.row(w));
+                diff += a * x.iter().zip(y).map(|(p, q)| (p - q).powi(2)).sum::<f64>();
+                norm += a * x.iter().map(|p| p * p).sum::<f64>();
+            }
+            if norm > 0.0 {
+                diff / norm
+            } else {
+                0.0
+            }
+        };
     Ok(one_way(f_1, f_2, shape_1.mass()?, p2p_12) + one_way(f_2, f_1, shape_2.mass()?, p2p_21))
 }
 
@@ -354,6 +362,7 @@ fn refine_hypothesis(
         orientation_score: orientation,
         distortion: Some(hypothesis.distortion),
         descriptor_error: None,
+        final_score: None,
     };
     Ok((result, scored))
 }
@@ -370,7 +379,8 @@ pub fn self_symmetry(
     shape: &Shape,
     options: &LandmarkFreeOptions,
 ) -> Result<Option<(Vec<usize>, ScoredHypothesis)>, MatchError> {
-    let hypotheses = extremity_hypotheses(shape, shape, options.extremities, options.hypotheses + 1)?;
+    let hypotheses =
+        extremity_hypotheses(shape, shape, options.extremities, options.hypotheses + 1)?;
     let (mut config, _) =
         crate::pipeline::fit_config(&SolverConfig::preset(&options.preset)?, basis_size(shape));
     config.orientation.reversing = true;
@@ -397,7 +407,9 @@ pub fn best_index(scored: &[ScoredHypothesis]) -> usize {
     (0..scored.len())
         .min_by(|&a, &b| {
             let (ra, rb) = (rank_key(&scored[a]), rank_key(&scored[b]));
-            ra.0.cmp(&rb.0).then(ra.1.total_cmp(&rb.1))
+            ra.0.cmp(&rb.0)
+                .then(ra.1.total_cmp(&rb.1))
+                .then(ra.2.total_cmp(&rb.2))
         })
         .unwrap_or(0)
 }
@@ -416,13 +428,20 @@ pub struct LandmarkFreeOptions {
     /// Geodesic extremities found on each shape ([`extremities`]), at most
     /// 7.
     pub extremities: usize,
-    /// Matchings of them refined and scored ([`extremity_hypotheses`]).
+    /// Matchings of them refined cheaply and scored
+    /// ([`extremity_hypotheses`]).
     pub hypotheses: usize,
-    /// The preset whose cheap version ([`cheap_config`]) refines and scores
+    /// The preset whose cheap versions ([`cheap_config`]) refine and score
     /// each hypothesis (its `[orientation]` table gives the operators).
     pub preset: String,
-    /// The largest k of the cheap refinement.
+    /// The largest k of the first, cheap refinement of every hypothesis.
     pub k_max_cheap: usize,
+    /// How many of the best hypotheses after it are refined again up to
+    /// `k_max_final` and ranked again (the final choice).
+    pub finalists: usize,
+    /// The largest k of the finalists' refinement (`None`: the preset's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_max_final: Option<usize>,
     /// Whether the chosen hypothesis's landmarks are pinned in both maps of
     /// the full refinement (as user landmarks are, when the preset pins).
     pub pin: bool,
@@ -435,6 +454,8 @@ impl Default for LandmarkFreeOptions {
             hypotheses: 6,
             preset: crate::pipeline::DEFAULT_PRESET.to_string(),
             k_max_cheap: 30,
+            finalists: 2,
+            k_max_final: None,
             pin: true,
         }
     }
@@ -447,8 +468,12 @@ pub struct LandmarkFreeStart {
     pub pairs: Vec<(usize, usize)>,
     /// Its start: the nearest geodesic-distance vectors to its landmarks.
     pub maps: InitialMaps,
-    /// Every hypothesis, scored, in the order of their distance distortion.
+    /// Every hypothesis after the cheap refinement, in the order of their
+    /// distance distortion.
     pub scores: Vec<ScoredHypothesis>,
+    /// The finalists after their second refinement (named as in
+    /// `scores`), best first.
+    pub finalists: Vec<ScoredHypothesis>,
     /// The index of the chosen one in `scores`.
     pub chosen: usize,
     /// The cheaply refined maps of every hypothesis, in `scores`' order.
@@ -458,9 +483,11 @@ pub struct LandmarkFreeStart {
 /// The landmark-free start of near-isometric shapes (docs/algorithm.md
 /// section 6.3): the extremities of each shape, their best matchings by
 /// distance distortion, each refined cheaply from its geodesic start with
-/// `options.preset` and scored without ground truth ([`best_index`]:
-/// orientation-preserving first, then the lowest [`quality`]); the chosen
-/// one's landmarks and geodesic start.
+/// `options.preset` and ranked without ground truth ([`best_index`]:
+/// orientation-preserving first, then the lowest [`descriptor_error`] of
+/// whole-shape WKS); the best `options.finalists` refined again to a finer
+/// k and ranked the same way; the chosen one's landmarks and geodesic
+/// start.
 ///
 /// Errors: the preset is unknown, fewer than 3 extremities on a shape,
 /// geodesic or basis failures.
@@ -484,7 +511,33 @@ pub fn landmark_free(
     );
     let (scores, refined) =
         refine_landmark_hypotheses(shape_1, shape_2, &hypotheses, &config, options.k_max_cheap)?;
-    let chosen = best_index(&scores);
+    // The finalists: the best after the cheap refinement, refined again.
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| {
+        let best = best_index(&[scores[a].clone(), scores[b].clone()]);
+        if best == 0 {
+            std::cmp::Ordering::Less
+        } else {
+            std::cmp::Ordering::Greater
+        }
+    });
+    order.truncate(options.finalists.max(1));
+    let k_final = options.k_max_final.unwrap_or(config.max_k());
+    let finalist_hypotheses: Vec<LandmarkHypothesis> =
+        order.iter().map(|&i| hypotheses[i].clone()).collect();
+    let (mut finalists, _) =
+        refine_landmark_hypotheses(shape_1, shape_2, &finalist_hypotheses, &config, k_final)?;
+    for (f, &i) in finalists.iter_mut().zip(&order) {
+        f.name = scores[i].name.clone();
+        f.final_score = f
+            .descriptor_error
+            .map(|e| e / f.orientation_score.max(f64::MIN_POSITIVE));
+    }
+    let winner = best_index(&finalists);
+    let chosen = order[winner];
+    let mut ranked: Vec<usize> = (0..finalists.len()).collect();
+    ranked.sort_by_key(|&i| i != winner);
+    let finalists = ranked.into_iter().map(|i| finalists[i].clone()).collect();
     let pairs = hypotheses[chosen].pairs.clone();
     let landmarks = LandmarkPairs::new(&pairs, shape_1.n_vertices(), shape_2.n_vertices(), 1)?;
     let guidance = Guidance::from_landmarks(shape_1, shape_2, landmarks, 0, 0)?;
@@ -493,6 +546,7 @@ pub fn landmark_free(
         pairs,
         maps,
         scores,
+        finalists,
         chosen,
         refined,
     })
@@ -530,6 +584,7 @@ pub fn handedness(
             orientation_score: orientation,
             distortion: None,
             descriptor_error: None,
+            final_score: None,
         })
     };
     let (preserving, reversing) = rayon::join(|| run(false), || run(true));
@@ -565,6 +620,7 @@ mod tests {
             orientation_score: o,
             distortion: None,
             descriptor_error: None,
+            final_score: None,
         };
         assert_eq!(best_index(&[h(1.0, -0.5), h(2.0, 0.5), h(1.5, 0.7)]), 2);
         assert_eq!(best_index(&[h(1.0, -0.5), h(0.5, -0.1)]), 1);

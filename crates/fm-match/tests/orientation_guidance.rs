@@ -278,8 +278,7 @@ fn the_landmark_free_start_chooses_the_true_hypothesis_not_its_mirror() {
     };
     let both = [exact(&|a| gt_12[mirror[a]]), exact(&|a| gt_12[a])];
     let (scores, best) =
-        hypotheses::score_landmark_hypotheses(&s1, &s2, &both, &short("rhm_oriented"), 30)
-            .unwrap();
+        hypotheses::score_landmark_hypotheses(&s1, &s2, &both, &short("rhm_oriented"), 30).unwrap();
     assert_eq!(best, 1, "{scores:?}");
     assert!(scores[0].orientation_score < 0.0 && scores[1].orientation_score > 0.0);
 
@@ -317,9 +316,17 @@ fn the_landmark_free_start_chooses_the_true_hypothesis_not_its_mirror() {
     let init = &summary["init"];
     let scores = init["hypotheses"].as_array().unwrap();
     assert_eq!(scores.len(), candidates.len());
-    assert!(scores.iter().all(|h| h["quality"].is_f64() && h["orientation_score"].is_f64()));
+    assert!(scores
+        .iter()
+        .all(|h| h["quality"].is_f64() && h["orientation_score"].is_f64()));
+    let finalists = init["finalists"].as_array().unwrap();
+    assert_eq!(finalists.len(), options.finalists);
+    assert!(finalists.iter().all(|h| h["final_score"].is_f64()));
     assert_eq!(init["chosen"].as_u64().unwrap() as usize, found.chosen);
-    assert_eq!(init["chosen_landmarks"].as_array().unwrap().len(), found.pairs.len());
+    assert_eq!(
+        init["chosen_landmarks"].as_array().unwrap().len(),
+        found.pairs.len()
+    );
 }
 
 /// A mirrored start without landmarks (the true map composed with the

@@ -152,7 +152,10 @@ pub(crate) fn solve_repairing(
         p2p_21: symmetry.iter().map(|&w| initial.p2p_21[w]).collect(),
     };
     let mut candidates = Vec::with_capacity(2);
-    for (name, start) in [("as given", initial), ("composed with the symmetry", flipped)] {
+    for (name, start) in [
+        ("as given", initial),
+        ("composed with the symmetry", flipped),
+    ] {
         let (result, start) = plain(start, progress)?;
         let (orientation, _) = orientation_score(shape_1, shape_2, &result.p2p_12)?;
         let scored = ScoredHypothesis {
@@ -161,6 +164,7 @@ pub(crate) fn solve_repairing(
             orientation_score: orientation,
             distortion: None,
             descriptor_error: None,
+            final_score: None,
         };
         candidates.push((result, start, scored));
     }

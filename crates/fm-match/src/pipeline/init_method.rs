@@ -201,6 +201,7 @@ impl InitMethod {
                     "chosen": found.chosen,
                     "chosen_landmarks": original,
                     "hypotheses": found.scores,
+                    "finalists": found.finalists,
                 });
                 Ok(Initialized {
                     maps: found.maps,
