@@ -261,21 +261,18 @@ pub type FmapPair = (Array2<f64>, Array2<f64>);
 /// bijective energy plus the penalty (for `C_21` with the roles of the
 /// operators swapped, [`OrientationPenalty::swapped`]), and the
 /// conjugate-gradient iterations of both. Arguments as
-/// `fmap_bijective_pair`; `penalty` as S1 -> S2.
-#[allow(clippy::too_many_arguments)]
+/// `fmap_bijective_pair`: `maps` = `(p2p_12, p2p_21)`, `bases` =
+/// `(phi_1, phi_2)`, `masses` = `(mass_1, mass_2)`; `penalty` as S1 -> S2.
 pub fn fmap_bijective_pair_oriented(
-    p2p_21: &[usize],
-    p2p_12: &[usize],
-    phi_1: ArrayView2<'_, f64>,
-    phi_2: ArrayView2<'_, f64>,
-    mass_1: &[f64],
-    mass_2: &[f64],
+    maps: (&[usize], &[usize]),
+    bases: (ArrayView2<'_, f64>, ArrayView2<'_, f64>),
+    masses: (&[f64], &[f64]),
     w: f64,
     penalty: &OrientationPenalty<'_>,
 ) -> Result<(FmapPair, usize), EnergyError> {
-    crate::fmap_update::check_bijective_inputs(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w)?;
+    crate::fmap_update::check_bijective_inputs(maps, bases, masses, w)?;
     let [(s_12, rhs_12), (s_21, rhs_21)] =
-        crate::fmap_update::bijective_pair_systems(p2p_21, p2p_12, phi_1, phi_2, mass_1, mass_2, w);
+        crate::fmap_update::bijective_pair_systems(maps, bases, masses, w);
     let swapped = penalty.swapped();
     let (res_12, res_21) = rayon::join(
         || penalized_solve(Some(s_12.view()), rhs_12.view(), penalty),
@@ -288,19 +285,10 @@ pub fn fmap_bijective_pair_oriented(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn random(rows: usize, cols: usize, seed: u64) -> Array2<f64> {
-        let mut state = seed;
-        Array2::from_shape_fn((rows, cols), |_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        })
-    }
+    use fm_test_support::random_matrix;
 
     fn antisymmetric(k: usize, seed: u64) -> Array2<f64> {
-        let a = random(k, k, seed);
+        let a = random_matrix(k, k, seed);
         &a - &a.t()
     }
 
@@ -353,9 +341,9 @@ mod tests {
         let (k2, k1) = (7, 6);
         let ops_1: Vec<_> = (0..3).map(|d| antisymmetric(4, 10 + d)).collect();
         let ops_2: Vec<_> = (0..3).map(|d| antisymmetric(5, 20 + d)).collect();
-        let g = random(k2, k2, 3);
+        let g = random_matrix(k2, k2, 3);
         let s_mat = Array2::<f64>::eye(k2) + g.t().dot(&g);
-        let rhs = random(k2, k1, 4);
+        let rhs = random_matrix(k2, k1, 4);
         for reversing in [false, true] {
             for s_opt in [None, Some(&s_mat)] {
                 let pen = OrientationPenalty {
@@ -401,7 +389,7 @@ mod tests {
     fn the_penalty_lowers_the_commutator_and_zero_weight_changes_nothing() {
         let k = 6;
         let ops: Vec<_> = (0..2).map(|d| antisymmetric(k, 40 + d)).collect();
-        let rhs = random(k, k, 5);
+        let rhs = random_matrix(k, k, 5);
         let pen = |weight: f64| OrientationPenalty {
             ops_1: &ops,
             ops_2: &ops,
@@ -439,7 +427,7 @@ mod tests {
             max_iterations: 10,
             tolerance: 1e-10,
         };
-        let rhs = random(3, 3, 4);
+        let rhs = random_matrix(3, 3, 4);
         assert!(penalized_solve(None, rhs.view(), &pen).is_err());
         let pen = OrientationPenalty {
             ops_2: &ops_2[..1],

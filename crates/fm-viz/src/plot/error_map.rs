@@ -3,7 +3,7 @@
 
 use super::draw::{draw_text, fill_rect, format_tick, text_width, tick_step, ticks};
 use super::{check_chart_size, text_scale, INK};
-use crate::colors::{error_colors, viridis, UNMATCHED_GREY};
+use crate::colors::{error_colors, resolve_color_max, viridis, UNMATCHED_GREY};
 use crate::image::RgbImage;
 use crate::raster::{render_view, RenderOptions, View};
 use crate::{check_len, VizError};
@@ -69,25 +69,6 @@ pub fn error_map_layout(options: &ErrorMapOptions) -> ErrorMapLayout {
 /// and the captions above and below, with margins.
 fn colorbar_panel_width(s: u32) -> u32 {
     6 * s + 12 * s + 3 * s + 3 * s + text_width("00000", s) + 6 * s
-}
-
-/// The scale an error map uses for `color_max` and these errors: the value
-/// itself if positive and finite, else the largest finite error (1 if none
-/// is positive).
-pub fn resolve_color_max(errors: &[f64], color_max: f64) -> f64 {
-    if color_max > 0.0 && color_max.is_finite() {
-        return color_max;
-    }
-    let largest = errors
-        .iter()
-        .copied()
-        .filter(|e| e.is_finite())
-        .fold(0.0, f64::max);
-    if largest > 0.0 {
-        largest
-    } else {
-        1.0
-    }
 }
 
 /// A picture of per-vertex errors: `mesh` (n vertices) in each view, left
@@ -254,19 +235,11 @@ pub fn vertex_errors(
 mod tests {
     use super::*;
     use crate::plot::BACKGROUND;
+    use fm_mesh::primitives::{grid, Diagonals};
 
+    /// The unit square as a 3 x 3 grid (9 vertices, 8 faces facing +z).
     fn square() -> TriMesh {
-        TriMesh::new(
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [0.5, 0.5, 0.1],
-            ],
-            vec![[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]],
-        )
-        .unwrap()
+        grid(3, 3, [0.0; 2], [1.0; 2], Diagonals::Uniform).unwrap()
     }
 
     /// Flat light and no supersampling: every mesh pixel is exactly a
@@ -291,7 +264,7 @@ mod tests {
             render: flat(),
             ..ErrorMapOptions::default()
         };
-        let image = render_error_map(&mesh, &[0.0; 5], &options).unwrap();
+        let image = render_error_map(&mesh, &[0.0; 9], &options).unwrap();
         assert_eq!((image.width(), image.height()), (600, 400));
         let layout = error_map_layout(&options);
         assert!(layout.mesh_width > 400 && layout.mesh_width < 600);
@@ -327,7 +300,7 @@ mod tests {
             render: flat(),
             ..ErrorMapOptions::default()
         };
-        let errors = [f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN];
+        let errors = [f64::NAN; 9];
         let image = render_error_map(&mesh, &errors, &options).unwrap();
         let layout = error_map_layout(&options);
         let mesh_pixels: Vec<[u8; 3]> = (0..layout.mesh_width)
@@ -337,18 +310,18 @@ mod tests {
             .collect();
         assert!(mesh_pixels.len() > 1000);
         assert!(mesh_pixels.iter().all(|&p| p == UNMATCHED_GREY));
-        let image = render_error_map(&mesh, &[50.0; 5], &options).unwrap();
+        let image = render_error_map(&mesh, &[50.0; 9], &options).unwrap();
         let yellow = (0..layout.mesh_width)
             .flat_map(|x| (0..200).map(move |y| (x, y)))
             .filter(|&(x, y)| image.get(x, y) == Some(viridis(1.0)))
             .count();
         assert!(yellow > 1000);
-        assert!(render_error_map(&mesh, &[0.0; 4], &options).is_err());
+        assert!(render_error_map(&mesh, &[0.0; 8], &options).is_err());
         let no_view = ErrorMapOptions {
             views: vec![],
             ..options
         };
-        assert!(render_error_map(&mesh, &[0.0; 5], &no_view).is_err());
+        assert!(render_error_map(&mesh, &[0.0; 9], &no_view).is_err());
     }
 
     #[test]
