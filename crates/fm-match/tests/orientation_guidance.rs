@@ -237,6 +237,17 @@ fn landmarks_hold_exactly_and_a_wrong_handed_set_is_reported() {
     }
 }
 
+/// Both meshes as shapes with bases of 40 functions, for the pipeline.
+fn shared_shapes(
+    mesh_1: &TriMesh,
+    mesh_2: &TriMesh,
+) -> (Arc<fm_match::Shape>, Arc<fm_match::Shape>) {
+    (
+        Arc::new(shape(mesh_1.clone(), 40)),
+        Arc::new(shape(mesh_2.clone(), 40)),
+    )
+}
+
 /// Mean Euclidean distance on S2 between the partners of landmark pairs
 /// and `truth` of their S1 vertices.
 fn pair_error(mesh_2: &TriMesh, pairs: &[(usize, usize)], truth: impl Fn(usize) -> usize) -> f64 {
@@ -252,10 +263,7 @@ fn pair_error(mesh_2: &TriMesh, pairs: &[(usize, usize)], truth: impl Fn(usize) 
 #[test]
 fn the_landmark_free_start_chooses_the_true_hypothesis_not_its_mirror() {
     let (mesh_1, mesh_2, gt_12, mirror) = pair();
-    let (s1, s2) = (
-        Arc::new(shape(mesh_1.clone(), 40)),
-        Arc::new(shape(mesh_2.clone(), 40)),
-    );
+    let (s1, s2) = shared_shapes(&mesh_1, &mesh_2);
     let options = LandmarkFreeOptions::default();
     let candidates =
         hypotheses::extremity_hypotheses(&s1, &s2, options.extremities, options.hypotheses)
@@ -338,10 +346,7 @@ fn the_landmark_free_start_chooses_the_true_hypothesis_not_its_mirror() {
 #[test]
 fn a_mirrored_start_is_repaired_by_the_oriented_preset() {
     let (mesh_1, mesh_2, gt_12, mirror) = pair();
-    let (s1, s2) = (
-        Arc::new(shape(mesh_1.clone(), 40)),
-        Arc::new(shape(mesh_2.clone(), 40)),
-    );
+    let (s1, s2) = shared_shapes(&mesh_1, &mesh_2);
     let p2p_12: Vec<usize> = (0..gt_12.len()).map(|v| gt_12[mirror[v]]).collect();
     let mut p2p_21 = vec![0; p2p_12.len()];
     for (v, &w) in p2p_12.iter().enumerate() {
