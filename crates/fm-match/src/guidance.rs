@@ -117,8 +117,15 @@ impl LandmarkPairs {
 pub fn geodesic_distances(shape: &Shape, sources: &[usize]) -> Result<Array2<f64>, MatchError> {
     let heat = shape.heat(&HeatOptions::default())?;
     let fields = heat.distances_from_each(sources)?;
-    let n = shape.n_vertices();
-    let mut out = Array2::<f64>::zeros((n, sources.len()));
+    Ok(distance_columns(shape.n_vertices(), &fields))
+}
+
+/// Distance fields as columns: `rows` by `fields.len()`, column l
+/// `fields[l]` (each `rows` long) clamped at 0, its non-finite entries
+/// (vertices off the source's connected component) set to the column's
+/// largest finite distance, so that they stay far without poisoning sums.
+pub(crate) fn distance_columns(rows: usize, fields: &[Vec<f64>]) -> Array2<f64> {
+    let mut out = Array2::<f64>::zeros((rows, fields.len()));
     for (l, field) in fields.iter().enumerate() {
         let finite_max = field
             .iter()
@@ -133,7 +140,7 @@ pub fn geodesic_distances(shape: &Shape, sources: &[usize]) -> Result<Array2<f64
             };
         }
     }
-    Ok(out)
+    out
 }
 
 /// Orientation operators of corresponding descriptors on both shapes, in

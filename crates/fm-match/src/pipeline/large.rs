@@ -361,19 +361,12 @@ fn sample_distances(
                 Ok(space.samples.iter().map(|&v| field[v]).collect())
             })
             .collect::<Result<_, fm_mesh::MeshError>>()?;
-        let m = space.n_samples();
-        let mut out = Array2::<f64>::zeros((m, columns.len()));
-        for (l, column) in columns.iter().enumerate() {
-            let finite_max = column
-                .iter()
-                .copied()
-                .filter(|d| d.is_finite())
-                .fold(0.0f64, f64::max);
-            for (j, &d) in column.iter().enumerate() {
-                out[[j, l]] = if d.is_finite() { d } else { finite_max };
-            }
-        }
-        Ok(out)
+        // Dijkstra's distances are >= 0: the clamp of distance_columns
+        // changes nothing.
+        Ok(crate::guidance::distance_columns(
+            space.n_samples(),
+            &columns,
+        ))
     };
     let (d_1, d_2) = rayon::join(|| on(0), || on(1));
     Ok((d_1?, d_2?))
