@@ -212,6 +212,39 @@ fn the_oriented_preset_is_guided_and_pinned_on_the_reduced_path() {
     );
 }
 
+/// Without landmarks on the reduced path, the landmarks the landmark-free
+/// start finds on the samples guide the refinement as given ones do: the
+/// summary names them in the user's ids, and the dense maps send each one
+/// exactly to its partner (with the old hand-over they were sample indices
+/// and nothing was guided).
+#[test]
+fn the_landmark_free_start_guides_the_reduced_path() {
+    let oriented = MatchOptions {
+        config: SolverConfig::preset("rhm_oriented").unwrap(),
+        ..options(ReducedMode::Always)
+    };
+    let outcome = run(
+        "creature_a.off",
+        "creature_b.off",
+        InitMethod::landmark_free(),
+        oriented,
+    );
+    let chosen: Vec<(usize, usize)> =
+        serde_json::from_value(outcome.init_info["chosen_landmarks"].clone()).unwrap();
+    assert!(chosen.len() >= 3, "{chosen:?}");
+    assert_eq!(outcome.guidance["landmarks"], chosen.len());
+    for &(a, b) in &chosen {
+        assert_eq!(outcome.src_to_tgt.as_slice()[a], b, "landmark {a} -> {b}");
+        assert_eq!(outcome.tgt_to_src.as_slice()[b], a, "landmark {b} -> {a}");
+    }
+    assert!(outcome.warnings.iter().all(|w| !w.contains("wrong-handed")));
+    assert!(
+        outcome.confidence.orientation_score > 0.0,
+        "{}",
+        outcome.confidence.orientation_score
+    );
+}
+
 /// A shape matched to its mirror image with the identity's landmarks: the
 /// landmarks are wrong-handed, and the reduced path says so as the full
 /// path does (the distances to them are computed on the full meshes).

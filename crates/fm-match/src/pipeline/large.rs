@@ -126,6 +126,19 @@ fn sample_of_original(full: &Shape, space: &ReducedSpace) -> Vec<usize> {
         .collect()
 }
 
+/// Landmark pairs between samples (indices into each space's `samples`,
+/// as the reduced shapes number their vertices) as pairs of the full
+/// shapes' processed vertices.
+pub(crate) fn landmarks_of_samples(
+    pairs: &[(usize, usize)],
+    spaces: &[ReducedSpace; 2],
+) -> Vec<(usize, usize)> {
+    pairs
+        .iter()
+        .map(|&(a, b)| (spaces[0].samples[a], spaces[1].samples[b]))
+        .collect()
+}
+
 /// `init` with its ids moved from the user's meshes to the samples of the
 /// reduced problems: a landmark to the sample of its cell, a given map to
 /// the map of the samples (sample j of S1 goes to the cell of the image of
@@ -272,6 +285,7 @@ pub(crate) struct Refined {
     pub lift_seconds: f64,
     /// The summary's `guidance` (`null` when nothing is guided).
     pub guidance: Value,
+    /// The landmarks' handedness warning, if any.
     pub warnings: Vec<String>,
 }
 

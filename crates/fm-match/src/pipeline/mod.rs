@@ -372,11 +372,27 @@ fn start_prepared(
         None => init.initialize(&shape_1, &shape_2)?,
         Some(r) => {
             let on_samples = large::reduced_init(&init, [&shape_1, &shape_2], &r.spaces)?;
-            let on_samples = on_samples.initialize(&r.shapes[0], &r.shapes[1])?;
-            // The given landmarks on the full shapes (the reduced path
-            // guides with them; the landmark-free start's are on samples).
+            let mut on_samples = on_samples.initialize(&r.shapes[0], &r.shapes[1])?;
+            // The reduced path guides with landmarks on the full shapes:
+            // the given ones, or those the landmark-free start found on the
+            // samples, moved to the samples' vertices (and the summary's
+            // `chosen_landmarks` to the user's ids).
+            let found = match (on_samples.origin, on_samples.landmarks.take()) {
+                (LandmarkOrigin::Found { .. }, Some(pairs)) => {
+                    let full = large::landmarks_of_samples(&pairs, &r.spaces);
+                    let original: Vec<(usize, usize)> = full
+                        .iter()
+                        .map(|&(a, b)| (shape_1.original_ids()[a], shape_2.original_ids()[b]))
+                        .collect();
+                    if let Some(info) = on_samples.info.as_object_mut() {
+                        info.insert("chosen_landmarks".into(), serde_json::json!(original));
+                    }
+                    Some(full)
+                }
+                _ => None,
+            };
             init_method::Initialized {
-                landmarks: landmarks.clone(),
+                landmarks: found.or_else(|| landmarks.clone()),
                 ..on_samples
             }
         }
@@ -469,7 +485,11 @@ fn refine_start(
                 &config,
                 progress,
             )?;
-            warnings.extend(refined.warnings);
+            // Its warnings are the landmarks' handedness check: for given
+            // landmarks only, as on the full path.
+            if start.landmark_origin == LandmarkOrigin::Given {
+                warnings.extend(refined.warnings);
+            }
             (
                 refined.result,
                 refined.initial,
