@@ -416,11 +416,11 @@ impl Guidance {
     ) -> Result<Guidance, MatchError> {
         let orientation = if k_orientation > 0 && max_orientation > 0 {
             let keep = spread_subset(d_1.view(), max_orientation);
-            Some(OrientationOps::new(
+            Some(operators_of_columns(
                 shape_1,
                 shape_2,
-                d_1.select(Axis(1), &keep).view(),
-                d_2.select(Axis(1), &keep).view(),
+                (&d_1, &d_2),
+                &keep,
                 k_orientation,
             )?)
         } else {
@@ -432,6 +432,24 @@ impl Guidance {
             orientation,
         })
     }
+}
+
+/// The orientation operators of the columns `keep` of the corresponding
+/// descriptors `f_1` (n1 x p) and `f_2` (n2 x p), in `k` basis functions.
+fn operators_of_columns(
+    shape_1: &Shape,
+    shape_2: &Shape,
+    (f_1, f_2): (&Array2<f64>, &Array2<f64>),
+    keep: &[usize],
+    k: usize,
+) -> Result<OrientationOps, MatchError> {
+    OrientationOps::new(
+        shape_1,
+        shape_2,
+        f_1.select(Axis(1), keep).view(),
+        f_2.select(Axis(1), keep).view(),
+        k,
+    )
 }
 
 impl Guidance {
@@ -459,11 +477,11 @@ impl Guidance {
                 keep.dedup();
                 keep
             };
-            Some(OrientationOps::new(
+            Some(operators_of_columns(
                 shape_1,
                 shape_2,
-                f_1.select(Axis(1), &keep).view(),
-                f_2.select(Axis(1), &keep).view(),
+                (&f_1, &f_2),
+                &keep,
                 k_orientation,
             )?)
         } else {

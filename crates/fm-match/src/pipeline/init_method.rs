@@ -190,11 +190,7 @@ impl InitMethod {
             InitMethod::LandmarkFree(options) => {
                 let found = hypotheses::landmark_free(shape_1, shape_2, options)?;
                 // The chosen landmarks in the user's ids, for the summary.
-                let original: Vec<(usize, usize)> = found
-                    .pairs
-                    .iter()
-                    .map(|&(a, b)| (shape_1.original_ids()[a], shape_2.original_ids()[b]))
-                    .collect();
+                let original = original_pairs(&found.pairs, shape_1, shape_2);
                 let info = json!({
                     "method": "landmark_free",
                     "options": options,
@@ -282,6 +278,19 @@ impl LandmarkOrigin {
             LandmarkOrigin::Found { pin } => pin,
         }
     }
+}
+
+/// Landmark pairs in processed ids of `shape_1` and `shape_2` as pairs of
+/// the user's (original) vertex ids.
+pub(crate) fn original_pairs(
+    pairs: &[(usize, usize)],
+    shape_1: &Shape,
+    shape_2: &Shape,
+) -> Vec<(usize, usize)> {
+    pairs
+        .iter()
+        .map(|&(a, b)| (shape_1.original_ids()[a], shape_2.original_ids()[b]))
+        .collect()
 }
 
 fn check_sizes(map: &VertexMap, what: &str, n_from: usize, n_to: usize) -> Result<(), MatchError> {

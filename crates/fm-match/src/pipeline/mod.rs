@@ -380,10 +380,7 @@ fn start_prepared(
             let found = match (on_samples.origin, on_samples.landmarks.take()) {
                 (LandmarkOrigin::Found { .. }, Some(pairs)) => {
                     let full = large::landmarks_of_samples(&pairs, &r.spaces);
-                    let original: Vec<(usize, usize)> = full
-                        .iter()
-                        .map(|&(a, b)| (shape_1.original_ids()[a], shape_2.original_ids()[b]))
-                        .collect();
+                    let original = init_method::original_pairs(&full, &shape_1, &shape_2);
                     if let Some(info) = on_samples.info.as_object_mut() {
                         info.insert("chosen_landmarks".into(), serde_json::json!(original));
                     }
